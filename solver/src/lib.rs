@@ -1,0 +1,18 @@
+//! # sphmls
+//!
+//! The SPH-MLS method for the compressible Navier-Stokes equations of
+//! Ramírez, Eirís, Couceiro, París and Nogueira, *J. Comput. Phys.* 2022.
+//! Data flows one way: [`cloud`] → [`neighbours`] → [`mls`] operators →
+//! residual → time step → diagnostics.
+
+pub mod cloud;
+pub mod error;
+pub mod linear;
+pub mod mls;
+pub mod neighbours;
+
+pub use cloud::{Cloud, Domain, Point};
+pub use error::{Result, SolverError};
+pub use linear::Linear;
+pub use mls::{Basis, MlsOperators, Weight};
+pub use neighbours::Neighbours;

@@ -1,0 +1,154 @@
+//! The complete monomial basis `p(xi)` of degree k in D dimensions, in scaled
+//! coordinates `xi = (x - x_i) / h_i` (DESIGN.md 2.1).
+
+use crate::error::{Result, SolverError};
+
+/// Largest number of basis terms: the cubic basis in 3D has 20.
+pub const MAX_TERMS: usize = 20;
+
+/// Monomials ordered by total degree: `1`, then the D linear terms in axis
+/// order (so rows `1..=D` of `B_i` give the gradient weights), then the
+/// quadratic terms, then the cubic ones.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Basis<const D: usize> {
+    degree: usize,
+    exponents: Vec<[u8; D]>,
+}
+
+impl<const D: usize> Basis<D> {
+    /// The complete basis of degree 1, 2 or 3.
+    pub fn new(degree: usize) -> Result<Self> {
+        if !(1..=3).contains(&degree) || !(1..=3).contains(&D) {
+            return Err(SolverError::invalid(
+                "degree",
+                degree,
+                "the MLS basis degree must be 1, 2 or 3 (in 1, 2 or 3 dimensions)",
+            ));
+        }
+        let mut exponents = Vec::new();
+        for total in 0..=degree {
+            let mut terms = Vec::new();
+            collect_exponents::<D>(total as u8, 0, [0; D], &mut terms);
+            // Lexicographic descending: x², xy, y² and, for degree one, x before y.
+            terms.sort_by(|a, b| b.cmp(a));
+            exponents.extend(terms);
+        }
+        Ok(Self { degree, exponents })
+    }
+
+    /// Polynomial degree k.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// Number of terms m.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.exponents.len()
+    }
+
+    /// Always false: a basis has at least the constant and linear terms.
+    pub fn is_empty(&self) -> bool {
+        self.exponents.is_empty()
+    }
+
+    /// Exponent tuple of each term.
+    pub fn exponents(&self) -> &[[u8; D]] {
+        &self.exponents
+    }
+
+    /// Fills `out[..m]` with `p(xi)`.
+    #[inline]
+    pub fn eval(&self, xi: &[f64; D], out: &mut [f64]) {
+        let powers = self.powers(xi);
+        for (o, e) in out.iter_mut().zip(&self.exponents) {
+            let mut v = 1.0;
+            for d in 0..D {
+                v *= powers[d][e[d] as usize];
+            }
+            *o = v;
+        }
+    }
+
+    /// Fills `out[..m]` with the mixed derivative `∂^alpha p(xi)` with respect to xi
+    /// (divide by `h^|alpha|` for a derivative in x).
+    pub fn eval_derivative(&self, xi: &[f64; D], alpha: [u8; D], out: &mut [f64]) {
+        let powers = self.powers(xi);
+        for (o, e) in out.iter_mut().zip(&self.exponents) {
+            let mut v = 1.0;
+            for d in 0..D {
+                let (ed, ad) = (e[d], alpha[d]);
+                if ad > ed {
+                    v = 0.0;
+                    break;
+                }
+                let falling: u32 = ((ed - ad + 1)..=ed).map(u32::from).product();
+                v *= falling as f64 * powers[d][(ed - ad) as usize];
+            }
+            *o = v;
+        }
+    }
+
+    #[inline]
+    fn powers(&self, xi: &[f64; D]) -> [[f64; 4]; D] {
+        std::array::from_fn(|d| {
+            let x = xi[d];
+            [1.0, x, x * x, x * x * x]
+        })
+    }
+}
+
+fn collect_exponents<const D: usize>(
+    left: u8,
+    axis: usize,
+    current: [u8; D],
+    out: &mut Vec<[u8; D]>,
+) {
+    if axis == D - 1 {
+        let mut e = current;
+        e[axis] = left;
+        out.push(e);
+        return;
+    }
+    for k in 0..=left {
+        let mut e = current;
+        e[axis] = k;
+        collect_exponents::<D>(left - k, axis + 1, e, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn term_counts_and_order() {
+        assert_eq!(Basis::<1>::new(2).unwrap().len(), 3);
+        assert_eq!(Basis::<2>::new(2).unwrap().len(), 6);
+        assert_eq!(Basis::<3>::new(2).unwrap().len(), 10);
+        assert_eq!(Basis::<1>::new(3).unwrap().len(), 4);
+        assert_eq!(Basis::<2>::new(3).unwrap().len(), 10);
+        assert_eq!(Basis::<3>::new(3).unwrap().len(), MAX_TERMS);
+        let b = Basis::<3>::new(2).unwrap();
+        assert_eq!(
+            &b.exponents()[..4],
+            &[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+        );
+        assert!(Basis::<2>::new(4).is_err());
+    }
+
+    #[test]
+    fn derivatives_of_monomials() {
+        let b = Basis::<2>::new(3).unwrap();
+        let xi = [0.3, -0.7];
+        let mut d = [0.0; 10];
+        b.eval_derivative(&xi, [2, 1], &mut d);
+        for (e, v) in b.exponents().iter().zip(d) {
+            let expect = if *e == [2, 1] { 2.0 } else { 0.0 };
+            assert!((v - expect).abs() < 1e-15, "{e:?}");
+        }
+        b.eval_derivative(&xi, [1, 0], &mut d);
+        let k = b.exponents().iter().position(|e| *e == [2, 1]).unwrap();
+        assert!((d[k] - 2.0 * 0.3 * -0.7).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,360 @@
+//! The per-particle MLS operators `B_i = M_i⁻¹ P_i W_i` (eqs. 12-13) and what
+//! they give: fit coefficients, reconstructions and derivatives anywhere near a
+//! particle (eqs. 16, 19-24), and the stencil gradient weights `g_ij`.
+
+use super::basis::{Basis, MAX_TERMS};
+use super::weight::Weight;
+use crate::cloud::{Cloud, Point};
+use crate::error::{Result, SolverError};
+use crate::linear::Linear;
+use crate::neighbours::Neighbours;
+use rayon::prelude::*;
+
+/// Smallest relative Cholesky pivot `d_k / M_kk` accepted: below it the basis
+/// term k is (numerically) a combination of the others on this stencil.
+pub const MIN_RELATIVE_PIVOT: f64 = 1e-10;
+
+/// MLS operators of every particle, stored as the columns of `B_i`, one per
+/// neighbour slot of [`Neighbours`].
+#[derive(Clone, Debug)]
+pub struct MlsOperators<const D: usize> {
+    basis: Basis<D>,
+    weight: Weight,
+    /// `b[s * m .. (s + 1) * m]` is the column of `B_i` of slot s.
+    b: Vec<f64>,
+    /// The smoothing lengths the operators were built with.
+    h: Vec<f64>,
+}
+
+impl<const D: usize> MlsOperators<D> {
+    /// Builds `B_i` for every particle (in parallel, deterministic). A singular
+    /// or badly conditioned moment matrix is an error naming the particle.
+    pub fn build(
+        cloud: &Cloud<D>,
+        nb: &Neighbours<D>,
+        basis: Basis<D>,
+        weight: Weight,
+    ) -> Result<Self> {
+        let m = basis.len();
+        let mut b = vec![0.0; nb.total() * m];
+        let mut chunks = Vec::with_capacity(cloud.len());
+        let mut rest = b.as_mut_slice();
+        for i in 0..cloud.len() {
+            let (head, tail) = rest.split_at_mut(nb.count(i) * m);
+            chunks.push(head);
+            rest = tail;
+        }
+        let failures: Vec<SolverError> = chunks
+            .into_par_iter()
+            .enumerate()
+            .filter_map(|(i, out)| {
+                build_particle(&basis, weight, nb.separations(i), cloud.h[i], out)
+                    .err()
+                    .map(|(term, pivot, weighted)| SolverError::SingularMoments {
+                        particle: i,
+                        position: cloud.x[i].to_vec(),
+                        neighbours: weighted,
+                        basis_terms: m,
+                        term,
+                        pivot,
+                    })
+            })
+            .collect();
+        if let Some(first) = failures.into_iter().next() {
+            return Err(first);
+        }
+        Ok(Self {
+            basis,
+            weight,
+            b,
+            h: cloud.h.clone(),
+        })
+    }
+
+    /// The basis the operators use.
+    pub fn basis(&self) -> &Basis<D> {
+        &self.basis
+    }
+
+    /// The weight function the operators use.
+    pub fn weight(&self) -> Weight {
+        self.weight
+    }
+
+    /// Number of basis terms m.
+    #[inline]
+    pub fn terms(&self) -> usize {
+        self.basis.len()
+    }
+
+    /// Column of `B_i` for slot s: the contribution of that neighbour's value
+    /// to each fit coefficient.
+    #[inline]
+    pub fn column(&self, slot: usize) -> &[f64] {
+        let m = self.terms();
+        &self.b[slot * m..(slot + 1) * m]
+    }
+
+    /// Gradient weight `g_ij = grad N_j(x_i) = B_i[1..=D, j] / h_i` of slot s of particle i.
+    #[inline]
+    pub fn gradient_weight(&self, i: usize, slot: usize) -> Point<D> {
+        let col = self.column(slot);
+        let inv_h = 1.0 / self.h[i];
+        std::array::from_fn(|d| col[1 + d] * inv_h)
+    }
+
+    /// Fit coefficients `a_i = B_i f_stencil` of particle i into `out[..m]`.
+    pub fn coefficients<T: Linear>(
+        &self,
+        nb: &Neighbours<D>,
+        i: usize,
+        values: &[T],
+        out: &mut [T],
+    ) {
+        let m = self.terms();
+        out[..m].iter_mut().for_each(|o| *o = T::zero());
+        for (slot, &j) in nb.slots(i).zip(nb.of(i)) {
+            let v = &values[j as usize];
+            for (o, bt) in out[..m].iter_mut().zip(self.column(slot)) {
+                o.axpy(*bt, v);
+            }
+        }
+    }
+
+    /// Fit coefficients of every particle, `m` per particle, in parallel.
+    pub fn all_coefficients<T: Linear>(&self, nb: &Neighbours<D>, values: &[T]) -> Vec<T> {
+        let m = self.terms();
+        let mut out = vec![T::zero(); nb.len() * m];
+        out.par_chunks_mut(m)
+            .enumerate()
+            .for_each(|(i, a)| self.coefficients(nb, i, values, a));
+        out
+    }
+
+    /// The derivative `∂^alpha` of particle i's fit at `x_i + offset`, given its
+    /// coefficients `a_i` (eqs. 19-24); `alpha = [0; D]` is the reconstruction itself.
+    pub fn evaluate<T: Linear>(
+        &self,
+        i: usize,
+        coeffs: &[T],
+        offset: &Point<D>,
+        alpha: [u8; D],
+    ) -> T {
+        let m = self.terms();
+        let h = self.h[i];
+        let xi: Point<D> = std::array::from_fn(|d| offset[d] / h);
+        let mut p = [0.0; MAX_TERMS];
+        self.basis.eval_derivative(&xi, alpha, &mut p[..m]);
+        let order: i32 = alpha.iter().map(|&a| a as i32).sum();
+        let scale = h.powi(-order);
+        let mut v = T::zero();
+        for (pt, a) in p[..m].iter().zip(coeffs) {
+            v.axpy(pt * scale, a);
+        }
+        v
+    }
+}
+
+/// Fills the columns of `B_i` for one particle. On failure returns the basis
+/// term whose pivot vanished, the relative pivot and the weighted neighbour count.
+fn build_particle<const D: usize>(
+    basis: &Basis<D>,
+    weight: Weight,
+    separations: &[Point<D>],
+    h: f64,
+    out: &mut [f64],
+) -> std::result::Result<(), (usize, f64, usize)> {
+    let m = basis.len();
+    let mut moments = [[0.0; MAX_TERMS]; MAX_TERMS];
+    let mut weighted = 0;
+    for (k, s) in separations.iter().enumerate() {
+        let xi: Point<D> = std::array::from_fn(|d| s[d] / h);
+        let q = xi.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let w = weight.eval(q);
+        let col = &mut out[k * m..(k + 1) * m];
+        basis.eval(&xi, col);
+        if w > 0.0 {
+            weighted += 1;
+        }
+        for r in 0..m {
+            for c in 0..=r {
+                moments[r][c] += w * col[r] * col[c];
+            }
+        }
+        // Keep w p_j in the column until the solve below.
+        col.iter_mut().for_each(|v| *v *= w);
+    }
+    let factor = cholesky(&mut moments, m).map_err(|(term, pivot)| (term, pivot, weighted))?;
+    for k in 0..separations.len() {
+        solve_in_place(&factor, m, &mut out[k * m..(k + 1) * m]);
+    }
+    Ok(())
+}
+
+/// In-place Cholesky `M = L Lᵀ` of the lower triangle; fails on a relative
+/// pivot below [`MIN_RELATIVE_PIVOT`].
+fn cholesky(
+    a: &mut [[f64; MAX_TERMS]; MAX_TERMS],
+    m: usize,
+) -> std::result::Result<&[[f64; MAX_TERMS]; MAX_TERMS], (usize, f64)> {
+    for j in 0..m {
+        let diag = a[j][j];
+        let mut d = diag;
+        for k in 0..j {
+            d -= a[j][k] * a[j][k];
+        }
+        let relative = if diag > 0.0 { d / diag } else { 0.0 };
+        if !(relative > MIN_RELATIVE_PIVOT) {
+            return Err((j, relative));
+        }
+        let l = d.sqrt();
+        a[j][j] = l;
+        for i in (j + 1)..m {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= a[i][k] * a[j][k];
+            }
+            a[i][j] = s / l;
+        }
+    }
+    Ok(a)
+}
+
+/// Solves `L Lᵀ x = b` in place.
+#[inline]
+fn solve_in_place(l: &[[f64; MAX_TERMS]; MAX_TERMS], m: usize, b: &mut [f64]) {
+    for i in 0..m {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * b[k];
+        }
+        b[i] = s / l[i][i];
+    }
+    for i in (0..m).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..m {
+            s -= l[k][i] * b[k];
+        }
+        b[i] = s / l[i][i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloud::Domain;
+
+    /// A polynomial of total degree `degree` with fixed, unequal coefficients,
+    /// and its derivative `∂^alpha`, evaluated at x.
+    fn poly<const D: usize>(basis: &Basis<D>, x: &Point<D>, alpha: [u8; D]) -> f64 {
+        let mut p = [0.0; MAX_TERMS];
+        basis.eval_derivative(x, alpha, &mut p[..basis.len()]);
+        p[..basis.len()]
+            .iter()
+            .enumerate()
+            .map(|(t, v)| (0.7 + 0.31 * t as f64) * v)
+            .sum()
+    }
+
+    fn check_reproduction<const D: usize>(cloud: &Cloud<D>, degree: usize) {
+        let nb = Neighbours::search(cloud).unwrap();
+        let basis = Basis::<D>::new(degree).unwrap();
+        let ops = MlsOperators::build(cloud, &nb, basis.clone(), Weight::CubicSpline).unwrap();
+        // Non-periodic polynomial sampled at the (unwrapped) positions.
+        let values: Vec<f64> = cloud.x.iter().map(|x| poly(&basis, x, [0; D])).collect();
+        let coeffs = ops.all_coefficients(&nb, &values);
+        let m = ops.terms();
+        let mut worst: f64 = 0.0;
+        for i in 0..cloud.len() {
+            let a = &coeffs[i * m..(i + 1) * m];
+            // Round-off in a derivative of order r scales as max|f| / h^r:
+            // errors are relative to that natural magnitude.
+            let f_max = nb
+                .of(i)
+                .iter()
+                .map(|&j| values[j as usize].abs())
+                .fold(1.0, f64::max);
+            for s in nb.separations(i) {
+                let offset: Point<D> = std::array::from_fn(|d| 0.5 * s[d]);
+                let x: Point<D> = std::array::from_fn(|d| cloud.x[i][d] + offset[d]);
+                for alpha in basis.exponents() {
+                    let exact = poly(&basis, &x, *alpha);
+                    let got = ops.evaluate(i, a, &offset, *alpha);
+                    let r: i32 = alpha.iter().map(|&a| a as i32).sum();
+                    let scale = (1.0 + exact.abs()).max(f_max * cloud.h[i].powi(-r));
+                    worst = worst.max((got - exact).abs() / scale);
+                }
+            }
+        }
+        assert!(
+            worst < 1e-10,
+            "D = {D}, degree {degree}: relative error {worst:e}"
+        );
+    }
+
+    #[test]
+    fn reproduces_polynomials_of_the_basis_degree_exactly() {
+        for degree in 1..=3 {
+            let d1 = Domain::new([0.0], [2.0], [false]).unwrap();
+            check_reproduction(&Cloud::jittered(d1, [40], 2.0, 0.4, 11).unwrap(), degree);
+            let d2 = Domain::new([0.0; 2], [1.0; 2], [false; 2]).unwrap();
+            check_reproduction(
+                &Cloud::jittered(d2, [12, 12], 2.0, 0.4, 12).unwrap(),
+                degree,
+            );
+            let d3 = Domain::new([0.0; 3], [1.0; 3], [false; 3]).unwrap();
+            check_reproduction(
+                &Cloud::jittered(d3, [7, 7, 7], 2.0, 0.3, 13).unwrap(),
+                degree,
+            );
+        }
+    }
+
+    #[test]
+    fn partition_of_unity_and_nullity_hold_near_boundaries() {
+        let d2 = Domain::new([0.0; 2], [1.0; 2], [false, true]).unwrap();
+        let cloud = Cloud::jittered(d2, [16, 16], 1.5, 0.5, 5).unwrap();
+        let nb = Neighbours::search(&cloud).unwrap();
+        let ops =
+            MlsOperators::build(&cloud, &nb, Basis::new(2).unwrap(), Weight::CubicSpline).unwrap();
+        for i in 0..cloud.len() {
+            let unity: f64 = nb.slots(i).map(|s| ops.column(s)[0]).sum();
+            assert!((unity - 1.0).abs() < 1e-12, "particle {i}: sum N = {unity}");
+            let mut null = [0.0; 2];
+            for s in nb.slots(i) {
+                let g = ops.gradient_weight(i, s);
+                null[0] += g[0] * cloud.h[i];
+                null[1] += g[1] * cloud.h[i];
+            }
+            assert!(
+                null[0].abs() < 1e-12 && null[1].abs() < 1e-12,
+                "particle {i}: {null:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn too_few_neighbours_is_an_error_naming_the_particle() {
+        let d1 = Domain::new([0.0], [4.0], [false]).unwrap();
+        let cloud = Cloud::lattice(d1, [32], 0.6).unwrap();
+        let nb = Neighbours::search(&cloud).unwrap();
+        let err = MlsOperators::build(&cloud, &nb, Basis::new(2).unwrap(), Weight::CubicSpline)
+            .unwrap_err();
+        match &err {
+            SolverError::SingularMoments {
+                particle,
+                basis_terms,
+                ..
+            } => {
+                assert_eq!(*particle, 0);
+                assert_eq!(*basis_terms, 3);
+            }
+            other => panic!("unexpected error {other:?}"),
+        }
+        let text = err.to_string();
+        assert!(
+            text.contains("particle 0") && text.contains("neighbours"),
+            "{text}"
+        );
+    }
+}
