@@ -1,0 +1,387 @@
+//! The semi-discrete SPH-MLS scheme of eq. (10) for the Euler part:
+//! area vectors `A_ij`, MLS-reconstructed Riemann states at the midpoints
+//! (eq. 16), the numerical flux (eqs. 14-15), and the volume rate of the ALE
+//! transport (DESIGN.md 2.3).
+
+use crate::cloud::{Cloud, Point};
+use crate::error::{Result, SolverError};
+use crate::linear::Linear;
+use crate::mls::{Basis, MlsOperators, Weight, MAX_TERMS};
+use crate::neighbours::Neighbours;
+use crate::physics::{normal_flux, IdealGas, Primitive, RiemannSolver, State};
+use rayon::prelude::*;
+
+/// How the area vector `A_ij` of a pair is formed (DESIGN.md 2.2b).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AreaForm {
+    /// The paper's `A_ij = V_i g_ij - V_j g_ji` (eq. 7; antisymmetric, so the
+    /// flux sum is pairwise conservative).
+    #[default]
+    Symmetric,
+    /// The collocation (Finite Point Method) limit `A_ij = 2 V_i g_ij`:
+    /// consistent on any cloud but not pairwise conservative.
+    Strong,
+}
+
+impl AreaForm {
+    /// Parses `symmetric` or `strong`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "symmetric" => Some(Self::Symmetric),
+            "strong" => Some(Self::Strong),
+            _ => None,
+        }
+    }
+
+    /// The name [`AreaForm::from_name`] accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Symmetric => "symmetric",
+            Self::Strong => "strong",
+        }
+    }
+}
+
+/// Which variables the MLS fits reconstruct at the midpoints (eq. 16).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Reconstruction {
+    /// Conservative variables (rho, rho u, rho E), as in the paper.
+    #[default]
+    Conservative,
+    /// Primitive variables (rho, u, p).
+    Primitive,
+}
+
+impl Reconstruction {
+    /// Parses `conservative` or `primitive`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "conservative" => Some(Self::Conservative),
+            "primitive" => Some(Self::Primitive),
+            _ => None,
+        }
+    }
+
+    /// The name [`Reconstruction::from_name`] accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Conservative => "conservative",
+            Self::Primitive => "primitive",
+        }
+    }
+}
+
+/// The discretisation choices of the scheme.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SchemeOptions {
+    /// MLS basis degree k (1, 2 or 3; the paper uses 2).
+    pub degree: usize,
+    pub weight: Weight,
+    pub area: AreaForm,
+    pub reconstruction: Reconstruction,
+    pub riemann: RiemannSolver,
+    pub gas: IdealGas,
+}
+
+impl Default for SchemeOptions {
+    /// The paper's scheme: quadratic basis, symmetric area, conservative
+    /// reconstruction, Rusanov flux, air.
+    fn default() -> Self {
+        Self {
+            degree: 2,
+            weight: Weight::CubicSpline,
+            area: AreaForm::Symmetric,
+            reconstruction: Reconstruction::Conservative,
+            riemann: RiemannSolver::Rusanov,
+            gas: IdealGas::default(),
+        }
+    }
+}
+
+/// Everything that depends on the particle positions only: neighbour lists,
+/// MLS operators, and the interaction pairs with their area vectors.
+#[derive(Clone, Debug)]
+pub struct Geometry<const D: usize> {
+    pub neighbours: Neighbours<D>,
+    pub operators: MlsOperators<D>,
+    /// `pair_offsets[i]..pair_offsets[i + 1]`: the pairs of particle i (j != i
+    /// with `A_ij != 0`: j in i's support or i in j's, sorted by j).
+    pair_offsets: Vec<usize>,
+    pair_index: Vec<u32>,
+    pair_separation: Vec<Point<D>>,
+    pair_area: Vec<Point<D>>,
+    /// `sum_j A_ij`, zero on a lattice; multiplies `F_H(U_i, w_i)` in eq. (10).
+    area_sum: Vec<Point<D>>,
+}
+
+impl<const D: usize> Geometry<D> {
+    /// Searches neighbours, builds the MLS operators and the area vectors.
+    pub fn build(cloud: &Cloud<D>, options: &SchemeOptions) -> Result<Self> {
+        let neighbours = Neighbours::search(cloud)?;
+        let operators = MlsOperators::build(
+            cloud,
+            &neighbours,
+            Basis::new(options.degree)?,
+            options.weight,
+        )?;
+        let n = cloud.len();
+        // Pairs where i lies in j's support but not j in i's: seen from j's list.
+        let mut reverse_only: Vec<Vec<(u32, Point<D>)>> = vec![Vec::new(); n];
+        for j in 0..n {
+            for (&i, s) in neighbours.of(j).iter().zip(neighbours.separations(j)) {
+                let i = i as usize;
+                if i != j && neighbours.find(i, j).is_none() {
+                    reverse_only[i].push((j as u32, std::array::from_fn(|d| -s[d])));
+                }
+            }
+        }
+        let lists: Vec<Vec<(u32, Point<D>, Point<D>)>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let mut list = Vec::with_capacity(neighbours.count(i) + reverse_only[i].len());
+                let direct = neighbours
+                    .slots(i)
+                    .zip(neighbours.of(i))
+                    .zip(neighbours.separations(i));
+                let candidates = direct
+                    .map(|((slot, &j), s)| (j, *s, Some(slot)))
+                    .chain(reverse_only[i].iter().map(|(j, s)| (*j, *s, None)));
+                for (j, s, slot_ij) in candidates {
+                    let ju = j as usize;
+                    if ju == i {
+                        continue;
+                    }
+                    let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
+                    let area: Point<D> = match options.area {
+                        AreaForm::Symmetric => {
+                            let g_ji = neighbours
+                                .find(ju, i)
+                                .map_or([0.0; D], |k| operators.gradient_weight(ju, k));
+                            std::array::from_fn(|d| {
+                                cloud.volume[i] * g_ij[d] - cloud.volume[ju] * g_ji[d]
+                            })
+                        }
+                        AreaForm::Strong => {
+                            std::array::from_fn(|d| 2.0 * cloud.volume[i] * g_ij[d])
+                        }
+                    };
+                    if area.iter().any(|a| *a != 0.0) {
+                        list.push((j, s, area));
+                    }
+                }
+                list.sort_by_key(|p| p.0);
+                list
+            })
+            .collect();
+        let mut pair_offsets = Vec::with_capacity(n + 1);
+        pair_offsets.push(0);
+        let total: usize = lists.iter().map(Vec::len).sum();
+        let mut pair_index = Vec::with_capacity(total);
+        let mut pair_separation = Vec::with_capacity(total);
+        let mut pair_area = Vec::with_capacity(total);
+        let mut area_sum = Vec::with_capacity(n);
+        for list in lists {
+            let mut sum = [0.0; D];
+            for (j, s, a) in list {
+                pair_index.push(j);
+                pair_separation.push(s);
+                pair_area.push(a);
+                for d in 0..D {
+                    sum[d] += a[d];
+                }
+            }
+            area_sum.push(sum);
+            pair_offsets.push(pair_index.len());
+        }
+        Ok(Self {
+            neighbours,
+            operators,
+            pair_offsets,
+            pair_index,
+            pair_separation,
+            pair_area,
+            area_sum,
+        })
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.area_sum.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.area_sum.is_empty()
+    }
+
+    /// The interaction partners j of particle i.
+    pub fn pairs(&self, i: usize) -> &[u32] {
+        &self.pair_index[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    }
+
+    /// `A_ij` for each partner of particle i, in the order of [`Geometry::pairs`].
+    pub fn areas(&self, i: usize) -> &[Point<D>] {
+        &self.pair_area[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    }
+
+    /// `x_j - x_i` for each partner of particle i.
+    pub fn separations(&self, i: usize) -> &[Point<D>] {
+        &self.pair_separation[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    }
+
+    /// `sum_j A_ij` of particle i.
+    pub fn area_sum(&self, i: usize) -> Point<D> {
+        self.area_sum[i]
+    }
+
+    /// Total number of directed pairs.
+    pub fn pair_count(&self) -> usize {
+        self.pair_index.len()
+    }
+}
+
+/// Time derivatives of the evolved quantities of every particle.
+#[derive(Clone, Debug)]
+pub struct Rates<const D: usize> {
+    /// `d(V_i U_i)/dt`.
+    pub conserved: Vec<State<D>>,
+    /// `dV_i/dt`.
+    pub volume: Vec<f64>,
+}
+
+impl<const D: usize> Rates<D> {
+    /// Zero rates for n particles.
+    pub fn zeros(n: usize) -> Self {
+        Self {
+            conserved: vec![State::zero(); n],
+            volume: vec![0.0; n],
+        }
+    }
+}
+
+/// The MLS fit coefficients of the reconstructed variables, m per particle.
+enum Fits<const D: usize> {
+    Conservative(Vec<State<D>>),
+    Primitive(Vec<Primitive<D>>),
+}
+
+/// Evaluates eq. (10) without viscous and source terms:
+/// `d(V_i U_i)/dt = - sum_j [G_ij - F_H(U_i, w_i)] . A_ij` and
+/// `dV_i/dt = sum_j (w_ij - w_i) . A_ij`, with `w_ij = (w_i + w_j)/2`.
+/// Gather form: each particle sums over its own pairs, in a fixed order, so
+/// the result does not depend on the number of threads.
+pub fn residual<const D: usize>(
+    options: &SchemeOptions,
+    geometry: &Geometry<D>,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    transport: &[Point<D>],
+    rates: &mut Rates<D>,
+) {
+    let gas = options.gas;
+    let ops = &geometry.operators;
+    let nb = &geometry.neighbours;
+    let m = ops.terms();
+    let fits = match options.reconstruction {
+        Reconstruction::Conservative => Fits::Conservative(ops.all_coefficients(nb, states)),
+        Reconstruction::Primitive => {
+            let prims: Vec<Primitive<D>> = states.iter().map(|u| gas.primitive(u)).collect();
+            Fits::Primitive(ops.all_coefficients(nb, &prims))
+        }
+    };
+    let basis = ops.basis();
+    let reconstruct = |i: usize, offset: &Point<D>| -> State<D> {
+        let inv_h = 1.0 / cloud.h[i];
+        let xi: Point<D> = std::array::from_fn(|d| offset[d] * inv_h);
+        let mut p = [0.0; MAX_TERMS];
+        basis.eval(&xi, &mut p[..m]);
+        match &fits {
+            Fits::Conservative(a) => combine(&p[..m], &a[i * m..(i + 1) * m]),
+            Fits::Primitive(a) => gas.conservative(&combine(&p[..m], &a[i * m..(i + 1) * m])),
+        }
+    };
+    rates
+        .conserved
+        .par_iter_mut()
+        .zip(rates.volume.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (rate, vol_rate))| {
+            let wi = transport[i];
+            let mut acc = State::zero();
+            let mut dv = 0.0;
+            for ((&j, s), a) in geometry
+                .pairs(i)
+                .iter()
+                .zip(geometry.separations(i))
+                .zip(geometry.areas(i))
+            {
+                let j = j as usize;
+                let half: Point<D> = std::array::from_fn(|d| 0.5 * s[d]);
+                let minus_half: Point<D> = std::array::from_fn(|d| -0.5 * s[d]);
+                let left = reconstruct(i, &half);
+                let right = reconstruct(j, &minus_half);
+                let norm = a.iter().map(|c| c * c).sum::<f64>().sqrt();
+                let n: Point<D> = std::array::from_fn(|d| a[d] / norm);
+                let wij: Point<D> = std::array::from_fn(|d| 0.5 * (wi[d] + transport[j][d]));
+                let w_n: f64 = (0..D).map(|d| wij[d] * n[d]).sum();
+                let g = options.riemann.flux(&gas, &left, &right, &n, w_n);
+                acc.axpy(-norm, &g);
+                dv += (0..D).map(|d| (wij[d] - wi[d]) * a[d]).sum::<f64>();
+            }
+            let sum = geometry.area_sum(i);
+            let w_sum: f64 = (0..D).map(|d| wi[d] * sum[d]).sum();
+            let own = normal_flux(&states[i], &gas.primitive(&states[i]), &sum, w_sum);
+            acc.axpy(1.0, &own);
+            *rate = acc;
+            *vol_rate = dv;
+        });
+}
+
+#[inline(always)]
+fn combine<T: Linear>(p: &[f64], coeffs: &[T]) -> T {
+    let mut v = T::zero();
+    for (pt, a) in p.iter().zip(coeffs) {
+        v.axpy(*pt, a);
+    }
+    v
+}
+
+/// Checks a state for the physical range; the error names the particle.
+pub fn check_state<const D: usize>(
+    gas: &IdealGas,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    step: usize,
+    time: f64,
+) -> Result<()> {
+    for (i, u) in states.iter().enumerate() {
+        let bad = |field: &'static str, value: f64| SolverError::NonPhysicalState {
+            step,
+            time,
+            particle: i,
+            position: cloud.x[i].to_vec(),
+            field,
+            value,
+            state: u.to_vec(),
+        };
+        if !u.is_finite() {
+            let value = u
+                .to_vec()
+                .into_iter()
+                .find(|v| !v.is_finite())
+                .unwrap_or(f64::NAN);
+            return Err(bad("state", value));
+        }
+        if !(u.rho > 0.0) {
+            return Err(bad("density", u.rho));
+        }
+        let p = gas.pressure(u);
+        if !(p > 0.0) {
+            return Err(bad("pressure", p));
+        }
+        if !(cloud.volume[i] > 0.0 && cloud.volume[i].is_finite()) {
+            return Err(bad("volume", cloud.volume[i]));
+        }
+    }
+    Ok(())
+}

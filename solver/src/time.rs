@@ -1,0 +1,189 @@
+//! Time integration: third-order SSP Runge-Kutta (Gottlieb-Shu, the paper's
+//! ref. [39]) on `(V U, V, x)` (DESIGN.md 2.4), with the CFL time step.
+
+use crate::ale::Transport;
+use crate::cloud::{Cloud, Point};
+use crate::error::{Result, SolverError};
+use crate::physics::State;
+use crate::scheme::{check_state, residual, Geometry, Rates, SchemeOptions};
+
+/// A running simulation: the cloud, the state of every particle, and the
+/// geometry built on the current positions.
+#[derive(Clone, Debug)]
+pub struct Simulation<const D: usize> {
+    pub options: SchemeOptions,
+    pub transport: Transport<D>,
+    pub cloud: Cloud<D>,
+    /// Conservative state U_i of each particle.
+    pub states: Vec<State<D>>,
+    pub time: f64,
+    pub steps: usize,
+    geometry: Geometry<D>,
+}
+
+/// The SSP-RK3 stages as `U^(k) = a U^n + b (U^(k-1) + dt L(U^(k-1)))`.
+const STAGES: [(f64, f64); 3] = [(0.0, 1.0), (0.75, 0.25), (1.0 / 3.0, 2.0 / 3.0)];
+
+impl<const D: usize> Simulation<D> {
+    /// A simulation of `states` on `cloud`; the initial state is checked.
+    pub fn new(
+        cloud: Cloud<D>,
+        states: Vec<State<D>>,
+        options: SchemeOptions,
+        transport: Transport<D>,
+    ) -> Result<Self> {
+        if states.len() != cloud.len() {
+            return Err(SolverError::invalid(
+                "states",
+                states.len(),
+                format!(
+                    "one state per particle is needed ({} particles)",
+                    cloud.len()
+                ),
+            ));
+        }
+        check_state(&options.gas, &cloud, &states, 0, 0.0)?;
+        let geometry = Geometry::build(&cloud, &options)?;
+        Ok(Self {
+            options,
+            transport,
+            cloud,
+            states,
+            time: 0.0,
+            steps: 0,
+            geometry,
+        })
+    }
+
+    /// The geometry (neighbours, MLS operators, areas) of the current positions.
+    pub fn geometry(&self) -> &Geometry<D> {
+        &self.geometry
+    }
+
+    /// The convective time step `CFL min_i dx_i / (|u_i - w_i| + c_i)`,
+    /// `dx_i = V_i^(1/D)` (DESIGN.md 2.4).
+    pub fn stable_dt(&self, cfl: f64) -> f64 {
+        let gas = &self.options.gas;
+        let w = self
+            .transport
+            .velocities(&self.cloud, &self.states, self.time);
+        let mut dt = f64::INFINITY;
+        for (i, u) in self.states.iter().enumerate() {
+            let prim = gas.primitive(u);
+            let rel: f64 = (0..D)
+                .map(|d| (prim.u[d] - w[i][d]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let speed = rel + gas.sound_speed(&prim);
+            dt = dt.min(self.cloud.spacing(i) / speed);
+        }
+        cfl * dt
+    }
+
+    /// The rates of eq. (10) at the current state, with the transport velocities.
+    pub fn rates(&self) -> (Rates<D>, Vec<Point<D>>) {
+        let w = self
+            .transport
+            .velocities(&self.cloud, &self.states, self.time);
+        let mut rates = Rates::zeros(self.cloud.len());
+        residual(
+            &self.options,
+            &self.geometry,
+            &self.cloud,
+            &self.states,
+            &w,
+            &mut rates,
+        );
+        (rates, w)
+    }
+
+    /// Advances one SSP-RK3 step of size dt. On error the simulation keeps
+    /// the state it had before the step.
+    pub fn step(&mut self, dt: f64) -> Result<()> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(SolverError::invalid(
+                "dt",
+                dt,
+                "the time step must be positive and finite",
+            ));
+        }
+        let start_cloud = self.cloud.clone();
+        let start_q: Vec<State<D>> = self
+            .states
+            .iter()
+            .zip(&start_cloud.volume)
+            .map(|(u, v)| u.scaled(*v))
+            .collect();
+        let start_time = self.time;
+        let mut stage = self.clone();
+        // Unwrapped displacement of each particle from its start position.
+        let mut displacement = vec![[0.0; D]; self.cloud.len()];
+        let stage_times = [0.0, 1.0, 0.5];
+        for (k, &(a, b)) in STAGES.iter().enumerate() {
+            stage.time = start_time + stage_times[k] * dt;
+            let (rates, w) = stage.rates();
+            let n = stage.cloud.len();
+            let mut states = Vec::with_capacity(n);
+            let mut volume = Vec::with_capacity(n);
+            for i in 0..n {
+                let v_prev = stage.cloud.volume[i];
+                let mut q = stage.states[i].scaled(v_prev);
+                crate::linear::Linear::axpy(&mut q, dt, &rates.conserved[i]);
+                let mut q_new = start_q[i].scaled(a);
+                crate::linear::Linear::axpy(&mut q_new, b, &q);
+                let v_new = a * start_cloud.volume[i] + b * (v_prev + dt * rates.volume[i]);
+                volume.push(v_new);
+                states.push(q_new.scaled(1.0 / v_new));
+                for d in 0..D {
+                    displacement[i][d] = b * (displacement[i][d] + dt * w[i][d]);
+                }
+            }
+            let mut cloud = stage.cloud.clone();
+            cloud.volume = volume;
+            cloud.update_smoothing_lengths();
+            if self.transport.moves() {
+                cloud.x = start_cloud
+                    .x
+                    .iter()
+                    .zip(&displacement)
+                    .map(|(x, s)| cloud.domain.wrap(&std::array::from_fn(|d| x[d] + s[d])))
+                    .collect();
+            }
+            check_state(
+                &self.options.gas,
+                &cloud,
+                &states,
+                self.steps + 1,
+                stage.time,
+            )?;
+            if self.transport.moves() {
+                stage.geometry = Geometry::build(&cloud, &self.options)?;
+            }
+            stage.cloud = cloud;
+            stage.states = states;
+        }
+        stage.time = start_time + dt;
+        stage.steps = self.steps + 1;
+        *self = stage;
+        Ok(())
+    }
+
+    /// Advances to `t_end` with CFL time steps (the last one shortened to land
+    /// on t_end), calling `observe` after every step.
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        cfl: f64,
+        mut observe: impl FnMut(&Self),
+    ) -> Result<()> {
+        if !(cfl > 0.0 && cfl.is_finite()) {
+            return Err(SolverError::invalid("cfl", cfl, "must be positive"));
+        }
+        while self.time < t_end * (1.0 - 1e-12) {
+            let dt = self.stable_dt(cfl).min(t_end - self.time);
+            self.step(dt)?;
+            observe(self);
+        }
+        Ok(())
+    }
+}
