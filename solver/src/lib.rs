@@ -9,6 +9,7 @@ pub mod ale;
 pub mod cloud;
 pub mod diagnostics;
 pub mod error;
+pub mod io;
 pub mod linear;
 pub mod mls;
 pub mod neighbours;

@@ -110,6 +110,9 @@ pub struct Geometry<const D: usize> {
     pair_index: Vec<u32>,
     pair_separation: Vec<Point<D>>,
     pair_area: Vec<Point<D>>,
+    /// `n_ij = A_ij / |A_ij|` and `|A_ij|`.
+    pair_normal: Vec<Point<D>>,
+    pair_magnitude: Vec<f64>,
     /// `sum_j A_ij`, zero on a lattice; multiplies `F_H(U_i, w_i)` in eq. (10).
     area_sum: Vec<Point<D>>,
 }
@@ -179,6 +182,8 @@ impl<const D: usize> Geometry<D> {
         let mut pair_index = Vec::with_capacity(total);
         let mut pair_separation = Vec::with_capacity(total);
         let mut pair_area = Vec::with_capacity(total);
+        let mut pair_normal = Vec::with_capacity(total);
+        let mut pair_magnitude = Vec::with_capacity(total);
         let mut area_sum = Vec::with_capacity(n);
         for list in lists {
             let mut sum = [0.0; D];
@@ -186,6 +191,9 @@ impl<const D: usize> Geometry<D> {
                 pair_index.push(j);
                 pair_separation.push(s);
                 pair_area.push(a);
+                let norm = a.iter().map(|c| c * c).sum::<f64>().sqrt();
+                pair_normal.push(std::array::from_fn(|d| a[d] / norm));
+                pair_magnitude.push(norm);
                 for d in 0..D {
                     sum[d] += a[d];
                 }
@@ -200,6 +208,8 @@ impl<const D: usize> Geometry<D> {
             pair_index,
             pair_separation,
             pair_area,
+            pair_normal,
+            pair_magnitude,
             area_sum,
         })
     }
@@ -259,12 +269,6 @@ impl<const D: usize> Rates<D> {
     }
 }
 
-/// The MLS fit coefficients of the reconstructed variables, m per particle.
-enum Fits<const D: usize> {
-    Conservative(Vec<State<D>>),
-    Primitive(Vec<Primitive<D>>),
-}
-
 /// Evaluates eq. (10) without viscous and source terms:
 /// `d(V_i U_i)/dt = - sum_j [G_ij - F_H(U_i, w_i)] . A_ij` and
 /// `dV_i/dt = sum_j (w_ij - w_i) . A_ij`, with `w_ij = (w_i + w_j)/2`.
@@ -278,26 +282,56 @@ pub fn residual<const D: usize>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
+    // Fixed-size fits for every basis size, so the hot loop has no dynamic bounds.
+    match geometry.operators.terms() {
+        2 => residual_fixed::<D, 2>(options, geometry, cloud, states, transport, rates),
+        3 => residual_fixed::<D, 3>(options, geometry, cloud, states, transport, rates),
+        4 => residual_fixed::<D, 4>(options, geometry, cloud, states, transport, rates),
+        6 => residual_fixed::<D, 6>(options, geometry, cloud, states, transport, rates),
+        10 => residual_fixed::<D, 10>(options, geometry, cloud, states, transport, rates),
+        _ => residual_fixed::<D, MAX_TERMS>(options, geometry, cloud, states, transport, rates),
+    }
+}
+
+/// MLS fit coefficients of every particle for the reconstructed variables.
+fn fits<const D: usize, const M: usize, T: Linear>(
+    geometry: &Geometry<D>,
+    values: &[T],
+) -> Vec<[T; M]> {
+    let mut out = vec![[T::zero(); M]; values.len()];
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        geometry
+            .operators
+            .coefficients(&geometry.neighbours, i, values, a)
+    });
+    out
+}
+
+fn residual_fixed<const D: usize, const M: usize>(
+    options: &SchemeOptions,
+    geometry: &Geometry<D>,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    transport: &[Point<D>],
+    rates: &mut Rates<D>,
+) {
     let gas = options.gas;
-    let ops = &geometry.operators;
-    let nb = &geometry.neighbours;
-    let m = ops.terms();
-    let fits = match options.reconstruction {
-        Reconstruction::Conservative => Fits::Conservative(ops.all_coefficients(nb, states)),
+    let basis = geometry.operators.basis();
+    debug_assert!(basis.len() == M);
+    let mut parity = [1.0; M];
+    parity.copy_from_slice(&basis.parity());
+    let (conservative, primitive) = match options.reconstruction {
+        Reconstruction::Conservative => (fits::<D, M, State<D>>(geometry, states), Vec::new()),
         Reconstruction::Primitive => {
             let prims: Vec<Primitive<D>> = states.iter().map(|u| gas.primitive(u)).collect();
-            Fits::Primitive(ops.all_coefficients(nb, &prims))
+            (Vec::new(), fits::<D, M, Primitive<D>>(geometry, &prims))
         }
     };
-    let basis = ops.basis();
-    let reconstruct = |i: usize, offset: &Point<D>| -> State<D> {
-        let inv_h = 1.0 / cloud.h[i];
-        let xi: Point<D> = std::array::from_fn(|d| offset[d] * inv_h);
-        let mut p = [0.0; MAX_TERMS];
-        basis.eval(&xi, &mut p[..m]);
-        match &fits {
-            Fits::Conservative(a) => combine(&p[..m], &a[i * m..(i + 1) * m]),
-            Fits::Primitive(a) => gas.conservative(&combine(&p[..m], &a[i * m..(i + 1) * m])),
+    // The state of particle k's fit where the basis takes the values p.
+    let state_from = |k: usize, p: &[f64; M]| -> State<D> {
+        match options.reconstruction {
+            Reconstruction::Conservative => combine(p, &conservative[k]),
+            Reconstruction::Primitive => gas.conservative(&combine(p, &primitive[k])),
         }
     };
     rates
@@ -306,29 +340,45 @@ pub fn residual<const D: usize>(
         .zip(rates.volume.par_iter_mut())
         .enumerate()
         .for_each(|(i, (rate, vol_rate))| {
+            let range = geometry.pair_offsets[i]..geometry.pair_offsets[i + 1];
             let wi = transport[i];
+            let hi = cloud.h[i];
             let mut acc = State::zero();
             let mut dv = 0.0;
-            for ((&j, s), a) in geometry
-                .pairs(i)
-                .iter()
-                .zip(geometry.separations(i))
-                .zip(geometry.areas(i))
-            {
-                let j = j as usize;
-                let half: Point<D> = std::array::from_fn(|d| 0.5 * s[d]);
-                let minus_half: Point<D> = std::array::from_fn(|d| -0.5 * s[d]);
-                let left = reconstruct(i, &half);
-                let right = reconstruct(j, &minus_half);
-                let norm = a.iter().map(|c| c * c).sum::<f64>().sqrt();
-                let n: Point<D> = std::array::from_fn(|d| a[d] / norm);
-                let wij: Point<D> = std::array::from_fn(|d| 0.5 * (wi[d] + transport[j][d]));
-                let w_n: f64 = (0..D).map(|d| wij[d] * n[d]).sum();
-                let g = options.riemann.flux(&gas, &left, &right, &n, w_n);
+            for k in range {
+                let j = geometry.pair_index[k] as usize;
+                let s = &geometry.pair_separation[k];
+                let n = &geometry.pair_normal[k];
+                let norm = geometry.pair_magnitude[k];
+                // Basis at the midpoint in i's scaled coordinates; j's are the
+                // mirror image when h_j = h_i (eq. 16).
+                let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+                let mut p = [0.0; M];
+                basis.eval(&xi, &mut p);
+                let hj = cloud.h[j];
+                let q: [f64; M] = if hj == hi {
+                    std::array::from_fn(|t| parity[t] * p[t])
+                } else {
+                    let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+                    let mut q = [0.0; M];
+                    basis.eval(&xj, &mut q);
+                    q
+                };
+                let left = state_from(i, &p);
+                let right = state_from(j, &q);
+                let wj = &transport[j];
+                let mut w_n = 0.0;
+                let mut dw_n = 0.0;
+                for d in 0..D {
+                    let wij = 0.5 * (wi[d] + wj[d]);
+                    w_n += wij * n[d];
+                    dw_n += (wij - wi[d]) * n[d];
+                }
+                let g = options.riemann.flux(&gas, &left, &right, n, w_n);
                 acc.axpy(-norm, &g);
-                dv += (0..D).map(|d| (wij[d] - wi[d]) * a[d]).sum::<f64>();
+                dv += norm * dw_n;
             }
-            let sum = geometry.area_sum(i);
+            let sum = geometry.area_sum[i];
             let w_sum: f64 = (0..D).map(|d| wi[d] * sum[d]).sum();
             let own = normal_flux(&states[i], &gas.primitive(&states[i]), &sum, w_sum);
             acc.axpy(1.0, &own);
@@ -338,10 +388,10 @@ pub fn residual<const D: usize>(
 }
 
 #[inline(always)]
-fn combine<T: Linear>(p: &[f64], coeffs: &[T]) -> T {
+fn combine<T: Linear, const M: usize>(p: &[f64; M], coeffs: &[T; M]) -> T {
     let mut v = T::zero();
-    for (pt, a) in p.iter().zip(coeffs) {
-        v.axpy(*pt, a);
+    for t in 0..M {
+        v.axpy(p[t], &coeffs[t]);
     }
     v
 }

@@ -4,6 +4,7 @@
 use crate::ale::Transport;
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
+use crate::linear::Linear;
 use crate::physics::State;
 use crate::scheme::{check_state, residual, Geometry, Rates, SchemeOptions};
 
@@ -107,64 +108,60 @@ impl<const D: usize> Simulation<D> {
                 "the time step must be positive and finite",
             ));
         }
-        let start_cloud = self.cloud.clone();
+        let n = self.cloud.len();
         let start_q: Vec<State<D>> = self
             .states
             .iter()
-            .zip(&start_cloud.volume)
+            .zip(&self.cloud.volume)
             .map(|(u, v)| u.scaled(*v))
             .collect();
-        let start_time = self.time;
-        let mut stage = self.clone();
+        let mut cloud = self.cloud.clone();
+        let mut states = self.states.clone();
+        let mut moved: Option<Geometry<D>> = None;
+        let mut rates = Rates::zeros(n);
         // Unwrapped displacement of each particle from its start position.
-        let mut displacement = vec![[0.0; D]; self.cloud.len()];
+        let mut displacement = vec![[0.0; D]; n];
         let stage_times = [0.0, 1.0, 0.5];
         for (k, &(a, b)) in STAGES.iter().enumerate() {
-            stage.time = start_time + stage_times[k] * dt;
-            let (rates, w) = stage.rates();
-            let n = stage.cloud.len();
-            let mut states = Vec::with_capacity(n);
-            let mut volume = Vec::with_capacity(n);
+            let time = self.time + stage_times[k] * dt;
+            let geometry = moved.as_ref().unwrap_or(&self.geometry);
+            let w = self.transport.velocities(&cloud, &states, time);
+            residual(&self.options, geometry, &cloud, &states, &w, &mut rates);
             for i in 0..n {
-                let v_prev = stage.cloud.volume[i];
-                let mut q = stage.states[i].scaled(v_prev);
-                crate::linear::Linear::axpy(&mut q, dt, &rates.conserved[i]);
+                let v_prev = cloud.volume[i];
+                let mut q = states[i].scaled(v_prev);
+                q.axpy(dt, &rates.conserved[i]);
                 let mut q_new = start_q[i].scaled(a);
-                crate::linear::Linear::axpy(&mut q_new, b, &q);
-                let v_new = a * start_cloud.volume[i] + b * (v_prev + dt * rates.volume[i]);
-                volume.push(v_new);
-                states.push(q_new.scaled(1.0 / v_new));
+                q_new.axpy(b, &q);
+                let v_new = a * self.cloud.volume[i] + b * (v_prev + dt * rates.volume[i]);
+                cloud.volume[i] = v_new;
+                states[i] = q_new.scaled(1.0 / v_new);
                 for d in 0..D {
                     displacement[i][d] = b * (displacement[i][d] + dt * w[i][d]);
                 }
             }
-            let mut cloud = stage.cloud.clone();
-            cloud.volume = volume;
             cloud.update_smoothing_lengths();
             if self.transport.moves() {
-                cloud.x = start_cloud
-                    .x
-                    .iter()
-                    .zip(&displacement)
-                    .map(|(x, s)| cloud.domain.wrap(&std::array::from_fn(|d| x[d] + s[d])))
-                    .collect();
+                for (i, x) in cloud.x.iter_mut().enumerate() {
+                    let start = self.cloud.x[i];
+                    *x = self
+                        .cloud
+                        .domain
+                        .wrap(&std::array::from_fn(|d| start[d] + displacement[i][d]));
+                }
             }
-            check_state(
-                &self.options.gas,
-                &cloud,
-                &states,
-                self.steps + 1,
-                stage.time,
-            )?;
+            check_state(&self.options.gas, &cloud, &states, self.steps + 1, time)?;
             if self.transport.moves() {
-                stage.geometry = Geometry::build(&cloud, &self.options)?;
+                moved = Some(Geometry::build(&cloud, &self.options)?);
             }
-            stage.cloud = cloud;
-            stage.states = states;
         }
-        stage.time = start_time + dt;
-        stage.steps = self.steps + 1;
-        *self = stage;
+        self.cloud = cloud;
+        self.states = states;
+        if let Some(g) = moved {
+            self.geometry = g;
+        }
+        self.time += dt;
+        self.steps += 1;
         Ok(())
     }
 

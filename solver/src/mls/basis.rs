@@ -57,17 +57,66 @@ impl<const D: usize> Basis<D> {
         &self.exponents
     }
 
-    /// Fills `out[..m]` with `p(xi)`.
-    #[inline]
+    /// Fills `out[..m]` with `p(xi)`, written out term by term in the order of
+    /// [`Basis::exponents`] (the hot path of every reconstruction).
+    #[inline(always)]
     pub fn eval(&self, xi: &[f64; D], out: &mut [f64]) {
-        let powers = self.powers(xi);
-        for (o, e) in out.iter_mut().zip(&self.exponents) {
-            let mut v = 1.0;
-            for d in 0..D {
-                v *= powers[d][e[d] as usize];
+        let a = xi[0];
+        let b = if D > 1 { xi[1 % D] } else { 0.0 };
+        let c = if D > 2 { xi[2 % D] } else { 0.0 };
+        match D {
+            1 => {
+                let terms = [1.0, a, a * a, a * a * a];
+                out[..=self.degree].copy_from_slice(&terms[..=self.degree]);
             }
-            *o = v;
+            2 => {
+                let (aa, bb) = (a * a, b * b);
+                let terms = [1.0, a, b, aa, a * b, bb, aa * a, aa * b, a * bb, bb * b];
+                let m = [0, 3, 6, 10][self.degree];
+                out[..m].copy_from_slice(&terms[..m]);
+            }
+            _ => {
+                let (aa, bb, cc) = (a * a, b * b, c * c);
+                let terms = [
+                    1.0,
+                    a,
+                    b,
+                    c,
+                    aa,
+                    a * b,
+                    a * c,
+                    bb,
+                    b * c,
+                    cc,
+                    aa * a,
+                    aa * b,
+                    aa * c,
+                    a * bb,
+                    a * b * c,
+                    a * cc,
+                    bb * b,
+                    bb * c,
+                    b * cc,
+                    cc * c,
+                ];
+                let m = [0, 4, 10, 20][self.degree];
+                out[..m].copy_from_slice(&terms[..m]);
+            }
         }
+    }
+
+    /// `(-1)^(degree of term t)`: `p(-xi) = parity * p(xi)` term by term.
+    pub fn parity(&self) -> Vec<f64> {
+        self.exponents
+            .iter()
+            .map(|e| {
+                if e.iter().map(|&k| k as u32).sum::<u32>() % 2 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            })
+            .collect()
     }
 
     /// Fills `out[..m]` with the mixed derivative `∂^alpha p(xi)` with respect to xi
@@ -135,6 +184,29 @@ mod tests {
             &[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
         );
         assert!(Basis::<2>::new(4).is_err());
+    }
+
+    #[test]
+    fn fast_evaluation_matches_exponents() {
+        fn check<const D: usize>() {
+            for degree in 1..=3 {
+                let b = Basis::<D>::new(degree).unwrap();
+                let xi: [f64; D] = std::array::from_fn(|d| 0.37 - 0.61 * d as f64);
+                let (mut fast, mut slow) = ([0.0; MAX_TERMS], [0.0; MAX_TERMS]);
+                b.eval(&xi, &mut fast[..b.len()]);
+                b.eval_derivative(&xi, [0; D], &mut slow[..b.len()]);
+                assert_eq!(fast, slow, "D = {D}, degree {degree}");
+                let minus: [f64; D] = std::array::from_fn(|d| -xi[d]);
+                let mut flipped = [0.0; MAX_TERMS];
+                b.eval(&minus, &mut flipped[..b.len()]);
+                for ((f, s), p) in flipped.iter().zip(fast).zip(b.parity()) {
+                    assert!((f - p * s).abs() < 1e-15);
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
     }
 
     #[test]
