@@ -115,6 +115,28 @@ pub struct Geometry<const D: usize> {
     pair_magnitude: Vec<f64>,
     /// `sum_j A_ij`, zero on a lattice; multiplies `F_H(U_i, w_i)` in eq. (10).
     area_sum: Vec<Point<D>>,
+    /// Each unordered pair once, with the Riemann problem both sides share.
+    faces: Vec<Face<D>>,
+    /// For each pair slot: its face and which side of it this particle is.
+    slot_face: Vec<(u32, u8)>,
+}
+
+/// One unordered pair {i, j}: the midpoint Riemann problem is solved once and
+/// its flux used by both particles (pair form of DESIGN.md 2.2).
+#[derive(Clone, Copy, Debug)]
+struct Face<const D: usize> {
+    i: u32,
+    j: u32,
+    /// `x_j - x_i`.
+    separation: Point<D>,
+    /// `n_ij` and `|A_ij|` (zero when j does not act on i).
+    normal_i: Point<D>,
+    magnitude_i: f64,
+    /// `n_ji` and `|A_ji|` (zero when i does not act on j).
+    normal_j: Point<D>,
+    magnitude_j: f64,
+    /// `A_ji = -A_ij` exactly (always for the symmetric area): one flux serves both.
+    antisymmetric: bool,
 }
 
 impl<const D: usize> Geometry<D> {
@@ -201,6 +223,43 @@ impl<const D: usize> Geometry<D> {
             area_sum.push(sum);
             pair_offsets.push(pair_index.len());
         }
+        let slot_of = |i: usize, j: usize| -> Option<usize> {
+            let list = &pair_index[pair_offsets[i]..pair_offsets[i + 1]];
+            list.binary_search(&(j as u32))
+                .ok()
+                .map(|k| pair_offsets[i] + k)
+        };
+        let mut faces = Vec::with_capacity(total / 2 + 1);
+        let mut slot_face = vec![(u32::MAX, 0u8); total];
+        for i in 0..n {
+            for k in pair_offsets[i]..pair_offsets[i + 1] {
+                let j = pair_index[k] as usize;
+                let reverse = slot_of(j, i);
+                if i > j && reverse.is_some() {
+                    continue; // created from j's side
+                }
+                let f = faces.len() as u32;
+                slot_face[k] = (f, 0);
+                let (normal_j, magnitude_j, antisymmetric) = match reverse {
+                    Some(r) => {
+                        slot_face[r] = (f, 1);
+                        let anti = (0..D).all(|d| pair_area[r][d] == -pair_area[k][d]);
+                        (pair_normal[r], pair_magnitude[r], anti)
+                    }
+                    None => ([0.0; D], 0.0, false),
+                };
+                faces.push(Face {
+                    i: i as u32,
+                    j: j as u32,
+                    separation: pair_separation[k],
+                    normal_i: pair_normal[k],
+                    magnitude_i: pair_magnitude[k],
+                    normal_j,
+                    magnitude_j,
+                    antisymmetric,
+                });
+            }
+        }
         Ok(Self {
             neighbours,
             operators,
@@ -211,6 +270,8 @@ impl<const D: usize> Geometry<D> {
             pair_normal,
             pair_magnitude,
             area_sum,
+            faces,
+            slot_face,
         })
     }
 
@@ -272,8 +333,9 @@ impl<const D: usize> Rates<D> {
 /// Evaluates eq. (10) without viscous and source terms:
 /// `d(V_i U_i)/dt = - sum_j [G_ij - F_H(U_i, w_i)] . A_ij` and
 /// `dV_i/dt = sum_j (w_ij - w_i) . A_ij`, with `w_ij = (w_i + w_j)/2`.
-/// Gather form: each particle sums over its own pairs, in a fixed order, so
-/// the result does not depend on the number of threads.
+/// Pair form: each face's Riemann flux is computed once, then every particle
+/// gathers its faces in a fixed order, so the result does not depend on the
+/// number of threads.
 pub fn residual<const D: usize>(
     options: &SchemeOptions,
     geometry: &Geometry<D>,
@@ -300,9 +362,9 @@ fn fits<const D: usize, const M: usize, T: Linear>(
 ) -> Vec<[T; M]> {
     let mut out = vec![[T::zero(); M]; values.len()];
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        geometry
+        *a = geometry
             .operators
-            .coefficients(&geometry.neighbours, i, values, a)
+            .coefficients_fixed(&geometry.neighbours, i, values)
     });
     out
 }
@@ -334,49 +396,68 @@ fn residual_fixed<const D: usize, const M: usize>(
             Reconstruction::Primitive => gas.conservative(&combine(p, &primitive[k])),
         }
     };
+    // Phase 1: one Riemann problem per face, its flux for each side.
+    let face_flux: Vec<[State<D>; 2]> = geometry
+        .faces
+        .par_iter()
+        .map(|face| {
+            let (i, j) = (face.i as usize, face.j as usize);
+            let s = &face.separation;
+            let (hi, hj) = (cloud.h[i], cloud.h[j]);
+            // Basis at the midpoint in i's scaled coordinates; j's are the
+            // mirror image when h_j = h_i (eq. 16).
+            let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+            let mut p = [0.0; M];
+            basis.eval(&xi, &mut p);
+            let q: [f64; M] = if hj == hi {
+                std::array::from_fn(|t| parity[t] * p[t])
+            } else {
+                let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+                let mut q = [0.0; M];
+                basis.eval(&xj, &mut q);
+                q
+            };
+            let left = state_from(i, &p);
+            let right = state_from(j, &q);
+            let wij: Point<D> = std::array::from_fn(|d| 0.5 * (transport[i][d] + transport[j][d]));
+            let dot = |a: &Point<D>, b: &Point<D>| (0..D).map(|d| a[d] * b[d]).sum::<f64>();
+            let mut out = [State::zero(); 2];
+            if face.magnitude_i > 0.0 {
+                let n = &face.normal_i;
+                out[0] = options
+                    .riemann
+                    .flux(&gas, &left, &right, n, dot(&wij, n))
+                    .scaled(-face.magnitude_i);
+            }
+            if face.antisymmetric {
+                out[1] = out[0].scaled(-1.0);
+            } else if face.magnitude_j > 0.0 {
+                let n = &face.normal_j;
+                out[1] = options
+                    .riemann
+                    .flux(&gas, &right, &left, n, dot(&wij, n))
+                    .scaled(-face.magnitude_j);
+            }
+            out
+        })
+        .collect();
+    // Phase 2: each particle gathers its faces in a fixed order.
     rates
         .conserved
         .par_iter_mut()
         .zip(rates.volume.par_iter_mut())
         .enumerate()
         .for_each(|(i, (rate, vol_rate))| {
-            let range = geometry.pair_offsets[i]..geometry.pair_offsets[i + 1];
             let wi = transport[i];
-            let hi = cloud.h[i];
             let mut acc = State::zero();
             let mut dv = 0.0;
-            for k in range {
-                let j = geometry.pair_index[k] as usize;
-                let s = &geometry.pair_separation[k];
+            for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
+                let (f, side) = geometry.slot_face[k];
+                acc.axpy(1.0, &face_flux[f as usize][side as usize]);
+                let wj = &transport[geometry.pair_index[k] as usize];
                 let n = &geometry.pair_normal[k];
-                let norm = geometry.pair_magnitude[k];
-                // Basis at the midpoint in i's scaled coordinates; j's are the
-                // mirror image when h_j = h_i (eq. 16).
-                let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
-                let mut p = [0.0; M];
-                basis.eval(&xi, &mut p);
-                let hj = cloud.h[j];
-                let q: [f64; M] = if hj == hi {
-                    std::array::from_fn(|t| parity[t] * p[t])
-                } else {
-                    let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                    let mut q = [0.0; M];
-                    basis.eval(&xj, &mut q);
-                    q
-                };
-                let left = state_from(i, &p);
-                let right = state_from(j, &q);
-                let wj = &transport[j];
-                let mut w_n = 0.0;
-                let mut dw_n = 0.0;
-                for d in 0..D {
-                    let wij = 0.5 * (wi[d] + wj[d]);
-                    w_n += wij * n[d];
-                    dw_n += (wij - wi[d]) * n[d];
-                }
-                let g = options.riemann.flux(&gas, &left, &right, n, w_n);
-                acc.axpy(-norm, &g);
-                dv += norm * dw_n;
+                let dw_n: f64 = (0..D).map(|d| (0.5 * (wi[d] + wj[d]) - wi[d]) * n[d]).sum();
+                dv += geometry.pair_magnitude[k] * dw_n;
             }
             let sum = geometry.area_sum[i];
             let w_sum: f64 = (0..D).map(|d| wi[d] * sum[d]).sum();

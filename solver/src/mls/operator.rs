@@ -121,6 +121,28 @@ impl<const D: usize> MlsOperators<D> {
         }
     }
 
+    /// [`MlsOperators::coefficients`] for a basis of exactly `M` terms, into a
+    /// fixed-size array (the form the residual uses).
+    #[inline]
+    pub fn coefficients_fixed<T: Linear, const M: usize>(
+        &self,
+        nb: &Neighbours<D>,
+        i: usize,
+        values: &[T],
+    ) -> [T; M] {
+        assert_eq!(M, self.terms(), "basis size mismatch");
+        let mut out = [T::zero(); M];
+        let range = nb.slots(i);
+        let columns = &self.b[range.start * M..range.end * M];
+        for (col, &j) in columns.chunks_exact(M).zip(nb.of(i)) {
+            let v = &values[j as usize];
+            for t in 0..M {
+                out[t].axpy(col[t], v);
+            }
+        }
+        out
+    }
+
     /// Fit coefficients of every particle, `m` per particle, in parallel.
     pub fn all_coefficients<T: Linear>(&self, nb: &Neighbours<D>, values: &[T]) -> Vec<T> {
         let m = self.terms();
@@ -155,49 +177,68 @@ impl<const D: usize> MlsOperators<D> {
     }
 }
 
-/// Fills the columns of `B_i` for one particle. On failure returns the basis
-/// term whose pivot vanished, the relative pivot and the weighted neighbour count.
+/// Why a moment matrix was refused: the basis term whose pivot vanished, the
+/// relative pivot, and the number of neighbours with nonzero weight.
+type Refusal = (usize, f64, usize);
+
+/// Fills the columns of `B_i` for one particle, with the basis size fixed at
+/// compile time where it is one of the sizes the bases have.
 fn build_particle<const D: usize>(
     basis: &Basis<D>,
     weight: Weight,
     separations: &[Point<D>],
     h: f64,
     out: &mut [f64],
-) -> std::result::Result<(), (usize, f64, usize)> {
-    let m = basis.len();
-    let mut moments = [[0.0; MAX_TERMS]; MAX_TERMS];
+) -> std::result::Result<(), Refusal> {
+    match basis.len() {
+        2 => build_fixed::<D, 2>(basis, weight, separations, h, out),
+        3 => build_fixed::<D, 3>(basis, weight, separations, h, out),
+        4 => build_fixed::<D, 4>(basis, weight, separations, h, out),
+        6 => build_fixed::<D, 6>(basis, weight, separations, h, out),
+        10 => build_fixed::<D, 10>(basis, weight, separations, h, out),
+        _ => build_fixed::<D, MAX_TERMS>(basis, weight, separations, h, out),
+    }
+}
+
+/// `B_i[:, k] = w_k M_i⁻¹ p(xi_k)` with `M_i = sum_k w_k p(xi_k) p(xi_k)ᵀ` (eqs. 12-13).
+fn build_fixed<const D: usize, const M: usize>(
+    basis: &Basis<D>,
+    weight: Weight,
+    separations: &[Point<D>],
+    h: f64,
+    out: &mut [f64],
+) -> std::result::Result<(), Refusal> {
+    let mut moments = [[0.0; M]; M];
     let mut weighted = 0;
-    for (k, s) in separations.iter().enumerate() {
-        let xi: Point<D> = std::array::from_fn(|d| s[d] / h);
+    let inv_h = 1.0 / h;
+    for (s, col) in separations.iter().zip(out.chunks_exact_mut(M)) {
+        let xi: Point<D> = std::array::from_fn(|d| s[d] * inv_h);
         let q = xi.iter().map(|c| c * c).sum::<f64>().sqrt();
         let w = weight.eval(q);
-        let col = &mut out[k * m..(k + 1) * m];
         basis.eval(&xi, col);
         if w > 0.0 {
             weighted += 1;
-        }
-        for r in 0..m {
-            for c in 0..=r {
-                moments[r][c] += w * col[r] * col[c];
+            for r in 0..M {
+                let wr = w * col[r];
+                for c in 0..=r {
+                    moments[r][c] += wr * col[c];
+                }
             }
         }
-        // Keep w p_j in the column until the solve below.
+        // Keep w p_k in the column until the solve below.
         col.iter_mut().for_each(|v| *v *= w);
     }
-    let factor = cholesky(&mut moments, m).map_err(|(term, pivot)| (term, pivot, weighted))?;
-    for k in 0..separations.len() {
-        solve_in_place(&factor, m, &mut out[k * m..(k + 1) * m]);
+    cholesky(&mut moments).map_err(|(term, pivot)| (term, pivot, weighted))?;
+    for col in out.chunks_exact_mut(M) {
+        solve_in_place(&moments, col);
     }
     Ok(())
 }
 
 /// In-place Cholesky `M = L Lᵀ` of the lower triangle; fails on a relative
 /// pivot below [`MIN_RELATIVE_PIVOT`].
-fn cholesky(
-    a: &mut [[f64; MAX_TERMS]; MAX_TERMS],
-    m: usize,
-) -> std::result::Result<&[[f64; MAX_TERMS]; MAX_TERMS], (usize, f64)> {
-    for j in 0..m {
+fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> std::result::Result<(), (usize, f64)> {
+    for j in 0..M {
         let diag = a[j][j];
         let mut d = diag;
         for k in 0..j {
@@ -209,7 +250,7 @@ fn cholesky(
         }
         let l = d.sqrt();
         a[j][j] = l;
-        for i in (j + 1)..m {
+        for i in (j + 1)..M {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= a[i][k] * a[j][k];
@@ -217,22 +258,22 @@ fn cholesky(
             a[i][j] = s / l;
         }
     }
-    Ok(a)
+    Ok(())
 }
 
 /// Solves `L Lᵀ x = b` in place.
 #[inline]
-fn solve_in_place(l: &[[f64; MAX_TERMS]; MAX_TERMS], m: usize, b: &mut [f64]) {
-    for i in 0..m {
+fn solve_in_place<const M: usize>(l: &[[f64; M]; M], b: &mut [f64]) {
+    for i in 0..M {
         let mut s = b[i];
         for k in 0..i {
             s -= l[i][k] * b[k];
         }
         b[i] = s / l[i][i];
     }
-    for i in (0..m).rev() {
+    for i in (0..M).rev() {
         let mut s = b[i];
-        for k in (i + 1)..m {
+        for k in (i + 1)..M {
             s -= l[k][i] * b[k];
         }
         b[i] = s / l[i][i];

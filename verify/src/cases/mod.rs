@@ -1,0 +1,27 @@
+//! The registry of verification cases, one module per paper case.
+
+use crate::harness::Case;
+
+mod mls_1d;
+mod mls_2d;
+mod mls_accuracy;
+mod vortex;
+
+/// Every registered case, in the order `verify all` runs and `verify list` shows them.
+pub fn all() -> Vec<Box<dyn Case>> {
+    vec![
+        Box::new(mls_1d::Mls1d),
+        Box::new(mls_2d::Mls2d),
+        Box::new(vortex::Vortex),
+    ]
+}
+
+/// The case called `name`, if one is registered.
+pub fn find(name: &str) -> Option<Box<dyn Case>> {
+    all().into_iter().find(|case| case.name() == name)
+}
+
+/// Names of all registered cases, for error messages and listings.
+pub fn names() -> Vec<&'static str> {
+    all().iter().map(|case| case.name()).collect()
+}

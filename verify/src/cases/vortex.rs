@@ -1,0 +1,584 @@
+//! Case `vortex` (Section 4.2, Fig. 11): the isentropic vortex, stationary
+//! and convected, Eulerian and Lagrangian, on lattices and a jittered cloud.
+
+use crate::convergence::convergence;
+use crate::harness::{
+    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, Plot, Section,
+    Series, Size, SlopeTriangle, Style, Table,
+};
+use sphmls::diagnostics::{l2_norm, totals};
+use sphmls::{
+    AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, State, Transport,
+};
+use std::time::Instant;
+
+/// The isentropic vortex of the paper.
+pub struct Vortex;
+
+const L: f64 = 10.0;
+const K: f64 = 5.0;
+const ALPHA: f64 = 1.0;
+const T_END: f64 = 5.0;
+const CFL: f64 = 0.4;
+const SIGMA: f64 = 1.5;
+const JITTER: f64 = 0.25;
+const SEED: u64 = 4242;
+
+fn levels(size: Size) -> Vec<usize> {
+    match size {
+        Size::Quick => vec![16, 32],
+        Size::Small => vec![16, 32, 64],
+        Size::Paper => vec![16, 32, 64, 128],
+    }
+}
+
+/// The exact solution (Section 4.2) at x and t for free-stream velocity `u_inf`,
+/// with the vortex centre taken at its nearest periodic image.
+fn exact(gas: &IdealGas, x: &[f64; 2], t: f64, u_inf: [f64; 2]) -> Primitive<2> {
+    let wrap = |s: f64| s - L * (s / L).round();
+    let xh = wrap(x[0] - 5.0 - u_inf[0] * t);
+    let yh = wrap(x[1] - 5.0 - u_inf[1] * t);
+    let r2 = xh * xh + yh * yh;
+    let a2 = gas.gamma; // a_inf² = gamma p_inf / rho_inf with rho_inf = p_inf = 1
+    let e = (ALPHA * (1.0 - r2) / 2.0).exp();
+    let pi = std::f64::consts::PI;
+    let temp = 1.0 - K * K * (gas.gamma - 1.0) / (8.0 * ALPHA * pi * pi * a2) * e * e;
+    let rho = temp.powf(1.0 / (gas.gamma - 1.0));
+    Primitive {
+        rho,
+        u: [
+            u_inf[0] - K / (2.0 * pi) * yh * e,
+            u_inf[1] + K / (2.0 * pi) * xh * e,
+        ],
+        p: rho * temp,
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Config {
+    convected: bool,
+    lagrangian: bool,
+    area: AreaForm,
+    jittered: bool,
+}
+
+impl Config {
+    fn label(&self) -> String {
+        format!(
+            "{} {} {}{}",
+            if self.convected {
+                "convected"
+            } else {
+                "stationary"
+            },
+            if self.lagrangian {
+                "Lagrangian"
+            } else {
+                "Eulerian"
+            },
+            self.area.name(),
+            if self.jittered { " jittered" } else { "" }
+        )
+    }
+
+    fn file_stem(&self) -> String {
+        self.label().to_lowercase().replace(' ', "-")
+    }
+
+    fn u_inf(&self) -> [f64; 2] {
+        if self.convected {
+            [2.0, 0.0]
+        } else {
+            [0.0, 0.0]
+        }
+    }
+}
+
+struct RunResult {
+    n: usize,
+    /// Why the run stopped early, if it did (the error is then NaN).
+    failure: Option<String>,
+    error: f64,
+    steps: usize,
+    wall: f64,
+    /// Relative drift of mass and energy, momentum drift over the initial mass,
+    /// relative drift of total volume.
+    drift: [f64; 5],
+    final_density: Vec<(f64, f64, f64)>,
+}
+
+fn run_one(cfg: Config, n: usize, ctx: &Context) -> anyhow::Result<RunResult> {
+    let gas = IdealGas::default();
+    let domain = Domain::periodic([0.0, 0.0], [L, L])?;
+    let cloud = if cfg.jittered {
+        Cloud::jittered(domain, [n, n], SIGMA, JITTER, SEED + n as u64)?
+    } else {
+        Cloud::lattice(domain, [n, n], SIGMA)?
+    };
+    let states: Vec<State<2>> = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&exact(&gas, x, 0.0, cfg.u_inf())))
+        .collect();
+    let options = SchemeOptions {
+        area: cfg.area,
+        gas,
+        ..SchemeOptions::default()
+    };
+    let transport = if cfg.lagrangian {
+        Transport::Lagrangian
+    } else {
+        Transport::Eulerian
+    };
+    let mut sim = Simulation::new(cloud, states, options, transport)?;
+    let n_particles = sim.cloud.len();
+    let start = totals(&sim.cloud, &sim.states);
+    let clock = Instant::now();
+    if let Err(err) = sim.run_until(T_END, CFL, |_| {}) {
+        let path = ctx
+            .case_dir("vortex")
+            .join(format!("last-good-{}-{n}.csv", cfg.file_stem()));
+        std::fs::create_dir_all(ctx.case_dir("vortex"))?;
+        sphmls::io::write_particles_csv(&path, &sim.cloud, &sim.states, &gas)?;
+        let file = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok(RunResult {
+            n,
+            failure: Some(format!("{err}; last good state in {file}")),
+            error: f64::NAN,
+            steps: sim.steps,
+            wall: clock.elapsed().as_secs_f64(),
+            drift: [f64::NAN; 5],
+            final_density: Vec::new(),
+        });
+    }
+    debug_assert_eq!(n_particles, n * n);
+    let wall = clock.elapsed().as_secs_f64();
+    let end = totals(&sim.cloud, &sim.states);
+    let error = l2_norm(
+        sim.cloud
+            .x
+            .iter()
+            .zip(&sim.states)
+            .map(|(x, u)| u.rho - exact(&gas, x, T_END, cfg.u_inf()).rho),
+    );
+    Ok(RunResult {
+        n,
+        failure: None,
+        error,
+        steps: sim.steps,
+        wall,
+        drift: [
+            (end.mass - start.mass) / start.mass,
+            (end.momentum[0] - start.momentum[0]) / start.mass,
+            (end.momentum[1] - start.momentum[1]) / start.mass,
+            (end.energy - start.energy) / start.energy,
+            (end.volume - start.volume) / start.volume,
+        ],
+        final_density: sim
+            .cloud
+            .x
+            .iter()
+            .zip(&sim.states)
+            .map(|(x, u)| (x[0], x[1], u.rho))
+            .collect(),
+    })
+}
+
+impl Case for Vortex {
+    fn name(&self) -> &'static str {
+        "vortex"
+    }
+
+    fn title(&self) -> &'static str {
+        "Isentropic vortex, Eulerian and Lagrangian"
+    }
+
+    fn paper_section(&self) -> &'static str {
+        "Section 4.2, Fig. 11"
+    }
+
+    fn describe_size(&self, size: Size) -> String {
+        let l: Vec<String> = levels(size).iter().map(|n| format!("{n}²")).collect();
+        format!(
+            "N = {}; stationary and convected, Eulerian and Lagrangian, symmetric and strong area; jittered Eulerian stationary; t = 5",
+            l.join(", ")
+        )
+    }
+
+    fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
+        let levels = levels(ctx.size);
+        let mut configs = Vec::new();
+        for convected in [false, true] {
+            for lagrangian in [false, true] {
+                for area in [AreaForm::Symmetric, AreaForm::Strong] {
+                    configs.push(Config {
+                        convected,
+                        lagrangian,
+                        area,
+                        jittered: false,
+                    });
+                }
+            }
+        }
+        for area in [AreaForm::Symmetric, AreaForm::Strong] {
+            configs.push(Config {
+                convected: false,
+                lagrangian: false,
+                area,
+                jittered: true,
+            });
+        }
+        let mut results: Vec<(Config, Vec<RunResult>)> = Vec::new();
+        for cfg in &configs {
+            let runs = levels
+                .iter()
+                .map(|&n| run_one(*cfg, n, ctx))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            results.push((*cfg, runs));
+        }
+        build_report(&levels, &results, ctx)
+    }
+}
+
+fn spacing(n: usize) -> f64 {
+    L / n as f64
+}
+
+fn find<'a>(results: &'a [(Config, Vec<RunResult>)], cfg: Config) -> &'a [RunResult] {
+    results
+        .iter()
+        .find(|(c, _)| *c == cfg)
+        .map(|(_, r)| r.as_slice())
+        .unwrap_or(&[])
+}
+
+fn build_report(
+    levels: &[usize],
+    results: &[(Config, Vec<RunResult>)],
+    ctx: &Context,
+) -> anyhow::Result<CaseReport> {
+    let h: Vec<f64> = levels.iter().map(|&n| spacing(n)).collect();
+    let mut gates = Vec::new();
+
+    // Errors and orders (Fig. 11).
+    let mut columns = vec!["configuration".to_string()];
+    columns.extend(levels.iter().map(|n| format!("L2(rho) {n}²")));
+    columns.extend(
+        levels
+            .windows(2)
+            .map(|w| format!("order {}²-{}²", w[0], w[1])),
+    );
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for (cfg, runs) in results {
+        let errors: Vec<f64> = runs.iter().map(|r| r.error).collect();
+        let conv = convergence(&h, &errors, 2);
+        let mut row = vec![Cell::Text(cfg.label())];
+        row.extend(runs.iter().map(|r| match &r.failure {
+            Some(_) => Cell::Text(format!("blew up at step {}", r.steps + 1)),
+            None => Cell::Sci(r.error),
+        }));
+        row.extend(conv.eoc.iter().map(|o| Cell::Fixed(*o, 2)));
+        rows.push(row);
+        if !cfg.jittered {
+            series.push(Series {
+                label: cfg.label(),
+                points: h.iter().copied().zip(errors.iter().copied()).collect(),
+                style: if cfg.area == AreaForm::Symmetric {
+                    Style::LineMarkers
+                } else {
+                    Style::DashedLine
+                },
+            });
+        }
+    }
+    let errors_of =
+        |cfg: Config| -> Vec<f64> { find(results, cfg).iter().map(|r| r.error).collect() };
+    let eul = |convected: bool| Config {
+        convected,
+        lagrangian: false,
+        area: AreaForm::Symmetric,
+        jittered: false,
+    };
+    for convected in [false, true] {
+        let e = errors_of(eul(convected));
+        let name = if convected { "convected" } else { "stationary" };
+        if ctx.size == Size::Quick {
+            // NumPy check of the same scheme at 32²: stationary 1.5e-2, convected 2.5e-2.
+            let reference = if convected { 2.5e-2 } else { 1.5e-2 };
+            gates.push(Gate::new(
+                format!("Eulerian {name} L2(rho) at 32² (NumPy check {reference:.1e}, x1.5)"),
+                e.last().copied().unwrap_or(f64::NAN),
+                Criterion::AtMost(1.5 * reference),
+            ));
+        } else {
+            let conv = convergence(&h, &e, 2);
+            gates.push(Gate::new(
+                format!("Eulerian {name} order, two finest levels"),
+                conv.eoc.last().copied().unwrap_or(f64::NAN),
+                Criterion::AtLeast(1.8),
+            ));
+        }
+    }
+    if let Some(k) = levels.iter().position(|&n| n == 64) {
+        gates.push(Gate::new(
+            "convected Eulerian L2(rho) at 64²",
+            errors_of(eul(true))[k],
+            Criterion::AtMost(1e-2),
+        ));
+    }
+    let orders_section = Section {
+        heading: "L2 density error and orders (Fig. 11)".into(),
+        paragraphs: vec![
+            "Orders are pairwise between consecutive resolutions (dx = 10/N). On a lattice the Eulerian symmetric and \
+             strong areas coincide (g_ji = -g_ij), so their rows agree to round-off; they differ once particles move \
+             off the lattice (Lagrangian, jittered)."
+                .into(),
+            lagrangian_paragraph(results, &h),
+            failures_paragraph(results),
+        ],
+        tables: vec![Table {
+            name: "errors".into(),
+            caption: "L2^N norm of the density error at t = 5 and pairwise orders.".into(),
+            columns,
+            rows,
+        }],
+        figures: vec![Figure {
+            name: "fig11-errors".into(),
+            caption: "L2 density error against dx at t = 5; solid: symmetric area (the paper's), dashed: strong area."
+                .into(),
+            plot: Plot::Lines(LinePlot {
+                title: "isentropic vortex, t = 5".into(),
+                x_label: "dx".into(),
+                y_label: "L2(rho - rho_exact)".into(),
+                log_x: true,
+                log_y: true,
+                series,
+                slope_triangles: vec![
+                    SlopeTriangle { order: 1.0, label: "slope 1".into() },
+                    SlopeTriangle { order: 2.0, label: "slope 2".into() },
+                ],
+            }),
+        }],
+    };
+
+    // Jittered cloud.
+    let mut jit_rows = Vec::new();
+    for area in [AreaForm::Symmetric, AreaForm::Strong] {
+        let lattice = errors_of(Config {
+            convected: false,
+            lagrangian: false,
+            area,
+            jittered: false,
+        });
+        let jittered = errors_of(Config {
+            convected: false,
+            lagrangian: false,
+            area,
+            jittered: true,
+        });
+        for (k, &n) in levels.iter().enumerate() {
+            let ratio = jittered[k] / lattice[k];
+            jit_rows.push(vec![
+                Cell::Text(area.name().into()),
+                Cell::Int(n as i64),
+                Cell::Sci(lattice[k]),
+                Cell::Sci(jittered[k]),
+                Cell::Fixed(ratio, 2),
+            ]);
+            if area == AreaForm::Strong && (n == 32 || n == 64) {
+                gates.push(Gate::new(
+                    format!("strong area, jittered / lattice error at {n}²"),
+                    ratio,
+                    Criterion::AtMost(1.5),
+                ));
+            }
+        }
+    }
+    let jitter_section = Section {
+        heading: format!("Jittered cloud (+-{JITTER} dx per axis), Eulerian stationary vortex"),
+        paragraphs: vec![format!(
+            "Positions perturbed uniformly in +-{JITTER} dx per axis (ChaCha8, seed {SEED} + N), volumes of the lattice. \
+             DESIGN.md 2.2b predicts that the paper's symmetric area loses accuracy on such a cloud and the strong \
+             (collocation) area does not."
+        )],
+        tables: vec![Table {
+            name: "jittered".into(),
+            caption: "L2(rho) at t = 5 on the lattice and on the jittered cloud, and their ratio.".into(),
+            columns: ["area", "N", "lattice", "jittered", "jittered / lattice"].map(String::from).to_vec(),
+            rows: jit_rows,
+        }],
+        figures: Vec::new(),
+    };
+
+    // Conservation drift and throughput at the finest level.
+    let mut drift_rows = Vec::new();
+    let mut perf_rows = Vec::new();
+    for (cfg, runs) in results {
+        let Some(r) = runs.last() else { continue };
+        let mut row = vec![Cell::Text(cfg.label()), Cell::Int(r.n as i64)];
+        row.extend(r.drift.iter().map(|d| Cell::Sci(*d)));
+        drift_rows.push(row);
+        let updates = (r.n * r.n * 3 * r.steps) as f64;
+        perf_rows.push(vec![
+            Cell::Text(cfg.label()),
+            Cell::Int(r.n as i64),
+            Cell::Int(r.steps as i64),
+            Cell::Fixed(r.wall, 2),
+            Cell::Sci(updates / r.wall),
+            Cell::Int(ctx.threads as i64),
+        ]);
+    }
+    let conservation = Section {
+        heading: "Conservation audit".into(),
+        paragraphs: vec![
+            "Drift from t = 0 to t = 5 at the finest level: mass, energy and volume relative to their initial totals, \
+             momentum over the initial mass. The term -F_i . sum_j A_ij of eq. (10) is not pairwise conservative, so \
+             drifts are expected wherever sum_j A_ij != 0 (moving or jittered particles; the strong area)."
+                .into(),
+        ],
+        tables: vec![Table {
+            name: "conservation".into(),
+            caption: "Relative drift of the totals at t = 5.".into(),
+            columns: ["configuration", "N", "mass", "momentum x", "momentum y", "energy", "volume"]
+                .map(String::from)
+                .to_vec(),
+            rows: drift_rows,
+        }],
+        figures: Vec::new(),
+    };
+    let performance = Section {
+        heading: "Throughput".into(),
+        paragraphs: vec![
+            "Particle-stage updates per second of whole runs (three SSP-RK3 stages per step; Lagrangian runs rebuild \
+             neighbours and MLS operators every stage). Criterion numbers for one residual are in bench/README.md."
+                .into(),
+        ],
+        tables: vec![Table {
+            name: "throughput".into(),
+            caption: "Wall time and particle-stage updates per second at the finest level.".into(),
+            columns: ["configuration", "N", "steps", "wall s", "updates/s", "threads"].map(String::from).to_vec(),
+            rows: perf_rows,
+        }],
+        figures: Vec::new(),
+    };
+
+    // Density maps of the final state.
+    let mut maps = Vec::new();
+    for cfg in [
+        eul(false),
+        eul(true),
+        Config {
+            convected: false,
+            lagrangian: true,
+            area: AreaForm::Symmetric,
+            jittered: false,
+        },
+        Config {
+            convected: false,
+            lagrangian: true,
+            area: AreaForm::Strong,
+            jittered: false,
+        },
+    ] {
+        if let Some(r) = find(results, cfg).last() {
+            maps.push(Figure {
+                name: format!("density-{}", cfg.file_stem()),
+                caption: format!(
+                    "Density at t = 5, {} at {}², one dot per particle.",
+                    cfg.label(),
+                    r.n
+                ),
+                plot: Plot::Field(FieldPlot {
+                    title: format!("rho, {} {}²", cfg.label(), r.n),
+                    value_label: "rho".into(),
+                    points: r.final_density.clone(),
+                    bounds: (0.0, L, 0.0, L),
+                }),
+            });
+        }
+    }
+    let maps_section = Section {
+        heading: "Density at t = 5".into(),
+        paragraphs: Vec::new(),
+        tables: Vec::new(),
+        figures: maps,
+    };
+
+    Ok(CaseReport {
+        setup: vec![
+            format!("Domain [0, {L}]² periodic; K = {K}, alpha = {ALPHA}, rho_inf = p_inf = 1, gamma = 1.4, centre (5, 5)."),
+            "Stationary: u_inf = (0, 0); convected: u_inf = (2, 0), one period by t = 5.".into(),
+            format!(
+                "Resolutions {} particles; quadratic basis, sigma = {SIGMA}, cubic-spline weight, conservative \
+                 reconstruction, Rusanov flux, SSP-RK3 with CFL = {CFL}, t = {T_END}.",
+                levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", ")
+            ),
+            "Eulerian: w = 0. Lagrangian: w = u, neighbours and MLS operators rebuilt every stage, no shifting.".into(),
+            "Error: L2^N norm of rho - rho_exact over the particles at their final positions.".into(),
+        ],
+        choices: vec![
+            "Weight: cubic spline M4 (DESIGN.md 2.1 [choice]).".into(),
+            "Area vector: A_ij = V_i g_ij - V_j g_ji (symmetric, the paper's reading of eq. 7) and A_ij = 2 V_i g_ij \
+             (strong, beyond the paper; DESIGN.md 2.2b). Pairs are the union of both supports."
+                .into(),
+            "Volume: dV_i/dt = sum_j (w_ij - w_i) . A_ij, the scheme applied to U = 1 (DESIGN.md 2.3 [reading]).".into(),
+            "Time step: dt = CFL min_i V_i^(1/2) / (|u_i - w_i| + c_i) (DESIGN.md 2.4).".into(),
+        ],
+        sections: vec![orders_section, jitter_section, maps_section, conservation, performance],
+        gates,
+    })
+}
+
+/// Lists the runs that stopped on a non-physical state.
+fn failures_paragraph(results: &[(Config, Vec<RunResult>)]) -> String {
+    let failed: Vec<String> = results
+        .iter()
+        .flat_map(|(cfg, runs)| {
+            runs.iter().filter_map(move |r| {
+                r.failure
+                    .as_ref()
+                    .map(|f| format!("{} at {}²: {f}", cfg.label(), r.n))
+            })
+        })
+        .collect();
+    if failed.is_empty() {
+        "Every run reached t = 5 with positive density and pressure.".into()
+    } else {
+        format!(
+            "**Runs that blew up** (the solver stopped them and wrote their last good state): {}",
+            failed.join("; ")
+        )
+    }
+}
+
+/// States the Lagrangian orders beside the paper's observation.
+fn lagrangian_paragraph(results: &[(Config, Vec<RunResult>)], h: &[f64]) -> String {
+    let mut parts = Vec::new();
+    for convected in [false, true] {
+        for area in [AreaForm::Symmetric, AreaForm::Strong] {
+            let cfg = Config {
+                convected,
+                lagrangian: true,
+                area,
+                jittered: false,
+            };
+            let e: Vec<f64> = find(results, cfg).iter().map(|r| r.error).collect();
+            let conv = convergence(h, &e, 2);
+            parts.push(format!(
+                "{}: {:.2}",
+                cfg.label(),
+                conv.eoc.last().copied().unwrap_or(f64::NAN)
+            ));
+        }
+    }
+    format!(
+        "The paper observes that the Lagrangian configuration is \"first order at most\". Our Lagrangian orders on the \
+         two finest levels: {}. DESIGN.md 2.2b asks whether that is a property of the symmetric area rather than of \
+         Lagrangian motion: compare the symmetric and strong rows.",
+        parts.join("; ")
+    )
+}

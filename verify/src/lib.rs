@@ -1,0 +1,11 @@
+//! Verification harness for sphmls: runs the paper's cases, measures orders of
+//! convergence, checks them against gates and writes Markdown reports with
+//! PNG figures and the CSV data behind them.
+
+pub mod cases;
+pub mod convergence;
+pub mod harness;
+pub mod plot;
+pub mod report;
+pub mod runner;
+pub mod tables;

@@ -1,0 +1,175 @@
+//! Command-line interface of the verification harness.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::builder::RangedU64ValueParser;
+use clap::{Parser, Subcommand};
+
+use verify::cases;
+use verify::harness::{Case, Context, Size};
+use verify::runner::run_cases;
+
+/// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
+/// with figures, CSV data and pass/fail gates.
+#[derive(Debug, Parser)]
+#[command(name = "verify", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+
+    /// How much work each case does: quick for tests, small for routine runs, paper for the paper's resolutions.
+    #[arg(long, global = true, value_enum, default_value_t = Size::Small)]
+    size: Size,
+
+    /// Folder the reports are written to, one sub-folder per case plus an index README.md.
+    #[arg(long, global = true, value_name = "DIR", default_value = "reports")]
+    out: PathBuf,
+
+    /// Folder of public reference curves; defaults to ../shared/reference when that folder exists.
+    #[arg(long, global = true, value_name = "DIR")]
+    reference_dir: Option<PathBuf>,
+
+    /// Number of worker threads (at least 1); defaults to the available parallelism.
+    #[arg(long, global = true, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
+    threads: Option<usize>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Lists every case with its title, paper section and what it runs at each size.
+    List,
+    /// Runs the named cases and writes their reports.
+    Run {
+        /// Names of the cases to run, as shown by `verify list`.
+        #[arg(required = true, value_name = "CASE")]
+        cases: Vec<String>,
+    },
+    /// Runs every case and writes their reports.
+    All,
+}
+
+/// An error with the exit code it should end the process with.
+struct Failure {
+    message: String,
+    code: u8,
+}
+
+impl Failure {
+    fn usage(message: impl Into<String>) -> Self {
+        Failure {
+            message: message.into(),
+            code: 2,
+        }
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure {
+            message: format!("{e:#}"),
+            code: 1,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(failure) => {
+            let message: Vec<&str> = failure.message.split_whitespace().collect();
+            eprintln!("error: {}", message.join(" "));
+            ExitCode::from(failure.code)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode, Failure> {
+    let selected = match &cli.command {
+        Command::List => {
+            list();
+            return Ok(ExitCode::SUCCESS);
+        }
+        Command::All => cases::all(),
+        Command::Run { cases: names } => select(names)?,
+    };
+
+    let reference_dir = match cli.reference_dir {
+        Some(dir) if dir.is_dir() => Some(dir),
+        Some(dir) => {
+            return Err(Failure::usage(format!(
+                "reference directory {} does not exist",
+                dir.display()
+            )))
+        }
+        None => Some(PathBuf::from("../shared/reference")).filter(|dir| dir.is_dir()),
+    };
+    let threads = cli.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let ctx = Context {
+        size: cli.size,
+        out_dir: cli.out,
+        reference_dir,
+        threads,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
+    let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
+    let summary = pool.install(|| run_cases(&refs, &ctx))?;
+    Ok(if summary.success() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// The registered cases called `names`, in the order given, without repeats.
+fn select(names: &[String]) -> Result<Vec<Box<dyn Case>>, Failure> {
+    let mut selected: Vec<Box<dyn Case>> = vec![];
+    for name in names {
+        if selected.iter().any(|case| case.name() == name) {
+            continue;
+        }
+        match cases::find(name) {
+            Some(case) => selected.push(case),
+            None => {
+                let valid = cases::names();
+                let valid = if valid.is_empty() {
+                    "none are registered".to_string()
+                } else {
+                    format!("valid names: {}", valid.join(", "))
+                };
+                return Err(Failure::usage(format!("unknown case `{name}`; {valid}")));
+            }
+        }
+    }
+    Ok(selected)
+}
+
+fn list() {
+    let all = cases::all();
+    if all.is_empty() {
+        println!("no cases are registered");
+    }
+    for case in &all {
+        println!(
+            "{}  {} ({})",
+            case.name(),
+            case.title(),
+            case.paper_section()
+        );
+        for size in [Size::Quick, Size::Small, Size::Paper] {
+            println!(
+                "    {:<6} {}",
+                format!("{}:", size.as_str()),
+                case.describe_size(size)
+            );
+        }
+    }
+}

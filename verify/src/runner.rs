@@ -1,0 +1,464 @@
+//! Runs cases and writes their reports: per case `report.md`, the CSV of every
+//! table, the PNG and CSV of every figure and a `summary.csv` of its gates;
+//! across cases an index `README.md` in the output folder.
+
+use std::fs;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{anyhow, Context as _, Result};
+use polars::prelude::*;
+
+use crate::harness::{Case, CaseReport, Context, Gate};
+use crate::plot;
+use crate::report::{
+    commit_and_date, fmt_duration, fmt_measured, render_markdown, status, RunMeta,
+};
+use crate::tables::{write_csv, write_figure_csv, write_table_csv};
+
+/// Name of the per-case gate summary the index is built from.
+const SUMMARY: &str = "summary.csv";
+
+/// Counts over one invocation of [`run_cases`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunSummary {
+    /// Gates that were not met.
+    pub failed_gates: usize,
+    /// Cases that returned an error, panicked, or whose outputs could not be written.
+    pub errors: usize,
+    /// Gates that were met.
+    pub passed_gates: usize,
+}
+
+impl RunSummary {
+    /// Whether every gate passed and no case errored.
+    pub fn success(&self) -> bool {
+        self.failed_gates == 0 && self.errors == 0
+    }
+}
+
+/// Runs `cases` one after another in `ctx` and writes their reports under
+/// `ctx.out_dir`, printing one line per gate and per error to stdout.
+///
+/// A case that fails (error or panic) is reported as `ERROR` and counted; the
+/// other cases still run. Returns an error only if the output folder or its
+/// index cannot be written.
+pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
+    fs::create_dir_all(&ctx.out_dir)
+        .with_context(|| format!("creating {}", ctx.out_dir.display()))?;
+    let (commit, date) = commit_and_date();
+    let start = Instant::now();
+    let mut summary = RunSummary::default();
+    for &case in cases {
+        let outcome = run_case(case, ctx, &commit, &date);
+        summary.passed_gates += outcome.passed;
+        summary.failed_gates += outcome.failed;
+        summary.errors += usize::from(outcome.error);
+    }
+    println!(
+        "total: {} case(s) in {}: {} gate(s) passed, {} failed, {} case error(s)",
+        cases.len(),
+        fmt_duration(start.elapsed().as_secs_f64()),
+        summary.passed_gates,
+        summary.failed_gates,
+        summary.errors
+    );
+    write_index(&ctx.out_dir, &commit, &date)?;
+    Ok(summary)
+}
+
+/// What one case contributed to the [`RunSummary`].
+struct CaseOutcome {
+    passed: usize,
+    failed: usize,
+    error: bool,
+}
+
+fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOutcome {
+    let name = case.name();
+    let dir = ctx.case_dir(name);
+    let start = Instant::now();
+    let result = fresh_dir(&dir).and_then(|()| run_guarded(case, ctx));
+    let wall = start.elapsed().as_secs_f64();
+    let meta = RunMeta {
+        size: ctx.size,
+        commit: commit.to_string(),
+        date: date.to_string(),
+        wall_seconds: wall,
+        threads: ctx.threads,
+    };
+
+    let (gates, mut error) = match result {
+        Ok(report) => {
+            let written = write_outputs(case, &report, &meta, &dir);
+            (report.gates, written.err())
+        }
+        Err(e) => (vec![], Some(e)),
+    };
+    for gate in &gates {
+        println!(
+            "{}  {}  {}  measured={}  {}",
+            status(gate),
+            name,
+            gate.name,
+            fmt_measured(gate.measured),
+            gate.criterion.describe()
+        );
+    }
+    if let Some(e) = &error {
+        println!("ERROR {name}: {}", one_line_error(e));
+        // Leave a report behind so the index and the folder say what happened.
+        let md = format!(
+            "# {name}: {}\n\n**ERROR** after {}: {}\n",
+            case.title(),
+            fmt_duration(wall),
+            one_line_error(e)
+        );
+        if let Err(e) = fs::write(dir.join("report.md"), md) {
+            eprintln!("warning: {name}: could not write report.md: {e}");
+        }
+    }
+    if let Err(e) = write_summary(&dir, name, &meta, &gates, error.as_ref()) {
+        if error.is_none() {
+            println!("ERROR {name}: {}", one_line_error(&e));
+            error = Some(e);
+        } else {
+            eprintln!("warning: {name}: could not write {SUMMARY}: {e:#}");
+        }
+    }
+    let passed = gates.iter().filter(|g| g.passed()).count();
+    println!(
+        "      {name}: {} in {} ({} gate(s): {passed} passed, {} failed)",
+        if error.is_some() { "ERROR" } else { "done" },
+        fmt_duration(wall),
+        gates.len(),
+        gates.len() - passed
+    );
+    CaseOutcome {
+        passed,
+        failed: gates.len() - passed,
+        error: error.is_some(),
+    }
+}
+
+/// Empties (or creates) a case folder so no file of an earlier run is left.
+fn fresh_dir(dir: &Path) -> Result<()> {
+    if dir.exists() {
+        fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+    }
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
+}
+
+/// Runs the case, turning a panic into an error.
+fn run_guarded(case: &dyn Case, ctx: &Context) -> Result<CaseReport> {
+    catch_unwind(AssertUnwindSafe(|| case.run(ctx))).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown payload".to_string());
+        Err(anyhow!("panicked: {message}"))
+    })
+}
+
+fn one_line_error(e: &anyhow::Error) -> String {
+    format!("{e:#}")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Writes `report.md`, the tables' CSV files and the figures' PNG and CSV files.
+fn write_outputs(case: &dyn Case, report: &CaseReport, meta: &RunMeta, dir: &Path) -> Result<()> {
+    let md = render_markdown(case, report, meta);
+    let path = dir.join("report.md");
+    fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    for section in &report.sections {
+        for table in &section.tables {
+            write_table_csv(table, &dir.join(format!("{}.csv", table.name)))?;
+        }
+        for figure in &section.figures {
+            plot::render(figure, &dir.join(format!("{}.png", figure.name)))
+                .with_context(|| format!("figure `{}`", figure.name))?;
+            write_figure_csv(figure, &dir.join(format!("{}.csv", figure.name)))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the case's `summary.csv`: one row per gate, plus an `ERROR` row
+/// carrying the message when the case failed.
+fn write_summary(
+    dir: &Path,
+    case: &str,
+    meta: &RunMeta,
+    gates: &[Gate],
+    error: Option<&anyhow::Error>,
+) -> Result<()> {
+    let mut gate_names: Vec<String> = gates.iter().map(|g| g.name.clone()).collect();
+    let mut measured: Vec<f64> = gates.iter().map(|g| g.measured).collect();
+    let mut criteria: Vec<String> = gates.iter().map(|g| g.criterion.describe()).collect();
+    let mut statuses: Vec<String> = gates.iter().map(|g| status(g).to_string()).collect();
+    if let Some(e) = error {
+        gate_names.push("(case error)".to_string());
+        measured.push(f64::NAN);
+        criteria.push(one_line_error(e));
+        statuses.push("ERROR".to_string());
+    }
+    let n = gate_names.len();
+    let repeat = |s: &str| vec![s.to_string(); n];
+    let frame = DataFrame::new(
+        n,
+        vec![
+            Column::new("case".into(), repeat(case)),
+            Column::new("size".into(), repeat(meta.size.as_str())),
+            Column::new("gate".into(), gate_names),
+            Column::new("measured".into(), measured),
+            Column::new("criterion".into(), criteria),
+            Column::new("status".into(), statuses),
+            Column::new("wall_s".into(), vec![meta.wall_seconds; n]),
+            Column::new("commit".into(), repeat(&meta.commit)),
+            Column::new("date".into(), repeat(&meta.date)),
+        ],
+    )?;
+    write_csv(frame, &dir.join(SUMMARY))
+}
+
+/// One row of the index, as read back from a `summary.csv`.
+struct IndexRow {
+    case: String,
+    size: String,
+    gate: String,
+    measured: String,
+    criterion: String,
+    status: String,
+    commit: String,
+    date: String,
+}
+
+/// Reads a case's `summary.csv` (all columns as text).
+fn read_summary(path: &Path) -> Result<Vec<IndexRow>> {
+    let frame = CsvReadOptions::default()
+        .with_has_header(true)
+        .with_infer_schema_length(Some(0))
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))?
+        .finish()?;
+    let text = |name: &str| -> Result<Vec<String>> {
+        let values = match frame.column(name) {
+            Ok(column) => column
+                .str()?
+                .iter()
+                .map(|v| v.unwrap_or("").to_string())
+                .collect(),
+            Err(_) if matches!(name, "commit" | "date") => vec!["?".to_string(); frame.height()],
+            Err(e) => return Err(e.into()),
+        };
+        Ok(values)
+    };
+    let [case, size, gate, measured, criterion, status, commit, date] = [
+        "case",
+        "size",
+        "gate",
+        "measured",
+        "criterion",
+        "status",
+        "commit",
+        "date",
+    ]
+    .map(text);
+    let (case, size, gate, measured) = (case?, size?, gate?, measured?);
+    let (criterion, status, commit, date) = (criterion?, status?, commit?, date?);
+    Ok((0..frame.height())
+        .map(|i| IndexRow {
+            case: case[i].clone(),
+            size: size[i].clone(),
+            gate: gate[i].clone(),
+            measured: measured[i]
+                .parse::<f64>()
+                .map(fmt_measured)
+                .unwrap_or_else(|_| measured[i].clone()),
+            criterion: criterion[i].clone(),
+            status: status[i].clone(),
+            commit: commit[i].clone(),
+            date: date[i].clone(),
+        })
+        .collect())
+}
+
+/// Regenerates `out_dir/README.md` from every case folder that holds a
+/// `summary.csv`, including cases not run this time.
+fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
+    let mut folders: Vec<_> = fs::read_dir(out_dir)
+        .with_context(|| format!("reading {}", out_dir.display()))?
+        .filter_map(|entry| entry.ok())
+        .map(|entry| entry.path())
+        .filter(|path| path.join(SUMMARY).is_file())
+        .collect();
+    folders.sort();
+
+    let mut rows = vec![];
+    for folder in &folders {
+        match read_summary(&folder.join(SUMMARY)) {
+            Ok(found) => rows.extend(found),
+            Err(e) => eprintln!(
+                "warning: skipping {} in the index: {e:#}",
+                folder.join(SUMMARY).display()
+            ),
+        }
+    }
+    let count = |s: &str| rows.iter().filter(|r| r.status == s).count();
+    let mut md = format!(
+        "# Verification reports\n\n\
+         Index regenerated {date} at commit `{commit}`. Each case folder holds its \
+         `report.md`, the figures as PNG and the data behind every table and figure as CSV.\n\n\
+         {} gate(s) passed, {} failed; {} case error(s).\n\n\
+         | case | size | gate | measured | criterion | status | commit | date |\n\
+         |---|---|---|---|---|---|---|---|\n",
+        count("PASS"),
+        count("FAIL"),
+        count("ERROR"),
+    );
+    for (k, row) in rows.iter().enumerate() {
+        let cell = |s: &str| s.replace('|', "\\|");
+        // Commit and date once per case: all its rows come from one run.
+        let first_of_case = k == 0 || rows[k - 1].case != row.case;
+        let (commit, date) = if first_of_case {
+            (format!("`{}`", cell(&row.commit)), cell(&row.date))
+        } else {
+            (String::new(), String::new())
+        };
+        md.push_str(&format!(
+            "| [{case}]({case}/report.md) | {} | {} | {} | {} | {} | {commit} | {date} |\n",
+            cell(&row.size),
+            cell(&row.gate),
+            cell(&row.measured),
+            cell(&row.criterion),
+            row.status,
+            case = row.case,
+        ));
+    }
+    if rows.is_empty() {
+        md.push_str("\nNo case has been run yet.\n");
+    }
+    let path = out_dir.join("README.md");
+    fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::{Cell, Criterion, Section, Size, Table};
+
+    /// A case that passes one gate and fails one, errors, or panics.
+    struct Fake {
+        name: &'static str,
+        outcome: Outcome,
+    }
+
+    #[derive(Clone, Copy)]
+    enum Outcome {
+        Gates,
+        Error,
+        Panic,
+    }
+
+    impl Case for Fake {
+        fn name(&self) -> &'static str {
+            self.name
+        }
+        fn title(&self) -> &'static str {
+            "fake"
+        }
+        fn paper_section(&self) -> &'static str {
+            "none"
+        }
+        fn describe_size(&self, size: Size) -> String {
+            size.as_str().to_string()
+        }
+        fn run(&self, _ctx: &Context) -> Result<CaseReport> {
+            match self.outcome {
+                Outcome::Gates => Ok(CaseReport {
+                    sections: vec![Section {
+                        heading: "numbers".into(),
+                        tables: vec![Table {
+                            name: "numbers".into(),
+                            caption: "numbers".into(),
+                            columns: vec!["n".into()],
+                            rows: vec![vec![Cell::Int(1)]],
+                        }],
+                        ..Section::default()
+                    }],
+                    gates: vec![
+                        Gate::new("good", 2.0, Criterion::AtLeast(1.0)),
+                        Gate::new("bad | piped", 0.5, Criterion::AtLeast(1.0)),
+                    ],
+                    ..CaseReport::default()
+                }),
+                Outcome::Error => Err(anyhow!("no reference\nfound")),
+                Outcome::Panic => panic!("boom"),
+            }
+        }
+    }
+
+    #[test]
+    fn runs_cases_and_keeps_earlier_rows_in_the_index() {
+        let out = std::env::temp_dir().join(format!("verify-runner-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&out);
+        let ctx = Context {
+            size: Size::Quick,
+            out_dir: out.clone(),
+            reference_dir: None,
+            threads: 1,
+        };
+        let gates = Fake {
+            name: "gates",
+            outcome: Outcome::Gates,
+        };
+        let error = Fake {
+            name: "error",
+            outcome: Outcome::Error,
+        };
+        let panics = Fake {
+            name: "panics",
+            outcome: Outcome::Panic,
+        };
+
+        let summary = run_cases(&[&gates, &error, &panics], &ctx).expect("run");
+        assert_eq!(
+            summary,
+            RunSummary {
+                failed_gates: 1,
+                errors: 2,
+                passed_gates: 1
+            }
+        );
+        assert!(!summary.success());
+        for file in ["report.md", "numbers.csv", SUMMARY] {
+            assert!(out.join("gates").join(file).is_file(), "{file}");
+        }
+        let error_report = fs::read_to_string(out.join("error/report.md")).expect("report");
+        assert!(
+            error_report.contains("no reference found"),
+            "{error_report}"
+        );
+
+        // A second run of one case keeps the other cases' rows.
+        let summary = run_cases(&[&gates], &ctx).expect("rerun");
+        assert_eq!(summary.errors, 0);
+        let index = fs::read_to_string(out.join("README.md")).expect("index");
+        assert!(
+            index.contains("| [gates](gates/report.md) | quick | good | 2 | >= 1 | PASS |"),
+            "{index}"
+        );
+        assert!(index.contains("bad \\| piped"), "{index}");
+        assert!(index.contains("panicked: boom"), "{index}");
+        assert!(index.contains("| ERROR |"), "{index}");
+        assert!(
+            index.contains("1 gate(s) passed, 1 failed; 2 case error(s)"),
+            "{index}"
+        );
+        let _ = fs::remove_dir_all(&out);
+    }
+}
