@@ -5,6 +5,11 @@
 //! Data flows one way: [`cloud`] → [`neighbours`] → [`mls`] operators →
 //! residual → time step → diagnostics.
 
+// `!(x > 0.0)` is how these checks reject NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops mirror the linear algebra (Cholesky, substitutions) they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod ale;
 pub mod cloud;
 pub mod diagnostics;
