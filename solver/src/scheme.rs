@@ -8,7 +8,10 @@ use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::mls::{Basis, MlsOperators, Weight, MAX_TERMS};
 use crate::neighbours::Neighbours;
-use crate::physics::{normal_flux, IdealGas, Primitive, RiemannSolver, State};
+use crate::physics::{
+    normal_flux, viscous_normal_flux, IdealGas, Primitive, RiemannSolver, State, ThermalState,
+    Viscosity,
+};
 use rayon::prelude::*;
 
 /// How the area vector `A_ij` of a pair is formed (DESIGN.md 2.2b).
@@ -80,6 +83,8 @@ pub struct SchemeOptions {
     pub area: AreaForm,
     pub reconstruction: Reconstruction,
     pub riemann: RiemannSolver,
+    /// Viscosity and heat conduction (eqs. 5, 17); `None` for the Euler equations.
+    pub viscosity: Option<Viscosity>,
     pub gas: IdealGas,
 }
 
@@ -93,6 +98,7 @@ impl Default for SchemeOptions {
             area: AreaForm::Symmetric,
             reconstruction: Reconstruction::Conservative,
             riemann: RiemannSolver::Rusanov,
+            viscosity: None,
             gas: IdealGas::default(),
         }
     }
@@ -396,6 +402,38 @@ fn residual_fixed<const D: usize, const M: usize>(
             Reconstruction::Primitive => gas.conservative(&combine(p, &primitive[k])),
         }
     };
+    // Velocity and temperature fits for the viscous flux (eq. 17).
+    let thermal: Vec<ThermalState<D>> = match options.viscosity {
+        Some(_) => states
+            .iter()
+            .map(|u| {
+                let prim = gas.primitive(u);
+                ThermalState {
+                    u: prim.u,
+                    t: gas.temperature(&prim),
+                }
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    let thermal_fits: Vec<[ThermalState<D>; M]> = match options.viscosity {
+        Some(_) => fits::<D, M, ThermalState<D>>(geometry, &thermal),
+        None => Vec::new(),
+    };
+    // The value and gradient of particle k's velocity-temperature fit where
+    // the basis takes the values p and its xi-gradient dp, for smoothing length h.
+    let thermal_from = |k: usize, p: &[f64; M], dp: &[[f64; M]; D], h: f64| {
+        let a = &thermal_fits[k];
+        let value = combine(p, a);
+        let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
+            let mut g = combine(&dp[d], a);
+            let inv_h = 1.0 / h;
+            g.u.iter_mut().for_each(|v| *v *= inv_h);
+            g.t *= inv_h;
+            g
+        });
+        (value, grad)
+    };
     // Phase 1: one Riemann problem per face, its flux for each side.
     let face_flux: Vec<[State<D>; 2]> = geometry
         .faces
@@ -421,22 +459,44 @@ fn residual_fixed<const D: usize, const M: usize>(
             let right = state_from(j, &q);
             let wij: Point<D> = std::array::from_fn(|d| 0.5 * (transport[i][d] + transport[j][d]));
             let dot = |a: &Point<D>, b: &Point<D>| (0..D).map(|d| a[d] * b[d]).sum::<f64>();
+            // F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2 (eq. 17).
+            let viscous = options.viscosity.as_ref().map(|visc| {
+                let dp = basis_gradient::<D, M>(basis, &xi);
+                let dq: [[f64; M]; D] = if hj == hi {
+                    std::array::from_fn(|d| std::array::from_fn(|t| -parity[t] * dp[d][t]))
+                } else {
+                    let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+                    basis_gradient::<D, M>(basis, &xj)
+                };
+                let side_i = thermal_from(i, &p, &dp, hi);
+                let side_j = thermal_from(j, &q, &dq, hj);
+                move |n: &Point<D>| {
+                    let mut f = viscous_normal_flux(visc, &gas, &side_i.0, &side_i.1, n);
+                    f.axpy(
+                        1.0,
+                        &viscous_normal_flux(visc, &gas, &side_j.0, &side_j.1, n),
+                    );
+                    f.scaled(0.5)
+                }
+            });
+            let side_flux = |l: &State<D>, r: &State<D>, n: &Point<D>, magnitude: f64| {
+                let mut f = options
+                    .riemann
+                    .flux(&gas, l, r, n, dot(&wij, n))
+                    .scaled(-1.0);
+                if let Some(fe) = &viscous {
+                    f.axpy(1.0, &fe(n));
+                }
+                f.scaled(magnitude)
+            };
             let mut out = [State::zero(); 2];
             if face.magnitude_i > 0.0 {
-                let n = &face.normal_i;
-                out[0] = options
-                    .riemann
-                    .flux(&gas, &left, &right, n, dot(&wij, n))
-                    .scaled(-face.magnitude_i);
+                out[0] = side_flux(&left, &right, &face.normal_i, face.magnitude_i);
             }
             if face.antisymmetric {
                 out[1] = out[0].scaled(-1.0);
             } else if face.magnitude_j > 0.0 {
-                let n = &face.normal_j;
-                out[1] = options
-                    .riemann
-                    .flux(&gas, &right, &left, n, dot(&wij, n))
-                    .scaled(-face.magnitude_j);
+                out[1] = side_flux(&right, &left, &face.normal_j, face.magnitude_j);
             }
             out
         })
@@ -463,9 +523,39 @@ fn residual_fixed<const D: usize, const M: usize>(
             let w_sum: f64 = (0..D).map(|d| wi[d] * sum[d]).sum();
             let own = normal_flux(&states[i], &gas.primitive(&states[i]), &sum, w_sum);
             acc.axpy(1.0, &own);
+            if let Some(visc) = &options.viscosity {
+                // F_E,i from i's own values and its fit's gradient at x_i.
+                let a = &thermal_fits[i];
+                let inv_h = 1.0 / cloud.h[i];
+                let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
+                    let mut g = a[1 + d];
+                    g.u.iter_mut().for_each(|v| *v *= inv_h);
+                    g.t *= inv_h;
+                    g
+                });
+                acc.axpy(
+                    -1.0,
+                    &viscous_normal_flux(visc, &gas, &thermal[i], &grad, &sum),
+                );
+            }
             *rate = acc;
             *vol_rate = dv;
         });
+}
+
+/// `∂p/∂xi_d` of every basis term at xi, for each axis d.
+#[inline]
+fn basis_gradient<const D: usize, const M: usize>(
+    basis: &Basis<D>,
+    xi: &Point<D>,
+) -> [[f64; M]; D] {
+    std::array::from_fn(|d| {
+        let mut alpha = [0u8; D];
+        alpha[d] = 1;
+        let mut out = [0.0; M];
+        basis.eval_derivative(xi, alpha, &mut out);
+        out
+    })
 }
 
 #[inline(always)]

@@ -7,13 +7,33 @@ use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::physics::State;
 use crate::scheme::{check_state, residual, Geometry, Rates, SchemeOptions};
+use std::sync::Arc;
+
+/// A source term `S(x, t, U)` per unit volume (eq. 2): body forces and
+/// manufactured sources.
+pub type Source<const D: usize> = Arc<dyn Fn(&Point<D>, f64, &State<D>) -> State<D> + Send + Sync>;
+
+/// A body force per unit mass g: `S = (0, rho g, rho g . u)`.
+pub fn body_force<const D: usize>(g: Point<D>) -> Source<D> {
+    Arc::new(move |_x, _t, u: &State<D>| State {
+        rho: 0.0,
+        mom: std::array::from_fn(|d| u.rho * g[d]),
+        energy: (0..D).map(|d| u.mom[d] * g[d]).sum(),
+    })
+}
+
+/// Safety factor of the viscous time-step limit
+/// `dt <= VISCOUS_NUMBER dx² / max(mu / rho, gamma mu / (rho Pr))`.
+pub const VISCOUS_NUMBER: f64 = 0.25;
 
 /// A running simulation: the cloud, the state of every particle, and the
 /// geometry built on the current positions.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Simulation<const D: usize> {
     pub options: SchemeOptions,
     pub transport: Transport<D>,
+    /// Source term, if any.
+    pub source: Option<Source<D>>,
     pub cloud: Cloud<D>,
     /// Conservative state U_i of each particle.
     pub states: Vec<State<D>>,
@@ -48,6 +68,7 @@ impl<const D: usize> Simulation<D> {
         Ok(Self {
             options,
             transport,
+            source: None,
             cloud,
             states,
             time: 0.0,
@@ -65,9 +86,12 @@ impl<const D: usize> Simulation<D> {
     /// `dx_i = V_i^(1/D)` (DESIGN.md 2.4).
     pub fn stable_dt(&self, cfl: f64) -> f64 {
         let gas = &self.options.gas;
-        let w = self
-            .transport
-            .velocities(&self.cloud, &self.states, self.time);
+        let w = self.transport.velocities(
+            &self.cloud,
+            &self.geometry.neighbours,
+            &self.states,
+            self.time,
+        );
         let mut dt = f64::INFINITY;
         for (i, u) in self.states.iter().enumerate() {
             let prim = gas.primitive(u);
@@ -76,16 +100,27 @@ impl<const D: usize> Simulation<D> {
                 .sum::<f64>()
                 .sqrt();
             let speed = rel + gas.sound_speed(&prim);
-            dt = dt.min(self.cloud.spacing(i) / speed);
+            let dx = self.cloud.spacing(i);
+            dt = dt.min(cfl * dx / speed);
+            if let Some(visc) = &self.options.viscosity {
+                let mu = visc.mu(gas.temperature(&prim));
+                let diffusivity = (mu / prim.rho) * (gas.gamma / visc.prandtl).max(1.0);
+                if diffusivity > 0.0 {
+                    dt = dt.min(VISCOUS_NUMBER * dx * dx / diffusivity);
+                }
+            }
         }
-        cfl * dt
+        dt
     }
 
     /// The rates of eq. (10) at the current state, with the transport velocities.
     pub fn rates(&self) -> (Rates<D>, Vec<Point<D>>) {
-        let w = self
-            .transport
-            .velocities(&self.cloud, &self.states, self.time);
+        let w = self.transport.velocities(
+            &self.cloud,
+            &self.geometry.neighbours,
+            &self.states,
+            self.time,
+        );
         let mut rates = Rates::zeros(self.cloud.len());
         residual(
             &self.options,
@@ -95,7 +130,17 @@ impl<const D: usize> Simulation<D> {
             &w,
             &mut rates,
         );
+        self.add_source(&self.cloud, &self.states, self.time, &mut rates);
         (rates, w)
+    }
+
+    /// Adds `V_i S(x_i, t, U_i)` to the rates.
+    fn add_source(&self, cloud: &Cloud<D>, states: &[State<D>], time: f64, rates: &mut Rates<D>) {
+        if let Some(source) = &self.source {
+            for (i, rate) in rates.conserved.iter_mut().enumerate() {
+                rate.axpy(cloud.volume[i], &source(&cloud.x[i], time, &states[i]));
+            }
+        }
     }
 
     /// Advances one SSP-RK3 step of size dt. On error the simulation keeps
@@ -125,8 +170,11 @@ impl<const D: usize> Simulation<D> {
         for (k, &(a, b)) in STAGES.iter().enumerate() {
             let time = self.time + stage_times[k] * dt;
             let geometry = moved.as_ref().unwrap_or(&self.geometry);
-            let w = self.transport.velocities(&cloud, &states, time);
+            let w = self
+                .transport
+                .velocities(&cloud, &geometry.neighbours, &states, time);
             residual(&self.options, geometry, &cloud, &states, &w, &mut rates);
+            self.add_source(&cloud, &states, time, &mut rates);
             for i in 0..n {
                 let v_prev = cloud.volume[i];
                 let mut q = states[i].scaled(v_prev);

@@ -1,0 +1,249 @@
+//! Tests of the viscous terms: a manufactured solution of the full
+//! compressible Navier-Stokes residual, and the decay of a shear wave.
+
+use sphmls::ale::Transport;
+use sphmls::physics::{viscous_normal_flux, ThermalState, Viscosity};
+use sphmls::time::Source;
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, State};
+use std::f64::consts::PI;
+use std::ops::{Add, Div, Mul, Sub};
+use std::sync::Arc;
+
+/// A forward-mode dual number `v + d ε`, enough to differentiate the
+/// manufactured fields exactly.
+#[derive(Clone, Copy, Debug)]
+struct Dual {
+    v: f64,
+    d: f64,
+}
+
+impl Dual {
+    fn c(v: f64) -> Self {
+        Dual { v, d: 0.0 }
+    }
+    fn sin(self) -> Self {
+        Dual {
+            v: self.v.sin(),
+            d: self.d * self.v.cos(),
+        }
+    }
+    fn cos(self) -> Self {
+        Dual {
+            v: self.v.cos(),
+            d: -self.d * self.v.sin(),
+        }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    fn add(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
+    }
+}
+impl Sub for Dual {
+    type Output = Dual;
+    fn sub(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
+    }
+}
+impl Mul for Dual {
+    type Output = Dual;
+    fn mul(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+}
+impl Div for Dual {
+    type Output = Dual;
+    fn div(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v / o.v,
+            d: (self.d * o.v - self.v * o.d) / (o.v * o.v),
+        }
+    }
+}
+
+/// Manufactured primitive fields (rho, u, v, p) on the periodic unit square.
+fn fields(x: Dual, y: Dual) -> [Dual; 4] {
+    let k = Dual::c(2.0 * PI);
+    let (sx, cx, sy, cy) = ((k * x).sin(), (k * x).cos(), (k * y).sin(), (k * y).cos());
+    [
+        Dual::c(1.0) + Dual::c(0.2) * sx * sy,
+        Dual::c(0.4) + Dual::c(0.2) * cx * sy,
+        Dual::c(-0.3) + Dual::c(0.15) * sx * cy,
+        Dual::c(1.0) + Dual::c(0.1) * cx * cy,
+    ]
+}
+
+const GAS_CONSTANT: f64 = 1.0;
+
+fn primitive_at(x: &[f64; 2]) -> Primitive<2> {
+    let f = fields(Dual::c(x[0]), Dual::c(x[1]));
+    Primitive {
+        rho: f[0].v,
+        u: [f[1].v, f[2].v],
+        p: f[3].v,
+    }
+}
+
+/// Velocity, temperature and their exact gradients at x.
+fn thermal_at(x: &[f64; 2]) -> (ThermalState<2>, [ThermalState<2>; 2]) {
+    let eval = |dx: f64, dy: f64| {
+        let f = fields(Dual { v: x[0], d: dx }, Dual { v: x[1], d: dy });
+        let t = f[3] / (f[0] * Dual::c(GAS_CONSTANT));
+        (
+            ThermalState {
+                u: [f[1].v, f[2].v],
+                t: t.v,
+            },
+            ThermalState {
+                u: [f[1].d, f[2].d],
+                t: t.d,
+            },
+        )
+    };
+    let (value, gx) = eval(1.0, 0.0);
+    let (_, gy) = eval(0.0, 1.0);
+    (value, [gx, gy])
+}
+
+/// The total flux `F_Euler(U) - F_E(U, grad)` through the normal n at x.
+fn total_flux(gas: &IdealGas, visc: &Viscosity, x: &[f64; 2], n: &[f64; 2]) -> State<2> {
+    let prim = primitive_at(x);
+    let u = gas.conservative(&prim);
+    let mut f = sphmls::physics::normal_flux(&u, &prim, n, 0.0);
+    let (value, grad) = thermal_at(x);
+    let mut fe = viscous_normal_flux(visc, gas, &value, &grad, n);
+    fe = fe.scaled(-1.0);
+    sphmls::Linear::axpy(&mut f, 1.0, &fe);
+    f
+}
+
+/// The steady source `S = div(F_Euler - F_E)`, the flux divergence taken by
+/// sixth-order central differences of the exact flux (error ~1e-12).
+fn manufactured_source(gas: IdealGas, visc: Viscosity) -> Source<2> {
+    Arc::new(move |x: &[f64; 2], _t, _u| {
+        let h = 1e-3;
+        let c = [(1.0, 3.0 / 4.0), (2.0, -3.0 / 20.0), (3.0, 1.0 / 60.0)];
+        let mut s = <State<2> as sphmls::Linear>::zero();
+        for (axis, n) in [(0, [1.0, 0.0]), (1, [0.0, 1.0])] {
+            for (k, w) in c {
+                let mut xp = *x;
+                let mut xm = *x;
+                xp[axis] += k * h;
+                xm[axis] -= k * h;
+                sphmls::Linear::axpy(&mut s, w / h, &total_flux(&gas, &visc, &xp, &n));
+                sphmls::Linear::axpy(&mut s, -w / h, &total_flux(&gas, &visc, &xm, &n));
+            }
+        }
+        s
+    })
+}
+
+fn mms_simulation(n: usize, jitter: f64, area: AreaForm) -> Simulation<2> {
+    let gas = IdealGas::default();
+    let visc = Viscosity::constant(0.02, 0.72).unwrap();
+    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 77 + n as u64).unwrap();
+    let states = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&primitive_at(x)))
+        .collect();
+    let options = SchemeOptions {
+        area,
+        viscosity: Some(visc),
+        gas,
+        ..SchemeOptions::default()
+    };
+    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian).unwrap();
+    sim.source = Some(manufactured_source(gas, visc));
+    sim
+}
+
+/// L2 norm of the steady residual dU/dt of the exact solution (energy row,
+/// which carries every term), and the L2 density error after a short run.
+fn mms_errors(n: usize, jitter: f64, area: AreaForm) -> (f64, f64) {
+    let mut sim = mms_simulation(n, jitter, area);
+    let (rates, _) = sim.rates();
+    let residual = sphmls::diagnostics::l2_norm(
+        rates
+            .conserved
+            .iter()
+            .zip(&sim.cloud.volume)
+            .map(|(r, v)| (r.energy / v).abs()),
+    );
+    let exact: Vec<f64> = sim.cloud.x.iter().map(|x| primitive_at(x).rho).collect();
+    sim.run_until(0.05, 0.4, |_| {}).unwrap();
+    let drift = sphmls::diagnostics::l2_norm(sim.states.iter().zip(&exact).map(|(u, e)| u.rho - e));
+    (residual, drift)
+}
+
+#[test]
+fn manufactured_solution_converges_at_second_order() {
+    for (jitter, area) in [(0.0, AreaForm::Symmetric), (0.2, AreaForm::Strong)] {
+        let e: Vec<(f64, f64)> = [16, 32, 64]
+            .iter()
+            .map(|&n| mms_errors(n, jitter, area))
+            .collect();
+        let order_res = (e[1].0 / e[2].0).log2();
+        let order_run = (e[1].1 / e[2].1).log2();
+        println!("jitter {jitter} {area:?}: {e:?}; residual order {order_res:.2}, run order {order_run:.2}");
+        assert!(
+            order_res >= 1.8,
+            "steady residual order {order_res:.2} (jitter {jitter}): {e:?}"
+        );
+        assert!(
+            order_run >= 1.8,
+            "time-integration order {order_run:.2} (jitter {jitter}): {e:?}"
+        );
+    }
+}
+
+#[test]
+fn shear_wave_decays_at_the_viscous_rate() {
+    // u = A sin(2 pi y), uniform rho and p: u decays as exp(-nu k² t), k = 2 pi.
+    let gas = IdealGas::default();
+    let mu = 0.01;
+    let amplitude = 1e-3;
+    let n = 32;
+    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::lattice(dom, [n, n], 1.5).unwrap();
+    let states = cloud
+        .x
+        .iter()
+        .map(|x| {
+            gas.conservative(&Primitive {
+                rho: 1.0,
+                u: [amplitude * (2.0 * PI * x[1]).sin(), 0.0],
+                p: 1.0,
+            })
+        })
+        .collect();
+    let options = SchemeOptions {
+        viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
+        ..SchemeOptions::default()
+    };
+    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian).unwrap();
+    let t_end = 0.5;
+    sim.run_until(t_end, 0.4, |_| {}).unwrap();
+    let decay = (-mu * 4.0 * PI * PI * t_end).exp();
+    let err = sphmls::diagnostics::l2_norm(
+        sim.cloud
+            .x
+            .iter()
+            .zip(&sim.states)
+            .map(|(x, u)| u.mom[0] / u.rho - amplitude * decay * (2.0 * PI * x[1]).sin()),
+    ) / (amplitude * decay / 2f64.sqrt());
+    println!("shear wave: relative L2 error {err:.3e} (decay factor {decay:.4})");
+    assert!(err < 5e-3, "relative error {err:e}");
+}
