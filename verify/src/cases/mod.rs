@@ -5,6 +5,7 @@ use crate::harness::Case;
 mod mls_1d;
 mod mls_2d;
 mod mls_accuracy;
+mod tgv_2d;
 mod vortex;
 
 /// Every registered case, in the order `verify all` runs and `verify list` shows them.
@@ -13,6 +14,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(mls_1d::Mls1d),
         Box::new(mls_2d::Mls2d),
         Box::new(vortex::Vortex),
+        Box::new(tgv_2d::TaylorGreen2d),
     ]
 }
 

@@ -1,0 +1,616 @@
+//! Case `tgv-2d` (Section 4.3, Figs. 12-13): the viscous Taylor-Green vortex
+//! at Re = 100, Eulerian and Lagrangian with particle shifting, with the
+//! faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
+
+use crate::convergence::convergence;
+use crate::harness::{
+    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, Plot, Section,
+    Series, Size, Style, Table,
+};
+use sphmls::physics::Viscosity;
+use sphmls::{
+    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    Transport,
+};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// The 2D Taylor-Green vortex of the paper.
+pub struct TaylorGreen2d;
+
+const RE: f64 = 100.0;
+const MACH: f64 = 0.1;
+const U0: f64 = 1.0;
+const RHO0: f64 = 1.0;
+const PRANDTL: f64 = 0.72;
+const SIGMA: f64 = 1.5;
+const CFL: f64 = 0.4;
+/// Particle-shifting coefficient C of DESIGN.md 2.3.
+const SHIFT: f64 = 0.1;
+/// Interval of the sampled time series.
+const SAMPLE: f64 = 0.02;
+
+struct Plan {
+    levels: Vec<usize>,
+    t_end: f64,
+}
+
+fn plan(size: Size) -> Plan {
+    match size {
+        Size::Quick => Plan {
+            levels: vec![20],
+            t_end: 0.2,
+        },
+        Size::Small => Plan {
+            levels: vec![25, 50],
+            t_end: 2.0,
+        },
+        Size::Paper => Plan {
+            levels: vec![25, 50, 100],
+            t_end: 2.0,
+        },
+    }
+}
+
+/// The resolution the figures and the acceptance gates use (the paper's 50²).
+fn main_level(levels: &[usize]) -> usize {
+    if levels.contains(&50) {
+        50
+    } else {
+        *levels.last().unwrap_or(&0)
+    }
+}
+
+fn p0() -> f64 {
+    let c0 = U0 / MACH;
+    RHO0 * c0 * c0 / IdealGas::default().gamma
+}
+
+fn initial(x: &[f64; 2]) -> Primitive<2> {
+    let (kx, ky) = (2.0 * PI * x[0], 2.0 * PI * x[1]);
+    Primitive {
+        rho: RHO0,
+        u: [U0 * kx.sin() * ky.cos(), -U0 * kx.cos() * ky.sin()],
+        p: p0() + RHO0 * U0 * U0 * ((2.0 * kx).cos() + (2.0 * ky).cos()) / 4.0,
+    }
+}
+
+/// Exact decay of the maximum speed and of the kinetic energy.
+fn exact_speed(t: f64) -> f64 {
+    (-8.0 * PI * PI * t / RE).exp()
+}
+fn exact_energy(t: f64) -> f64 {
+    (-16.0 * PI * PI * t / RE).exp()
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Variant {
+    lagrangian: bool,
+    riemann: RiemannSolver,
+}
+
+impl Variant {
+    fn label(&self) -> String {
+        format!(
+            "{} {}",
+            if self.lagrangian {
+                "Lagrangian+shifting"
+            } else {
+                "Eulerian"
+            },
+            match self.riemann {
+                RiemannSolver::Rusanov => "faithful Rusanov",
+                RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
+            }
+        )
+    }
+    fn stem(&self) -> String {
+        format!(
+            "{}-{}",
+            if self.lagrangian {
+                "lagrangian"
+            } else {
+                "eulerian"
+            },
+            self.riemann.name()
+        )
+    }
+}
+
+fn variants() -> Vec<Variant> {
+    let mut v = Vec::new();
+    for lagrangian in [false, true] {
+        for riemann in [RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach] {
+            v.push(Variant {
+                lagrangian,
+                riemann,
+            });
+        }
+    }
+    v
+}
+
+/// One sample of the time series.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    t: f64,
+    max_speed: f64,
+    energy: f64,
+    /// Minimum neighbour distance over the mean spacing.
+    min_distance: f64,
+}
+
+struct Run {
+    n: usize,
+    samples: Vec<Sample>,
+    /// |u| maps with particle positions at t = 0, 1, 2 (those reached).
+    maps: Vec<(f64, Vec<(f64, f64, f64)>)>,
+    wall: f64,
+    steps: usize,
+}
+
+impl Run {
+    /// Relative error of the normalised kinetic energy at time t (the sample nearest t).
+    fn energy_error(&self, t: f64) -> f64 {
+        self.at(t)
+            .map_or(f64::NAN, |s| s.energy / exact_energy(s.t) - 1.0)
+    }
+    fn speed_error(&self, t: f64) -> f64 {
+        self.at(t)
+            .map_or(f64::NAN, |s| s.max_speed / exact_speed(s.t) - 1.0)
+    }
+    fn at(&self, t: f64) -> Option<&Sample> {
+        self.samples.iter().find(|s| (s.t - t).abs() < 1e-9)
+    }
+    fn min_distance(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.min_distance)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn sample(sim: &Simulation<2>, e0: f64) -> Sample {
+    let gas = sim.options.gas;
+    let mut energy = 0.0;
+    let mut volume = 0.0;
+    let mut max_speed: f64 = 0.0;
+    for (u, v) in sim.states.iter().zip(&sim.cloud.volume) {
+        let p = gas.primitive(u);
+        let s2 = p.u[0] * p.u[0] + p.u[1] * p.u[1];
+        energy += v * 0.5 * p.rho * s2;
+        volume += v;
+        max_speed = max_speed.max(s2.sqrt());
+    }
+    let nb = &sim.geometry().neighbours;
+    let mean_spacing = (volume / sim.cloud.len() as f64).sqrt();
+    let mut min_d = f64::INFINITY;
+    for i in 0..sim.cloud.len() {
+        for (&j, s) in nb.of(i).iter().zip(nb.separations(i)) {
+            if j as usize != i {
+                min_d = min_d.min((s[0] * s[0] + s[1] * s[1]).sqrt());
+            }
+        }
+    }
+    Sample {
+        t: sim.time,
+        max_speed: max_speed / U0,
+        energy: energy / volume / e0.max(f64::MIN_POSITIVE),
+        min_distance: min_d / mean_spacing,
+    }
+}
+
+fn speed_map(sim: &Simulation<2>) -> Vec<(f64, f64, f64)> {
+    sim.cloud
+        .x
+        .iter()
+        .zip(&sim.states)
+        .map(|(x, u)| {
+            (
+                x[0],
+                x[1],
+                (u.mom[0].powi(2) + u.mom[1].powi(2)).sqrt() / u.rho,
+            )
+        })
+        .collect()
+}
+
+fn run_one(variant: Variant, n: usize, t_end: f64) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
+    let cloud = Cloud::lattice(domain, [n, n], SIGMA)?;
+    let states = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&initial(x)))
+        .collect();
+    let viscosity = Viscosity::constant(RHO0 * U0 / RE, PRANDTL)?;
+    let options = SchemeOptions {
+        area: AreaForm::Symmetric,
+        riemann: variant.riemann,
+        viscosity: Some(viscosity),
+        gas,
+        ..SchemeOptions::default()
+    };
+    let transport = if variant.lagrangian {
+        Transport::Shifted { coefficient: SHIFT }
+    } else {
+        Transport::Eulerian
+    };
+    let mut sim = Simulation::new(cloud, states, options, transport)?;
+    let e0 = {
+        let s = sample(&sim, 1.0);
+        s.energy
+    };
+    let mut samples = vec![sample(&sim, e0)];
+    let mut maps = vec![(0.0, speed_map(&sim))];
+    let clock = Instant::now();
+    let mut k = 1;
+    while sim.time < t_end * (1.0 - 1e-12) {
+        let target = (k as f64 * SAMPLE).min(t_end);
+        sim.run_until(target, CFL, |_| {})
+            .map_err(|e| anyhow::anyhow!("tgv-2d {} at {n}²: {e}", variant.label()))?;
+        samples.push(Sample {
+            t: target,
+            ..sample(&sim, e0)
+        });
+        if (target - target.round()).abs() < 1e-9 && target > 0.0 {
+            maps.push((target.round(), speed_map(&sim)));
+        }
+        k += 1;
+    }
+    Ok(Run {
+        n,
+        samples,
+        maps,
+        wall: clock.elapsed().as_secs_f64(),
+        steps: sim.steps,
+    })
+}
+
+impl Case for TaylorGreen2d {
+    fn name(&self) -> &'static str {
+        "tgv-2d"
+    }
+
+    fn title(&self) -> &'static str {
+        "2D viscous Taylor-Green vortex, Re = 100"
+    }
+
+    fn paper_section(&self) -> &'static str {
+        "Section 4.3, Figs. 12-13"
+    }
+
+    fn describe_size(&self, size: Size) -> String {
+        let p = plan(size);
+        let l: Vec<String> = p.levels.iter().map(|n| format!("{n}²")).collect();
+        format!(
+            "N = {}, t = 0..{}; Eulerian and Lagrangian+shifting, faithful and low-Mach Rusanov",
+            l.join(", "),
+            p.t_end
+        )
+    }
+
+    fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
+        let plan = plan(ctx.size);
+        let mut runs: Vec<(Variant, Vec<Run>)> = Vec::new();
+        for v in variants() {
+            let r = plan
+                .levels
+                .iter()
+                .map(|&n| run_one(v, n, plan.t_end))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            runs.push((v, r));
+        }
+        Ok(build_report(&plan, &runs, ctx))
+    }
+}
+
+fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> CaseReport {
+    let main = main_level(&plan.levels);
+    let check_times: Vec<f64> = [1.0, 2.0]
+        .into_iter()
+        .filter(|t| *t <= plan.t_end + 1e-9)
+        .collect();
+    let check_times = if check_times.is_empty() {
+        vec![plan.t_end]
+    } else {
+        check_times
+    };
+    let mut gates = Vec::new();
+
+    // Errors at t = 1 and 2 for every variant and resolution.
+    let mut columns = vec!["variant".to_string(), "N".to_string()];
+    for t in &check_times {
+        columns.push(format!("Ek error t={t}"));
+        columns.push(format!("max|u| error t={t}"));
+    }
+    columns.extend(["min distance / spacing", "steps", "wall s"].map(String::from));
+    let mut rows = Vec::new();
+    for (v, rs) in runs {
+        for r in rs {
+            let mut row = vec![Cell::Text(v.label()), Cell::Int(r.n as i64)];
+            for &t in &check_times {
+                row.push(Cell::Fixed(100.0 * r.energy_error(t), 2));
+                row.push(Cell::Fixed(100.0 * r.speed_error(t), 2));
+            }
+            row.push(Cell::Fixed(r.min_distance(), 3));
+            row.push(Cell::Int(r.steps as i64));
+            row.push(Cell::Fixed(r.wall, 1));
+            rows.push(row);
+        }
+    }
+    let t_gate = check_times[0];
+    for (v, rs) in runs {
+        let Some(r) = rs.iter().find(|r| r.n == main) else {
+            continue;
+        };
+        if v.riemann == RiemannSolver::RusanovLowMach && main == 50 {
+            gates.push(Gate::new(
+                format!("{}: |Ek error| at t={t_gate}, {main}² (%)", v.label()),
+                100.0 * r.energy_error(t_gate).abs(),
+                Criterion::AtMost(2.0),
+            ));
+            if rs.len() >= 2 {
+                let coarse = rs[rs.len() - 2].energy_error(t_gate).abs();
+                let fine = rs
+                    .iter()
+                    .find(|r| r.n == main)
+                    .map_or(f64::NAN, |r| r.energy_error(t_gate).abs());
+                gates.push(Gate::new(
+                    format!(
+                        "{}: Ek error ratio {}²/{}² at t={t_gate}",
+                        v.label(),
+                        main,
+                        rs[rs.len() - 2].n
+                    ),
+                    fine / coarse,
+                    Criterion::AtMost(1.0),
+                ));
+            }
+        }
+        if v.lagrangian {
+            gates.push(Gate::new(
+                format!("{}: min neighbour distance / spacing, {main}²", v.label()),
+                r.min_distance(),
+                Criterion::AtLeast(0.5),
+            ));
+        }
+    }
+    if ctx.size == Size::Quick {
+        // At the quick size the correction must beat the faithful flux.
+        for lagrangian in [false, true] {
+            let err = |riemann| {
+                runs.iter()
+                    .find(|(v, _)| v.lagrangian == lagrangian && v.riemann == riemann)
+                    .and_then(|(_, rs)| rs.last())
+                    .map_or(f64::NAN, |r| r.energy_error(plan.t_end).abs())
+            };
+            gates.push(Gate::new(
+                format!(
+                    "{}: low-Mach / faithful |Ek error| at t={}",
+                    if lagrangian {
+                        "Lagrangian+shifting"
+                    } else {
+                        "Eulerian"
+                    },
+                    plan.t_end
+                ),
+                err(RiemannSolver::RusanovLowMach) / err(RiemannSolver::Rusanov),
+                Criterion::AtMost(1.0),
+            ));
+        }
+    }
+    let faithful_note = runs
+        .iter()
+        .filter(|(v, _)| v.riemann == RiemannSolver::Rusanov)
+        .filter_map(|(v, rs)| {
+            rs.iter()
+                .find(|r| r.n == main)
+                .map(|r| format!("{} {:.1}%", v.label(), 100.0 * r.energy_error(t_gate)))
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let errors = Section {
+        heading: "Kinetic energy and maximum speed against the exact decay".into(),
+        paragraphs: vec![
+            format!(
+                "Errors are relative, in percent: Ek(t)/Ek(0) / exp(-16 pi² t / Re) - 1 and max|u|(t)/U / exp(-8 pi² t / Re) - 1. \
+                 The paper reports a perfect match with the exact decay. With the faithful Rusanov flux at {main}² and t = {t_gate} \
+                 the kinetic-energy errors are: {faithful_note}. {}",
+                if faithful_note.contains('-') {
+                    "The faithful scheme therefore misses the paper's claim: the Rusanov dissipation, which scales with the sound speed, removes kinetic energy at Mach 0.1 (DESIGN.md 2.2a); the low-Mach rows show the project's fix."
+                } else {
+                    ""
+                }
+            ),
+        ],
+        tables: vec![Table {
+            name: "errors".into(),
+            caption: "Relative errors (%) of the kinetic energy and maximum speed, the smallest neighbour distance over the mean spacing over the run, steps and wall time.".into(),
+            columns,
+            rows,
+        }],
+        figures: history_figures(runs, main),
+    };
+
+    // Convergence of the kinetic-energy error.
+    let mut conv_rows = Vec::new();
+    if plan.levels.len() >= 2 {
+        let h: Vec<f64> = plan.levels.iter().map(|&n| 1.0 / n as f64).collect();
+        for (v, rs) in runs {
+            let e: Vec<f64> = rs.iter().map(|r| r.energy_error(t_gate).abs()).collect();
+            let c = convergence(&h, &e, 2);
+            let mut row = vec![Cell::Text(v.label())];
+            row.extend(e.iter().map(|x| Cell::Sci(*x)));
+            row.push(Cell::Fixed(c.eoc.last().copied().unwrap_or(f64::NAN), 2));
+            conv_rows.push(row);
+        }
+    }
+    let mut conv_cols = vec!["variant".to_string()];
+    conv_cols.extend(plan.levels.iter().map(|n| format!("|Ek error| {n}²")));
+    conv_cols.push("order (finest pair)".into());
+    let convergence_section = Section {
+        heading: format!("Convergence of the kinetic-energy error at t = {t_gate}"),
+        paragraphs: vec![if plan.levels.len() < 2 {
+            "Only one resolution at this size.".into()
+        } else {
+            "Absolute relative error of Ek at the check time per resolution.".into()
+        }],
+        tables: if conv_rows.is_empty() {
+            Vec::new()
+        } else {
+            vec![Table {
+                name: "convergence".into(),
+                caption: "Kinetic-energy error against resolution.".into(),
+                columns: conv_cols,
+                rows: conv_rows,
+            }]
+        },
+        figures: Vec::new(),
+    };
+
+    // Velocity-magnitude maps with particle positions (Fig. 12).
+    let mut maps = Vec::new();
+    for (v, rs) in runs
+        .iter()
+        .filter(|(v, _)| v.riemann == RiemannSolver::RusanovLowMach)
+    {
+        if let Some(r) = rs.iter().find(|r| r.n == main) {
+            for (t, points) in &r.maps {
+                maps.push(Figure {
+                    name: format!("speed-{}-t{t}", v.stem()),
+                    caption: format!(
+                        "|u| at t = {t}, {} at {main}², one dot per particle at its position.",
+                        v.label()
+                    ),
+                    plot: Plot::Field(FieldPlot {
+                        title: format!("|u|, {} t = {t}", v.label()),
+                        value_label: "|u|".into(),
+                        points: points.clone(),
+                        bounds: (0.0, 1.0, 0.0, 1.0),
+                    }),
+                });
+            }
+        }
+    }
+    let maps_section = Section {
+        heading: "Velocity magnitude and particle positions (Fig. 12)".into(),
+        paragraphs: vec![format!(
+            "Particle shifting coefficient C = {SHIFT} (DESIGN.md 2.3 [choice])."
+        )],
+        tables: Vec::new(),
+        figures: maps,
+    };
+
+    CaseReport {
+        setup: vec![
+            "Domain [0, 1]² periodic; u = U sin 2 pi x cos 2 pi y, v = -U cos 2 pi x sin 2 pi y, p = p0 + rho0 U² (cos 4 pi x + cos 4 pi y)/4, rho = rho0 = 1, U = 1.".into(),
+            format!("Re = rho0 U L / mu = {RE} (L = 1), Mach U/c0 = {MACH} (p0 = {:.3}), Pr = {PRANDTL}, gamma = 1.4.", p0()),
+            format!(
+                "Resolutions {}; quadratic basis, sigma = {SIGMA}, symmetric area, conservative reconstruction, SSP-RK3 with CFL = {CFL} and the viscous limit; t = 0..{}.",
+                plan.levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+                plan.t_end
+            ),
+            format!("Variants: Eulerian (w = 0) and Lagrangian with particle shifting (C = {SHIFT}), each with the faithful Rusanov flux and with the low-Mach correction."),
+        ],
+        choices: vec![
+            "The paper writes the domain as [0, 2 pi]² with the decay rates exp(-8 pi² t/Re) and exp(-16 pi² t/Re), which fit the unit square with wavenumber 2 pi: we use [0, 1]² (DESIGN.md 4).".into(),
+            format!("Mach {MACH} (DESIGN.md 4 [choice]; the paper does not give it)."),
+            "Low-Mach correction of the Riemann states after Thornber et al. 2008 (DESIGN.md 2.2a, beyond the paper).".into(),
+            format!(
+                "Particle shifting w = u + C U_max sum_j (rbar_i/r_ij)² e_ji with C = {SHIFT} (DESIGN.md 2.3 [choice]). DESIGN.md \
+                 suggests 0.01-0.05; with this normalisation C = 0.02 let particles clump below half the spacing by t = 0.2 at 20² \
+                 (pure Lagrangian motion compresses the lattice at the hyperbolic points), C = 0.1 kept them above 0.65."
+            ),
+            "Kinetic energy is volume-averaged, sum_i V_i rho_i |u_i|²/2 / sum_i V_i; max speed is the largest particle speed.".into(),
+        ],
+        sections: vec![errors, convergence_section, maps_section],
+        gates,
+    }
+}
+
+/// Fig. 13: max speed and kinetic energy against time with the exact curves,
+/// and the particle-disorder measure of the Lagrangian runs.
+fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize) -> Vec<Figure> {
+    let mut speed = Vec::new();
+    let mut energy = Vec::new();
+    let mut disorder = Vec::new();
+    let mut t_max: f64 = 0.0;
+    for (v, rs) in runs {
+        let Some(r) = rs.iter().find(|r| r.n == main) else {
+            continue;
+        };
+        t_max = t_max.max(r.samples.last().map_or(0.0, |s| s.t));
+        let style = if v.riemann == RiemannSolver::Rusanov {
+            Style::DashedLine
+        } else {
+            Style::Line
+        };
+        speed.push(Series {
+            label: v.label(),
+            points: r.samples.iter().map(|s| (s.t, s.max_speed)).collect(),
+            style,
+        });
+        energy.push(Series {
+            label: v.label(),
+            points: r.samples.iter().map(|s| (s.t, s.energy)).collect(),
+            style,
+        });
+        if v.lagrangian {
+            disorder.push(Series {
+                label: v.label(),
+                points: r.samples.iter().map(|s| (s.t, s.min_distance)).collect(),
+                style,
+            });
+        }
+    }
+    let exact = |f: fn(f64) -> f64| Series {
+        label: "exact".into(),
+        points: (0..=100)
+            .map(|k| k as f64 * t_max / 100.0)
+            .map(|t| (t, f(t)))
+            .collect(),
+        style: Style::Markers,
+    };
+    speed.push(exact(exact_speed));
+    energy.push(exact(exact_energy));
+    let line = |name: &str, title: &str, y: &str, series: Vec<Series>, log_y: bool| {
+        Figure {
+        name: name.into(),
+        caption: format!("{title} against time at {main}²; dashed: faithful Rusanov, solid: low-Mach correction."),
+        plot: Plot::Lines(LinePlot {
+            title: format!("{title}, {main}²"),
+            x_label: "t".into(),
+            y_label: y.into(),
+            log_x: false,
+            log_y,
+            series,
+            slope_triangles: Vec::new(),
+        }),
+    }
+    };
+    vec![
+        line(
+            "fig13-max-speed",
+            "maximum speed / U",
+            "max |u| / U",
+            speed,
+            true,
+        ),
+        line(
+            "fig13-kinetic-energy",
+            "kinetic energy / Ek(0)",
+            "Ek / Ek(0)",
+            energy,
+            true,
+        ),
+        line(
+            "particle-disorder",
+            "minimum neighbour distance / mean spacing",
+            "min r_ij / dx",
+            disorder,
+            false,
+        ),
+    ]
+}
