@@ -1,0 +1,125 @@
+//! One evaluation of the inviscid residual of eq. (10),
+//! `sphmls::scheme::residual`, with the paper's scheme (quadratic MLS,
+//! sigma = 1.5, cubic spline, symmetric areas, conservative reconstruction,
+//! Rusanov) and Eulerian nodes (w = 0), on periodic lattices: the isentropic
+//! vortex on 64² in 2D and the Taylor-Green vortex on 16³ in 3D. The geometry
+//! (neighbours, MLS operators, areas) is built once, outside the timed loop;
+//! the timed call includes the fit coefficients `a_i = B_i U`, which the
+//! `*-coefficients` ids also time on their own. The number of directed
+//! pairs and of pairs whose area is round-off is printed at set-up.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use rayon::prelude::*;
+use sphmls::scheme::{residual, Rates};
+use sphmls::{Cloud, Geometry, Linear, Point, SchemeOptions, State};
+use sphmls_bench::{
+    isentropic_vortex, lattice_2d, lattice_3d, pool, taylor_green, threads_label, SAMPLING, THREADS,
+};
+use std::hint::black_box;
+
+fn evaluate<const D: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+) {
+    let options = SchemeOptions::default();
+    let geometry = Geometry::build(cloud, &options).unwrap();
+    let transport: Vec<Point<D>> = vec![[0.0; D]; cloud.len()];
+    let mut rates = Rates::zeros(cloud.len());
+    // Pairs whose area vector is round-off (|A_ij| below 1e-12 of the largest):
+    // they cost a full flux evaluation but contribute nothing.
+    let norm = |a: &Point<D>| a.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let largest = (0..cloud.len())
+        .flat_map(|i| geometry.areas(i).iter().map(norm))
+        .fold(0.0, f64::max);
+    let negligible = (0..cloud.len())
+        .flat_map(|i| geometry.areas(i).iter().map(norm))
+        .filter(|&a| a < 1e-12 * largest)
+        .count();
+    // Unordered pairs (faces): a directed pair (i, j) starts one unless j < i
+    // and (j, i) exists too.
+    let faces: usize = (0..cloud.len())
+        .map(|i| {
+            geometry
+                .pairs(i)
+                .iter()
+                .filter(|&&j| {
+                    let j = j as usize;
+                    i < j || geometry.pairs(j).binary_search(&(i as u32)).is_err()
+                })
+                .count()
+        })
+        .sum();
+    eprintln!(
+        "residual {name}: {} particles, {} directed pairs ({:.2} per particle, {} of them \
+         with |A_ij| < 1e-12 max), {} faces, {} MLS slots ({:.2} per particle)",
+        cloud.len(),
+        geometry.pair_count(),
+        geometry.pair_count() as f64 / cloud.len() as f64,
+        negligible,
+        faces,
+        geometry.neighbours.total(),
+        geometry.neighbours.total() as f64 / cloud.len() as f64,
+    );
+    let mut group = c.benchmark_group("residual");
+    group.sampling_mode(SAMPLING);
+    group.throughput(Throughput::Elements(cloud.len() as u64));
+    for threads in THREADS {
+        let pool = pool(threads);
+        group.bench_function(BenchmarkId::new(name, threads_label(threads)), |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    residual(
+                        &options,
+                        &geometry,
+                        black_box(cloud),
+                        black_box(states),
+                        &transport,
+                        &mut rates,
+                    )
+                })
+            });
+        });
+    }
+    // The first phase of the residual on its own: the fit coefficients
+    // a_i = B_i U of every particle, as the residual forms them (one
+    // fixed-size `[State; M]` per particle, in parallel).
+    for threads in THREADS {
+        let pool = pool(threads);
+        let id = BenchmarkId::new(format!("{name}-coefficients"), threads_label(threads));
+        group.bench_function(id, |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    let states = black_box(states);
+                    let mut fits = vec![[State::<D>::zero(); M]; states.len()];
+                    fits.par_iter_mut().enumerate().for_each(|(i, a)| {
+                        *a = geometry
+                            .operators
+                            .coefficients_fixed(&geometry.neighbours, i, states)
+                    });
+                    fits
+                })
+            });
+        });
+    }
+    black_box(&rates);
+    group.finish();
+}
+
+fn residuals(c: &mut Criterion) {
+    let gas = SchemeOptions::default().gas;
+    let cloud = lattice_2d(64);
+    let states = isentropic_vortex(&gas, &cloud.x);
+    evaluate::<2, 6>(c, "2d-64x64", &cloud, &states);
+    let cloud = lattice_3d(16);
+    let states = taylor_green(&gas, &cloud.x);
+    evaluate::<3, 10>(c, "3d-16x16x16", &cloud, &states);
+}
+
+criterion_group! {
+    name = benches;
+    config = sphmls_bench::criterion();
+    targets = residuals
+}
+criterion_main!(benches);
