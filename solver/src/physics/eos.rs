@@ -140,12 +140,26 @@ impl IdealGas {
     /// Conservative to primitive.
     #[inline(always)]
     pub fn primitive<const D: usize>(&self, u: &State<D>) -> Primitive<D> {
+        self.primitive_and_sound_speed(u).0
+    }
+
+    /// Conservative to primitive, with the speed of sound, using one division
+    /// and one square root (the hot path of every Riemann problem).
+    #[inline(always)]
+    pub fn primitive_and_sound_speed<const D: usize>(&self, u: &State<D>) -> (Primitive<D>, f64) {
         let inv = 1.0 / u.rho;
-        Primitive {
-            rho: u.rho,
-            u: std::array::from_fn(|d| u.mom[d] * inv),
-            p: self.pressure(u),
-        }
+        let vel: [f64; D] = std::array::from_fn(|d| u.mom[d] * inv);
+        let ke: f64 = (0..D).map(|d| u.mom[d] * vel[d]).sum();
+        let p = (self.gamma - 1.0) * (u.energy - 0.5 * ke);
+        let c = (self.gamma * p * inv).sqrt();
+        (
+            Primitive {
+                rho: u.rho,
+                u: vel,
+                p,
+            },
+            c,
+        )
     }
 
     /// Primitive to conservative.

@@ -47,12 +47,10 @@ impl RiemannSolver {
         n: &[f64; D],
         w_n: f64,
     ) -> State<D> {
-        let mut pl = gas.primitive(left);
-        let mut pr = gas.primitive(right);
+        let (mut pl, cl) = gas.primitive_and_sound_speed(left);
+        let (mut pr, cr) = gas.primitive_and_sound_speed(right);
         let (mut ul, mut ur) = (*left, *right);
         if self == Self::RusanovLowMach {
-            let cl = gas.sound_speed(&pl);
-            let cr = gas.sound_speed(&pr);
             let ml = pl.u.iter().map(|v| v * v).sum::<f64>().sqrt() / cl;
             let mr = pr.u.iter().map(|v| v * v).sum::<f64>().sqrt() / cr;
             let z = ml.max(mr).min(1.0);
@@ -68,17 +66,19 @@ impl RiemannSolver {
                 ur = gas.conservative(&pr);
             }
         }
-        rusanov(gas, &ul, &pl, &ur, &pr, n, w_n)
+        rusanov(&ul, &pl, cl, &ur, &pr, cr, n, w_n)
     }
 }
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn rusanov<const D: usize>(
-    gas: &IdealGas,
     ul: &State<D>,
     pl: &Primitive<D>,
+    cl: f64,
     ur: &State<D>,
     pr: &Primitive<D>,
+    cr: f64,
     n: &[f64; D],
     w_n: f64,
 ) -> State<D> {
@@ -86,7 +86,8 @@ fn rusanov<const D: usize>(
     let fr = normal_flux(ur, pr, n, w_n);
     let unl: f64 = (0..D).map(|d| pl.u[d] * n[d]).sum();
     let unr: f64 = (0..D).map(|d| pr.u[d] * n[d]).sum();
-    let s = ((unl - w_n).abs() + gas.sound_speed(pl)).max((unr - w_n).abs() + gas.sound_speed(pr));
+    // The low-Mach correction leaves density and pressure, hence c, untouched.
+    let s = ((unl - w_n).abs() + cl).max((unr - w_n).abs() + cr);
     State {
         rho: 0.5 * (fl.rho + fr.rho) - 0.5 * s * (ur.rho - ul.rho),
         mom: std::array::from_fn(|d| {

@@ -41,9 +41,10 @@ fn plan(size: Size) -> Plan {
             levels: vec![20],
             t_end: 0.2,
         },
+        // t = 1 carries the acceptance checks; t = 2 is run at the paper size.
         Size::Small => Plan {
             levels: vec![25, 50],
-            t_end: 2.0,
+            t_end: 1.0,
         },
         Size::Paper => Plan {
             levels: vec![25, 50, 100],
