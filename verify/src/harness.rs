@@ -4,7 +4,13 @@
 //! [`Size`], and returns a [`CaseReport`] made of sections (text, tables,
 //! figures) and [`Gate`]s. The runner renders the report, writes the data behind
 //! every table and figure as CSV, and turns failed gates into a non-zero exit.
+//!
+//! A case may also declare typed parameters ([`ParamSpec`]) that the command
+//! line overrides with `--set NAME=VALUE`; the runner validates every override
+//! before any case runs, and the case reads them through [`Context::float`],
+//! [`Context::int`] and [`Context::choice`].
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// How much work a case does: `quick` for tests and CI, `small` for `verify all`,
@@ -36,6 +42,10 @@ pub struct Context {
     pub reference_dir: Option<PathBuf>,
     /// Number of worker threads of the rayon pool the case runs in.
     pub threads: usize,
+    /// Parameter values given on the command line (`--set NAME=VALUE`), as
+    /// text. Every entry has been checked against the [`ParamSpec`] of each
+    /// case that declares the name; a case ignores names it does not declare.
+    pub overrides: BTreeMap<String, String>,
 }
 
 impl Context {
@@ -43,6 +53,131 @@ impl Context {
     pub fn case_dir(&self, case: &str) -> PathBuf {
         self.out_dir.join(case)
     }
+
+    /// The override of the [`ParamKind::Float`] parameter `name`, or `None`
+    /// when it is not overridden (the case then uses its own defaults).
+    pub fn float(&self, name: &str) -> Option<f64> {
+        self.overrides.get(name)?.trim().parse().ok()
+    }
+
+    /// The override of the [`ParamKind::Int`] parameter `name`, or `None`
+    /// when it is not overridden.
+    pub fn int(&self, name: &str) -> Option<i64> {
+        self.overrides.get(name)?.trim().parse().ok()
+    }
+
+    /// The override of the [`ParamKind::Choice`] parameter `name`, or `None`
+    /// when it is not overridden.
+    pub fn choice(&self, name: &str) -> Option<&str> {
+        self.overrides.get(name).map(|v| v.trim())
+    }
+}
+
+/// A parameter a case accepts on the command line (`--set NAME=VALUE`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamSpec {
+    /// Name used on the command line, e.g. `sigma`.
+    pub name: &'static str,
+    /// What overriding the parameter does, in one line (shown by `verify list`).
+    pub help: &'static str,
+    /// Type, default and allowed values.
+    pub kind: ParamKind,
+}
+
+/// The type of a [`ParamSpec`], its default and its allowed values. Bounds are
+/// inclusive; an open end is `f64::INFINITY` / `f64::NEG_INFINITY` or
+/// `i64::MAX` / `i64::MIN`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ParamKind {
+    /// A finite floating-point number in `[min, max]`.
+    Float { default: f64, min: f64, max: f64 },
+    /// An integer in `[min, max]`.
+    Int { default: i64, min: i64, max: i64 },
+    /// One of a fixed set of words.
+    Choice {
+        default: &'static str,
+        options: &'static [&'static str],
+    },
+}
+
+impl ParamKind {
+    /// Checks a value given on the command line (surrounding blanks ignored);
+    /// the error says what is allowed, e.g. `must lie in [0.1, 4]`.
+    pub fn check(&self, value: &str) -> Result<(), String> {
+        let value = value.trim();
+        let allowed = self.allowed();
+        match *self {
+            ParamKind::Float { min, max, .. } => match value.parse::<f64>() {
+                Ok(v) if v.is_finite() && (min..=max).contains(&v) => Ok(()),
+                Ok(v) if v.is_finite() => Err(format!("must lie in {allowed}")),
+                _ => Err(format!("expected a finite number in {allowed}")),
+            },
+            ParamKind::Int { min, max, .. } => match value.parse::<i64>() {
+                Ok(v) if (min..=max).contains(&v) => Ok(()),
+                Ok(_) => Err(format!("must lie in {allowed}")),
+                Err(_) => Err(format!("expected an integer in {allowed}")),
+            },
+            ParamKind::Choice { options, .. } => {
+                if options.contains(&value) {
+                    Ok(())
+                } else {
+                    Err(format!("expected {allowed}"))
+                }
+            }
+        }
+    }
+
+    /// The allowed values: an interval such as `[0.1, 4]` or `[1, inf)`, or
+    /// `one of a, b, c`.
+    pub fn allowed(&self) -> String {
+        match *self {
+            ParamKind::Float { min, max, .. } => interval(
+                (min > f64::NEG_INFINITY).then(|| fmt_exact(min)),
+                (max < f64::INFINITY).then(|| fmt_exact(max)),
+            ),
+            ParamKind::Int { min, max, .. } => interval(
+                (min > i64::MIN).then(|| min.to_string()),
+                (max < i64::MAX).then(|| max.to_string()),
+            ),
+            ParamKind::Choice { options, .. } => format!("one of {}", options.join(", ")),
+        }
+    }
+
+    /// Type, allowed values and default in a few words, e.g.
+    /// `float in [0.1, 4], default 1.5`.
+    pub fn describe(&self) -> String {
+        match *self {
+            ParamKind::Float { default, .. } => {
+                format!(
+                    "float in {}, default {}",
+                    self.allowed(),
+                    fmt_exact(default)
+                )
+            }
+            ParamKind::Int { default, .. } => {
+                format!("integer in {}, default {default}", self.allowed())
+            }
+            ParamKind::Choice { default, .. } => format!("{}, default {default}", self.allowed()),
+        }
+    }
+}
+
+/// The shortest text that reads back as `v`: `0.1`, `1000`, `1e-9`.
+fn fmt_exact(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// An inclusive interval with optional ends: `[a, b]`, `[a, inf)`, `(-inf, b]`.
+fn interval(min: Option<String>, max: Option<String>) -> String {
+    format!(
+        "{}, {}",
+        min.map_or("(-inf".to_string(), |m| format!("[{m}")),
+        max.map_or("inf)".to_string(), |m| format!("{m}]"))
+    )
 }
 
 /// One verification case of the paper (or beyond it).
@@ -57,6 +192,10 @@ pub trait Case: Send + Sync {
     fn describe_size(&self, size: Size) -> String;
     /// Run the case and return its report. Errors abort this case only.
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport>;
+    /// The parameters `--set NAME=VALUE` may override (default: none).
+    fn parameters(&self) -> Vec<ParamSpec> {
+        Vec::new()
+    }
 }
 
 /// Everything a case reports; rendered to `report.md` by the runner.
@@ -246,5 +385,84 @@ impl Gate {
 
     pub fn passed(&self) -> bool {
         self.criterion.is_met(self.measured)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SIGMA: ParamKind = ParamKind::Float {
+        default: 1.5,
+        min: 0.1,
+        max: 4.0,
+    };
+
+    #[test]
+    fn parameter_values_are_checked_against_their_kind() {
+        assert_eq!(SIGMA.check("0.1"), Ok(()));
+        assert_eq!(SIGMA.check(" 4 "), Ok(()));
+        assert_eq!(SIGMA.check("-1"), Err("must lie in [0.1, 4]".into()));
+        assert_eq!(
+            SIGMA.check("abc"),
+            Err("expected a finite number in [0.1, 4]".into())
+        );
+        assert!(SIGMA.check("NaN").is_err());
+        let open = ParamKind::Float {
+            default: 5.0,
+            min: 1e-9,
+            max: f64::INFINITY,
+        };
+        assert!(open.check("inf").is_err());
+        assert_eq!(open.check("1e300"), Ok(()));
+        assert_eq!(open.describe(), "float in [1e-9, inf), default 5");
+
+        let degree = ParamKind::Int {
+            default: 2,
+            min: 1,
+            max: 3,
+        };
+        assert_eq!(degree.check("3"), Ok(()));
+        assert_eq!(degree.check("4"), Err("must lie in [1, 3]".into()));
+        assert_eq!(
+            degree.check("2.0"),
+            Err("expected an integer in [1, 3]".into())
+        );
+        let below = ParamKind::Int {
+            default: 0,
+            min: i64::MIN,
+            max: 0,
+        };
+        assert_eq!(below.describe(), "integer in (-inf, 0], default 0");
+
+        let flux = ParamKind::Choice {
+            default: "rusanov",
+            options: &["rusanov", "hllc"],
+        };
+        assert_eq!(flux.check("hllc"), Ok(()));
+        assert_eq!(
+            flux.check("roe"),
+            Err("expected one of rusanov, hllc".into())
+        );
+        assert_eq!(flux.describe(), "one of rusanov, hllc, default rusanov");
+        assert_eq!(SIGMA.describe(), "float in [0.1, 4], default 1.5");
+    }
+
+    #[test]
+    fn context_returns_overrides_by_kind() {
+        let ctx = Context {
+            size: Size::Quick,
+            out_dir: PathBuf::from("unused"),
+            reference_dir: None,
+            threads: 1,
+            overrides: [("sigma", "2.5"), ("n", "64"), ("flux", "hllc")]
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .into(),
+        };
+        assert_eq!(ctx.float("sigma"), Some(2.5));
+        assert_eq!(ctx.int("n"), Some(64));
+        assert_eq!(ctx.choice("flux"), Some("hllc"));
+        assert_eq!(ctx.float("cfl"), None);
+        assert_eq!(ctx.int("degree"), None);
     }
 }

@@ -1,14 +1,16 @@
 //! Command-line interface of the verification harness.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::builder::RangedU64ValueParser;
+use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
 use verify::cases;
 use verify::harness::{Case, Context, Size};
-use verify::runner::run_cases;
+use verify::runner::{check_overrides, run_cases};
 
 /// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
 /// with figures, CSV data and pass/fail gates.
@@ -33,6 +35,21 @@ struct Cli {
     /// Number of worker threads (at least 1); defaults to the available parallelism.
     #[arg(long, global = true, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..))]
     threads: Option<usize>,
+
+    /// Overrides a case parameter (repeatable); `verify list` shows the parameters of each case.
+    #[arg(long = "set", global = true, value_name = "NAME=VALUE", value_parser = parse_assignment)]
+    set: Vec<(String, String)>,
+}
+
+/// Splits `NAME=VALUE` at the first `=`.
+fn parse_assignment(arg: &str) -> Result<(String, String), String> {
+    match arg.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() => {
+            Ok((name.trim().to_string(), value.to_string()))
+        }
+        Some(_) => Err("the parameter name before `=` is empty".to_string()),
+        None => Err("expected NAME=VALUE, found no `=`".to_string()),
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -74,8 +91,18 @@ impl From<anyhow::Error> for Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match run(cli) {
+    let result = match Cli::try_parse() {
+        Ok(cli) => run(cli),
+        // Help and version go to stdout; a bare `verify` shows the help.
+        Err(e)
+            if !e.use_stderr()
+                || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand =>
+        {
+            e.exit()
+        }
+        Err(e) => Err(Failure::usage(clap_message(&e))),
+    };
+    match result {
         Ok(code) => code,
         Err(failure) => {
             let message: Vec<&str> = failure.message.split_whitespace().collect();
@@ -83,6 +110,24 @@ fn main() -> ExitCode {
             ExitCode::from(failure.code)
         }
     }
+}
+
+/// A clap error as one line: its message and tips, without the `error:`
+/// prefix, the usage line and the pointer to `--help`.
+fn clap_message(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|line| !line.starts_with("Usage:"))
+        .filter(|line| !line.is_empty() && !line.starts_with("For more information"))
+        .collect();
+    let joined = lines.join(" ");
+    joined
+        .strip_prefix("error:")
+        .unwrap_or(&joined)
+        .trim()
+        .to_string()
 }
 
 fn run(cli: Cli) -> Result<ExitCode, Failure> {
@@ -94,6 +139,16 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         Command::All => cases::all(),
         Command::Run { cases: names } => select(names)?,
     };
+    let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
+    let mut overrides = BTreeMap::new();
+    for (name, value) in cli.set {
+        if overrides.insert(name.clone(), value).is_some() {
+            return Err(Failure::usage(format!(
+                "parameter `{name}` is set more than once"
+            )));
+        }
+    }
+    check_overrides(&refs, &overrides).map_err(|e| Failure::usage(format!("{e:#}")))?;
 
     let reference_dir = match cli.reference_dir {
         Some(dir) if dir.is_dir() => Some(dir),
@@ -115,18 +170,25 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         out_dir: cli.out,
         reference_dir,
         threads,
+        overrides,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
-    let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
     let summary = pool.install(|| run_cases(&refs, &ctx))?;
-    Ok(if summary.success() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    // One line on stderr says why the exit code is non-zero.
+    let message = match summary.errors.as_slice() {
+        [] if summary.success() => return Ok(ExitCode::SUCCESS),
+        [] => format!(
+            "{} gate(s) failed; see {}",
+            summary.failed_gates,
+            ctx.out_dir.join("README.md").display()
+        ),
+        [one] => one.clone(),
+        many => format!("{} cases failed: {}", many.len(), many.join("; ")),
+    };
+    Err(Failure { message, code: 1 })
 }
 
 /// The registered cases called `names`, in the order given, without repeats.
@@ -169,6 +231,19 @@ fn list() {
                 "    {:<6} {}",
                 format!("{}:", size.as_str()),
                 case.describe_size(size)
+            );
+        }
+        let parameters = case.parameters();
+        if !parameters.is_empty() {
+            println!("    parameters (--set NAME=VALUE):");
+        }
+        let width = parameters.iter().map(|p| p.name.len()).max().unwrap_or(0);
+        for p in &parameters {
+            println!(
+                "      {:<width$}  {}: {}",
+                p.name,
+                p.kind.describe(),
+                p.help
             );
         }
     }

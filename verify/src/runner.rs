@@ -1,13 +1,15 @@
 //! Runs cases and writes their reports: per case `report.md`, the CSV of every
 //! table, the PNG and CSV of every figure and a `summary.csv` of its gates;
-//! across cases an index `README.md` in the output folder.
+//! across cases an index `README.md` in the output folder. Before anything
+//! runs, [`check_overrides`] validates the `--set` parameters against the cases.
 
+use std::collections::BTreeMap;
 use std::fs;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{anyhow, Context as _, Result};
+use anyhow::{anyhow, bail, Context as _, Result};
 use polars::prelude::*;
 
 use crate::harness::{Case, CaseReport, Context, Gate};
@@ -21,12 +23,13 @@ use crate::tables::{write_csv, write_figure_csv, write_table_csv};
 const SUMMARY: &str = "summary.csv";
 
 /// Counts over one invocation of [`run_cases`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct RunSummary {
     /// Gates that were not met.
     pub failed_gates: usize,
-    /// Cases that returned an error, panicked, or whose outputs could not be written.
-    pub errors: usize,
+    /// One line `<case>: <message>` per case that returned an error, panicked,
+    /// or whose outputs could not be written.
+    pub errors: Vec<String>,
     /// Gates that were met.
     pub passed_gates: usize,
 }
@@ -34,8 +37,47 @@ pub struct RunSummary {
 impl RunSummary {
     /// Whether every gate passed and no case errored.
     pub fn success(&self) -> bool {
-        self.failed_gates == 0 && self.errors == 0
+        self.failed_gates == 0 && self.errors.is_empty()
     }
+}
+
+/// Checks the `--set` overrides against the parameters the `cases` declare,
+/// before any of them runs.
+///
+/// A name no case declares is an error that lists what each case accepts; a
+/// value is checked against the [`ParamSpec`](crate::harness::ParamSpec) of
+/// every case that declares its name, and the first mismatch is an error
+/// naming the parameter, the value and what is allowed.
+pub fn check_overrides(cases: &[&dyn Case], overrides: &BTreeMap<String, String>) -> Result<()> {
+    for (name, value) in overrides {
+        let mut declared = false;
+        for case in cases {
+            for spec in case.parameters().iter().filter(|spec| spec.name == name) {
+                declared = true;
+                if let Err(allowed) = spec.kind.check(value) {
+                    bail!(
+                        "invalid value `{value}` for parameter `{name}` of {}: {allowed}",
+                        case.name()
+                    );
+                }
+            }
+        }
+        if !declared {
+            let accepted: Vec<String> = cases
+                .iter()
+                .map(|case| {
+                    let names: Vec<&str> = case.parameters().iter().map(|p| p.name).collect();
+                    if names.is_empty() {
+                        format!("{} accepts none", case.name())
+                    } else {
+                        format!("{} accepts {}", case.name(), names.join(", "))
+                    }
+                })
+                .collect();
+            bail!("unknown parameter `{name}`; {}", accepted.join("; "));
+        }
+    }
+    Ok(())
 }
 
 /// Runs `cases` one after another in `ctx` and writes their reports under
@@ -54,7 +96,7 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
         let outcome = run_case(case, ctx, &commit, &date);
         summary.passed_gates += outcome.passed;
         summary.failed_gates += outcome.failed;
-        summary.errors += usize::from(outcome.error);
+        summary.errors.extend(outcome.error);
     }
     println!(
         "total: {} case(s) in {}: {} gate(s) passed, {} failed, {} case error(s)",
@@ -62,7 +104,7 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
         fmt_duration(start.elapsed().as_secs_f64()),
         summary.passed_gates,
         summary.failed_gates,
-        summary.errors
+        summary.errors.len()
     );
     write_index(&ctx.out_dir, &commit, &date)?;
     Ok(summary)
@@ -72,7 +114,8 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
 struct CaseOutcome {
     passed: usize,
     failed: usize,
-    error: bool,
+    /// `<case>: <message>` if the case failed.
+    error: Option<String>,
 }
 
 fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOutcome {
@@ -90,7 +133,8 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
     };
 
     let (gates, mut error) = match result {
-        Ok(report) => {
+        Ok(mut report) => {
+            report.setup.extend(overrides_bullet(case, ctx));
             let written = write_outputs(case, &report, &meta, &dir);
             (report.gates, written.err())
         }
@@ -138,8 +182,26 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
     CaseOutcome {
         passed,
         failed: gates.len() - passed,
-        error: error.is_some(),
+        error: error.map(|e| format!("{name}: {}", one_line_error(&e))),
     }
+}
+
+/// A set-up bullet naming the parameters of `case` that `--set` overrode.
+fn overrides_bullet(case: &dyn Case, ctx: &Context) -> Option<String> {
+    let set: Vec<String> = case
+        .parameters()
+        .iter()
+        .filter_map(|spec| {
+            let value = ctx.overrides.get(spec.name)?;
+            Some(format!("{} = {}", spec.name, value.trim()))
+        })
+        .collect();
+    (!set.is_empty()).then(|| {
+        format!(
+            "Parameters set on the command line: {} (the other settings are those of the size).",
+            set.join(", ")
+        )
+    })
 }
 
 /// Empties (or creates) a case folder so no file of an earlier run is left.
@@ -349,7 +411,7 @@ fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::harness::{Cell, Criterion, Section, Size, Table};
+    use crate::harness::{Cell, Criterion, ParamKind, ParamSpec, Section, Size, Table};
 
     /// A case that passes one gate and fails one, errors, or panics.
     struct Fake {
@@ -376,6 +438,29 @@ mod tests {
         }
         fn describe_size(&self, size: Size) -> String {
             size.as_str().to_string()
+        }
+        fn parameters(&self) -> Vec<ParamSpec> {
+            match self.outcome {
+                Outcome::Gates => vec![ParamSpec {
+                    name: "level",
+                    help: "a level",
+                    kind: ParamKind::Int {
+                        default: 1,
+                        min: 1,
+                        max: 9,
+                    },
+                }],
+                Outcome::Error => vec![ParamSpec {
+                    name: "level",
+                    help: "a level, narrower",
+                    kind: ParamKind::Int {
+                        default: 1,
+                        min: 1,
+                        max: 3,
+                    },
+                }],
+                Outcome::Panic => Vec::new(),
+            }
         }
         fn run(&self, _ctx: &Context) -> Result<CaseReport> {
             match self.outcome {
@@ -411,6 +496,7 @@ mod tests {
             out_dir: out.clone(),
             reference_dir: None,
             threads: 1,
+            overrides: BTreeMap::from([("level".to_string(), "2".to_string())]),
         };
         let gates = Fake {
             name: "gates",
@@ -430,11 +516,19 @@ mod tests {
             summary,
             RunSummary {
                 failed_gates: 1,
-                errors: 2,
+                errors: vec![
+                    "error: no reference found".to_string(),
+                    "panics: panicked: boom".to_string()
+                ],
                 passed_gates: 1
             }
         );
         assert!(!summary.success());
+        let gates_report = fs::read_to_string(out.join("gates/report.md")).expect("report");
+        assert!(
+            gates_report.contains("- Parameters set on the command line: level = 2 "),
+            "{gates_report}"
+        );
         for file in ["report.md", "numbers.csv", SUMMARY] {
             assert!(out.join("gates").join(file).is_file(), "{file}");
         }
@@ -446,7 +540,7 @@ mod tests {
 
         // A second run of one case keeps the other cases' rows.
         let summary = run_cases(&[&gates], &ctx).expect("rerun");
-        assert_eq!(summary.errors, 0);
+        assert!(summary.errors.is_empty());
         let index = fs::read_to_string(out.join("README.md")).expect("index");
         assert!(
             index.contains("| [gates](gates/report.md) | quick | good | 2 | >= 1 | PASS |"),
@@ -460,5 +554,45 @@ mod tests {
             "{index}"
         );
         let _ = fs::remove_dir_all(&out);
+    }
+
+    #[test]
+    fn overrides_are_checked_against_every_case_that_declares_them() {
+        let gates = Fake {
+            name: "gates",
+            outcome: Outcome::Gates,
+        };
+        let narrow = Fake {
+            name: "narrow",
+            outcome: Outcome::Error,
+        };
+        let none = Fake {
+            name: "none",
+            outcome: Outcome::Panic,
+        };
+        let set = |k: &str, v: &str| BTreeMap::from([(k.to_string(), v.to_string())]);
+        let check = |cases: &[&dyn Case], k: &str, v: &str| {
+            check_overrides(cases, &set(k, v)).map_err(|e| e.to_string())
+        };
+
+        assert!(check(&[&gates, &none], "level", "9").is_ok());
+        assert!(check_overrides(&[&none], &BTreeMap::new()).is_ok());
+        assert_eq!(
+            check(&[&gates, &narrow], "level", "9"),
+            Err("invalid value `9` for parameter `level` of narrow: must lie in [1, 3]".into())
+        );
+        assert_eq!(
+            check(&[&gates, &narrow], "level", "x"),
+            Err(
+                "invalid value `x` for parameter `level` of gates: expected an integer in [1, 9]"
+                    .into()
+            )
+        );
+        assert_eq!(
+            check(&[&gates, &none], "levle", "2"),
+            Err("unknown parameter `levle`; gates accepts level; none accepts none".into())
+        );
+        // Declared by a case that is not selected: still unknown.
+        assert!(check(&[&none], "level", "2").is_err());
     }
 }

@@ -5,8 +5,8 @@ use super::mls_accuracy::{
     cloud, measure, neighbour_counts, report_study, study, CloudKind, Quantity, QuantitySpec, SEED,
 };
 use crate::harness::{
-    Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, Plot, Section, Series,
-    Size, Style, Table,
+    Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind, ParamSpec, Plot,
+    Section, Series, Size, Style, Table,
 };
 use sphmls::{Cloud, Domain};
 
@@ -39,6 +39,46 @@ fn threshold_seeds(size: Size) -> u64 {
 }
 
 const SWEEP_N: usize = 128;
+
+/// The parameters of the convergence study of mls-1d and mls-2d.
+pub(super) fn study_parameters() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec {
+            name: "sigma",
+            help: "run the convergence study at this sigma only (default: both 1.5 and 2.0)",
+            kind: ParamKind::Float {
+                default: 1.5,
+                min: 0.1,
+                max: 4.0,
+            },
+        },
+        ParamSpec {
+            name: "degree",
+            help: "basis degree of the convergence study (default: both 2 and 3)",
+            kind: ParamKind::Int {
+                default: 2,
+                min: 1,
+                max: 3,
+            },
+        },
+    ]
+}
+
+/// The basis degrees and sigmas the convergence study runs: the `degree` and
+/// `sigma` overrides, or k = 2, 3 and sigma = 1.5, 2.0.
+pub(super) fn study_configs(ctx: &Context) -> (Vec<usize>, Vec<f64>) {
+    let degrees = ctx.int("degree").map_or(vec![2, 3], |k| vec![k as usize]);
+    let sigmas = ctx.float("sigma").map_or(vec![1.5, 2.0], |s| vec![s]);
+    (degrees, sigmas)
+}
+
+/// Drops the sigma = 1.5 against 2.0 section of [`report_study`] when the
+/// study ran fewer than two sigmas: it would compare nothing.
+pub(super) fn drop_empty_comparison(sections: &mut Vec<Section>, sigmas: &[f64]) {
+    if sigmas.len() < 2 {
+        sections.retain(|s| s.tables.iter().all(|t| t.name != "sigma-comparison"));
+    }
+}
 
 fn midpoint_quantities() -> Vec<QuantitySpec<1>> {
     vec![
@@ -109,16 +149,22 @@ impl Case for Mls1d {
         )
     }
 
+    fn parameters(&self) -> Vec<ParamSpec> {
+        study_parameters()
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let levels = levels(ctx.size);
+        let (degrees, sigmas) = study_configs(ctx);
         let curves = study::<1>(
             &levels,
-            &[2, 3],
-            &[1.5, 2.0],
+            &degrees,
+            &sigmas,
             &midpoint_quantities(),
             &particle_quantities(),
         )?;
         let (mut sections, mut gates) = report_study(&curves, &levels, |n| 4.0 / n as f64);
+        drop_empty_comparison(&mut sections, &sigmas);
         let (sweep, threshold_gate) = sigma_sweep(ctx.size)?;
         sections.push(sweep);
         gates.push(threshold_gate);

@@ -1,10 +1,11 @@
 //! Case `mls-2d` (Section 4.1, Figs. 9-10): accuracy of the MLS reconstruction
 //! of `u = sin(2 pi x) sin(2 pi y)` on [0, 4]², and the 2D neighbour counts.
 
+use super::mls_1d::{drop_empty_comparison, study_configs, study_parameters};
 use super::mls_accuracy::{
     cloud, neighbour_counts, report_study, study, CloudKind, Quantity, QuantitySpec, SEED,
 };
-use crate::harness::{Case, CaseReport, Cell, Context, Section, Size, Table};
+use crate::harness::{Case, CaseReport, Cell, Context, ParamSpec, Section, Size, Table};
 
 /// The 2D MLS accuracy test of the paper.
 pub struct Mls2d;
@@ -83,16 +84,22 @@ impl Case for Mls2d {
         )
     }
 
+    fn parameters(&self) -> Vec<ParamSpec> {
+        study_parameters()
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let levels = levels(ctx.size);
+        let (degrees, sigmas) = study_configs(ctx);
         let curves = study::<2>(
             &levels,
-            &[2, 3],
-            &[1.5, 2.0],
+            &degrees,
+            &sigmas,
             &midpoint_quantities(),
             &particle_quantities(),
         )?;
         let (mut sections, gates) = report_study(&curves, &levels, |n| 4.0 / n as f64);
+        drop_empty_comparison(&mut sections, &sigmas);
         sections.push(counts_section()?);
         Ok(CaseReport {
             setup: vec![

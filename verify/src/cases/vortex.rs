@@ -3,8 +3,8 @@
 
 use crate::convergence::convergence;
 use crate::harness::{
-    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, Plot, Section,
-    Series, Size, SlopeTriangle, Style, Table,
+    fmt_num, Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot,
+    ParamKind, ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
 };
 use sphmls::diagnostics::{l2_norm, totals};
 use sphmls::{
@@ -18,6 +18,7 @@ pub struct Vortex;
 const L: f64 = 10.0;
 const K: f64 = 5.0;
 const ALPHA: f64 = 1.0;
+/// Default end time and CFL number; the gates on absolute errors hold for these.
 const T_END: f64 = 5.0;
 const CFL: f64 = 0.4;
 const SIGMA: f64 = 1.5;
@@ -29,6 +30,29 @@ fn levels(size: Size) -> Vec<usize> {
         Size::Quick => vec![16, 32],
         Size::Small => vec![16, 32, 64],
         Size::Paper => vec![16, 32, 64, 128],
+    }
+}
+
+/// End time and CFL number of every run: the `t_end` and `cfl` overrides or
+/// the defaults.
+#[derive(Clone, Copy, Debug)]
+struct Settings {
+    t_end: f64,
+    cfl: f64,
+}
+
+impl Settings {
+    fn new(ctx: &Context) -> Self {
+        Settings {
+            t_end: ctx.float("t_end").unwrap_or(T_END),
+            cfl: ctx.float("cfl").unwrap_or(CFL),
+        }
+    }
+
+    /// Whether the runs use the default end time and CFL number, for which the
+    /// reference errors of the gates were measured.
+    fn is_default(&self) -> bool {
+        self.t_end == T_END && self.cfl == CFL
     }
 }
 
@@ -107,7 +131,7 @@ struct RunResult {
     final_density: Vec<(f64, f64, f64)>,
 }
 
-fn run_one(cfg: Config, n: usize, ctx: &Context) -> anyhow::Result<RunResult> {
+fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Result<RunResult> {
     let gas = IdealGas::default();
     let domain = Domain::periodic([0.0, 0.0], [L, L])?;
     let cloud = if cfg.jittered {
@@ -134,7 +158,7 @@ fn run_one(cfg: Config, n: usize, ctx: &Context) -> anyhow::Result<RunResult> {
     let n_particles = sim.cloud.len();
     let start = totals(&sim.cloud, &sim.states);
     let clock = Instant::now();
-    if let Err(err) = sim.run_until(T_END, CFL, |_| {}) {
+    if let Err(err) = sim.run_until(set.t_end, set.cfl, |_| {}) {
         let path = ctx
             .case_dir("vortex")
             .join(format!("last-good-{}-{n}.csv", cfg.file_stem()));
@@ -162,7 +186,7 @@ fn run_one(cfg: Config, n: usize, ctx: &Context) -> anyhow::Result<RunResult> {
             .x
             .iter()
             .zip(&sim.states)
-            .map(|(x, u)| u.rho - exact(&gas, x, T_END, cfg.u_inf()).rho),
+            .map(|(x, u)| u.rho - exact(&gas, x, set.t_end, cfg.u_inf()).rho),
     );
     Ok(RunResult {
         n,
@@ -208,8 +232,43 @@ impl Case for Vortex {
         )
     }
 
+    fn parameters(&self) -> Vec<ParamSpec> {
+        vec![
+            ParamSpec {
+                name: "n",
+                help: "run only this resolution, particles per axis (default: every resolution of the size)",
+                kind: ParamKind::Int {
+                    default: 32,
+                    min: 8,
+                    max: 1024,
+                },
+            },
+            ParamSpec {
+                name: "cfl",
+                help: "CFL number of the time step",
+                kind: ParamKind::Float {
+                    default: CFL,
+                    min: 0.01,
+                    max: 1.0,
+                },
+            },
+            ParamSpec {
+                name: "t_end",
+                help: "end time of every run",
+                kind: ParamKind::Float {
+                    default: T_END,
+                    min: 1e-9,
+                    max: 1000.0,
+                },
+            },
+        ]
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
-        let levels = levels(ctx.size);
+        let levels = ctx
+            .int("n")
+            .map_or_else(|| levels(ctx.size), |n| vec![n as usize]);
+        let set = Settings::new(ctx);
         let mut configs = Vec::new();
         for convected in [false, true] {
             for lagrangian in [false, true] {
@@ -235,11 +294,11 @@ impl Case for Vortex {
         for cfg in &configs {
             let runs = levels
                 .iter()
-                .map(|&n| run_one(*cfg, n, ctx))
+                .map(|&n| run_one(*cfg, n, set, ctx))
                 .collect::<anyhow::Result<Vec<_>>>()?;
             results.push((*cfg, runs));
         }
-        build_report(&levels, &results, ctx)
+        build_report(&levels, set, &results, ctx)
     }
 }
 
@@ -247,7 +306,7 @@ fn spacing(n: usize) -> f64 {
     L / n as f64
 }
 
-fn find<'a>(results: &'a [(Config, Vec<RunResult>)], cfg: Config) -> &'a [RunResult] {
+fn find(results: &[(Config, Vec<RunResult>)], cfg: Config) -> &[RunResult] {
     results
         .iter()
         .find(|(c, _)| *c == cfg)
@@ -257,10 +316,12 @@ fn find<'a>(results: &'a [(Config, Vec<RunResult>)], cfg: Config) -> &'a [RunRes
 
 fn build_report(
     levels: &[usize],
+    set: Settings,
     results: &[(Config, Vec<RunResult>)],
     ctx: &Context,
 ) -> anyhow::Result<CaseReport> {
     let h: Vec<f64> = levels.iter().map(|&n| spacing(n)).collect();
+    let t = fmt_num(set.t_end);
     let mut gates = Vec::new();
 
     // Errors and orders (Fig. 11).
@@ -303,18 +364,28 @@ fn build_report(
         area: AreaForm::Symmetric,
         jittered: false,
     };
+    // Gates on absolute errors hold for the default t_end and CFL at the
+    // resolution they name; order gates need two levels.
+    let at = |n: usize| {
+        levels
+            .iter()
+            .position(|&m| m == n)
+            .filter(|_| set.is_default())
+    };
     for convected in [false, true] {
         let e = errors_of(eul(convected));
         let name = if convected { "convected" } else { "stationary" };
         if ctx.size == Size::Quick {
             // NumPy check of the same scheme at 32²: stationary 1.5e-2, convected 2.5e-2.
             let reference = if convected { 2.5e-2 } else { 1.5e-2 };
-            gates.push(Gate::new(
-                format!("Eulerian {name} L2(rho) at 32² (NumPy check {reference:.1e}, x1.5)"),
-                e.last().copied().unwrap_or(f64::NAN),
-                Criterion::AtMost(1.5 * reference),
-            ));
-        } else {
+            if let Some(k) = at(32) {
+                gates.push(Gate::new(
+                    format!("Eulerian {name} L2(rho) at 32² (NumPy check {reference:.1e}, x1.5)"),
+                    e[k],
+                    Criterion::AtMost(1.5 * reference),
+                ));
+            }
+        } else if levels.len() >= 2 {
             let conv = convergence(&h, &e, 2);
             gates.push(Gate::new(
                 format!("Eulerian {name} order, two finest levels"),
@@ -323,12 +394,23 @@ fn build_report(
             ));
         }
     }
-    if let Some(k) = levels.iter().position(|&n| n == 64) {
+    if let Some(k) = at(64) {
         gates.push(Gate::new(
             "convected Eulerian L2(rho) at 64²",
             errors_of(eul(true))[k],
             Criterion::AtMost(1e-2),
         ));
+    }
+    let mut skipped = Vec::new();
+    if !set.is_default() {
+        skipped.push(format!(
+            "the gates on absolute errors are skipped: their bounds hold for t = {} and CFL = {}",
+            fmt_num(T_END),
+            fmt_num(CFL)
+        ));
+    }
+    if levels.len() < 2 {
+        skipped.push("a single resolution ran, so no order is measured or gated".to_string());
     }
     let orders_section = Section {
         heading: "L2 density error and orders (Fig. 11)".into(),
@@ -338,20 +420,24 @@ fn build_report(
              off the lattice (Lagrangian, jittered)."
                 .into(),
             lagrangian_paragraph(results, &h),
-            failures_paragraph(results),
-        ],
+            failures_paragraph(results, &t),
+        ]
+        .into_iter()
+        .chain((!skipped.is_empty()).then(|| format!("With the parameters of this run, {}.", skipped.join("; "))))
+        .collect(),
         tables: vec![Table {
             name: "errors".into(),
-            caption: "L2^N norm of the density error at t = 5 and pairwise orders.".into(),
+            caption: format!("L2^N norm of the density error at t = {t} and pairwise orders."),
             columns,
             rows,
         }],
         figures: vec![Figure {
             name: "fig11-errors".into(),
-            caption: "L2 density error against dx at t = 5; solid: symmetric area (the paper's), dashed: strong area."
-                .into(),
+            caption: format!(
+                "L2 density error against dx at t = {t}; solid: symmetric area (the paper's), dashed: strong area."
+            ),
             plot: Plot::Lines(LinePlot {
-                title: "isentropic vortex, t = 5".into(),
+                title: format!("isentropic vortex, t = {t}"),
                 x_label: "dx".into(),
                 y_label: "L2(rho - rho_exact)".into(),
                 log_x: true,
@@ -407,7 +493,7 @@ fn build_report(
         )],
         tables: vec![Table {
             name: "jittered".into(),
-            caption: "L2(rho) at t = 5 on the lattice and on the jittered cloud, and their ratio.".into(),
+            caption: format!("L2(rho) at t = {t} on the lattice and on the jittered cloud, and their ratio."),
             columns: ["area", "N", "lattice", "jittered", "jittered / lattice"].map(String::from).to_vec(),
             rows: jit_rows,
         }],
@@ -435,14 +521,13 @@ fn build_report(
     let conservation = Section {
         heading: "Conservation audit".into(),
         paragraphs: vec![
-            "Drift from t = 0 to t = 5 at the finest level: mass, energy and volume relative to their initial totals, \
+            format!("Drift from t = 0 to t = {t} at the finest level: mass, energy and volume relative to their initial totals, \
              momentum over the initial mass. The term -F_i . sum_j A_ij of eq. (10) is not pairwise conservative, so \
-             drifts are expected wherever sum_j A_ij != 0 (moving or jittered particles; the strong area)."
-                .into(),
+             drifts are expected wherever sum_j A_ij != 0 (moving or jittered particles; the strong area)."),
         ],
         tables: vec![Table {
             name: "conservation".into(),
-            caption: "Relative drift of the totals at t = 5.".into(),
+            caption: format!("Relative drift of the totals at t = {t}."),
             columns: ["configuration", "N", "mass", "momentum x", "momentum y", "energy", "volume"]
                 .map(String::from)
                 .to_vec(),
@@ -488,7 +573,7 @@ fn build_report(
             maps.push(Figure {
                 name: format!("density-{}", cfg.file_stem()),
                 caption: format!(
-                    "Density at t = 5, {} at {}², one dot per particle.",
+                    "Density at t = {t}, {} at {}², one dot per particle.",
                     cfg.label(),
                     r.n
                 ),
@@ -502,7 +587,7 @@ fn build_report(
         }
     }
     let maps_section = Section {
-        heading: "Density at t = 5".into(),
+        heading: format!("Density at t = {t}"),
         paragraphs: Vec::new(),
         tables: Vec::new(),
         figures: maps,
@@ -514,8 +599,9 @@ fn build_report(
             "Stationary: u_inf = (0, 0); convected: u_inf = (2, 0), one period by t = 5.".into(),
             format!(
                 "Resolutions {} particles; quadratic basis, sigma = {SIGMA}, cubic-spline weight, conservative \
-                 reconstruction, Rusanov flux, SSP-RK3 with CFL = {CFL}, t = {T_END}.",
-                levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", ")
+                 reconstruction, Rusanov flux, SSP-RK3 with CFL = {}, t = {t}.",
+                levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+                fmt_num(set.cfl)
             ),
             "Eulerian: w = 0. Lagrangian: w = u, neighbours and MLS operators rebuilt every stage, no shifting.".into(),
             "Error: L2^N norm of rho - rho_exact over the particles at their final positions.".into(),
@@ -534,7 +620,7 @@ fn build_report(
 }
 
 /// Lists the runs that stopped on a non-physical state.
-fn failures_paragraph(results: &[(Config, Vec<RunResult>)]) -> String {
+fn failures_paragraph(results: &[(Config, Vec<RunResult>)], t: &str) -> String {
     let failed: Vec<String> = results
         .iter()
         .flat_map(|(cfg, runs)| {
@@ -546,7 +632,7 @@ fn failures_paragraph(results: &[(Config, Vec<RunResult>)]) -> String {
         })
         .collect();
     if failed.is_empty() {
-        "Every run reached t = 5 with positive density and pressure.".into()
+        format!("Every run reached t = {t} with positive density and pressure.")
     } else {
         format!(
             "**Runs that blew up** (the solver stopped them and wrote their last good state): {}",
