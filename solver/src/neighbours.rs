@@ -28,38 +28,42 @@ pub struct Neighbours<const D: usize> {
 
 impl<const D: usize> Neighbours<D> {
     /// Finds every particle's support with a k-d tree (kiddo), querying the
-    /// periodic images of each particle near a periodic face.
+    /// periodic images of each particle near a periodic face. The reference
+    /// search: [`Neighbours::search_cells`] gives the same lists, bit for bit.
     pub fn search(cloud: &Cloud<D>) -> Result<Self> {
-        check_box(cloud)?;
-        let n = cloud.len();
-        if n > u32::MAX as usize {
-            return Err(SolverError::invalid(
-                "particles",
-                n,
-                "at most 2^32 - 1 are supported",
-            ));
-        }
+        check_cloud(cloud)?;
         let tree: ImmutableKdTree<f64, u32, D, 32> = ImmutableKdTree::new_from_slice(&cloud.x);
         let lengths = cloud.domain.lengths();
-        let lists: Vec<Vec<(u32, Point<D>)>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let xi = cloud.x[i];
-                let r = SUPPORT_RADIUS * cloud.h[i] * (1.0 + RADIUS_SLACK);
-                let mut found = Vec::new();
-                for shift in image_shifts(cloud, &xi, r, &lengths) {
-                    let q: Point<D> = std::array::from_fn(|d| xi[d] + shift[d]);
-                    for hit in tree.within_unsorted::<SquaredEuclidean>(&q, r * r) {
-                        let j = hit.item as usize;
-                        let s: Point<D> = std::array::from_fn(|d| cloud.x[j][d] - q[d]);
-                        found.push((hit.item, s));
-                    }
+        Ok(Self::gather(cloud.len(), |i, found| {
+            let xi = cloud.x[i];
+            let r = support_radius(cloud, i);
+            for_each_image(cloud, &xi, r, &lengths, |shift| {
+                let q: Point<D> = std::array::from_fn(|d| xi[d] + shift[d]);
+                for hit in tree.within_unsorted::<SquaredEuclidean>(&q, r * r) {
+                    let j = hit.item as usize;
+                    let s: Point<D> = std::array::from_fn(|d| cloud.x[j][d] - q[d]);
+                    found.push((hit.item, s));
                 }
-                found.sort_by_key(|(j, _)| *j);
-                found
-            })
-            .collect();
-        Ok(Self::from_lists(lists))
+            });
+        }))
+    }
+
+    /// The lists of [`Neighbours::search`], found with a uniform grid of cells
+    /// (a cell list): faster on the nearly uniform clouds of the scheme. The
+    /// periodic images, the distance test and the separations are those of
+    /// the k-d tree search, so the result is identical.
+    pub fn search_cells(cloud: &Cloud<D>) -> Result<Self> {
+        check_cloud(cloud)?;
+        let grid = CellGrid::new(cloud);
+        let lengths = cloud.domain.lengths();
+        Ok(Self::gather(cloud.len(), |i, found| {
+            let xi = cloud.x[i];
+            let r = support_radius(cloud, i);
+            for_each_image(cloud, &xi, r, &lengths, |shift| {
+                let q: Point<D> = std::array::from_fn(|d| xi[d] + shift[d]);
+                grid.within(&q, r, found);
+            });
+        }))
     }
 
     /// The same lists by testing every pair: O(n²), for tests and tiny clouds.
@@ -67,7 +71,7 @@ impl<const D: usize> Neighbours<D> {
         check_box(cloud)?;
         let lists = (0..cloud.len())
             .map(|i| {
-                let r = SUPPORT_RADIUS * cloud.h[i] * (1.0 + RADIUS_SLACK);
+                let r = support_radius(cloud, i);
                 (0..cloud.len())
                     .filter_map(|j| {
                         let s = cloud.domain.separation(&cloud.x[i], &cloud.x[j]);
@@ -91,6 +95,72 @@ impl<const D: usize> Neighbours<D> {
                 separation.push(s);
             }
             offsets.push(index.len());
+        }
+        Self {
+            offsets,
+            index,
+            separation,
+        }
+    }
+
+    /// CSR lists of n particles from `query(i, found)`, which appends the
+    /// neighbours of i (each once, in any order) to the empty `found`. Runs
+    /// over fixed blocks of particles in parallel; each list is sorted by index.
+    fn gather<F>(n: usize, query: F) -> Self
+    where
+        F: Fn(usize, &mut Vec<(u32, Point<D>)>) + Sync,
+    {
+        let blocks: Vec<(Vec<usize>, Vec<u32>, Vec<Point<D>>)> = (0..n.div_ceil(GATHER_BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let range = b * GATHER_BLOCK..n.min((b + 1) * GATHER_BLOCK);
+                let mut found = Vec::new();
+                let mut order: Vec<u64> = Vec::new();
+                let range_len = range.len();
+                let mut counts = Vec::with_capacity(range_len);
+                let mut index = Vec::new();
+                let mut separation = Vec::new();
+                for i in range {
+                    found.clear();
+                    query(i, &mut found);
+                    // Sort (index, position) keys: the indices are distinct, so
+                    // this is the one order by index, and cheaper than moving
+                    // the separations around.
+                    order.clear();
+                    order.extend(
+                        found
+                            .iter()
+                            .enumerate()
+                            .map(|(k, (j, _))| (u64::from(*j) << 32) | k as u64),
+                    );
+                    sort_keys(&mut order);
+                    if counts.is_empty() {
+                        // Room for the block, sized on its first particle.
+                        let estimate = (found.len() + 4) * range_len;
+                        index.reserve(estimate);
+                        separation.reserve(estimate);
+                    }
+                    counts.push(found.len());
+                    for &key in &order {
+                        let (j, s) = found[(key & u64::from(u32::MAX)) as usize];
+                        index.push(j);
+                        separation.push(s);
+                    }
+                }
+                (counts, index, separation)
+            })
+            .collect();
+        let total = blocks.iter().map(|b| b.1.len()).sum();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        let mut index = Vec::with_capacity(total);
+        let mut separation = Vec::with_capacity(total);
+        for (counts, block_index, block_separation) in blocks {
+            for c in counts {
+                offsets.push(offsets[offsets.len() - 1] + c);
+            }
+            index.extend_from_slice(&block_index);
+            separation.extend_from_slice(&block_separation);
         }
         Self {
             offsets,
@@ -147,9 +217,60 @@ impl<const D: usize> Neighbours<D> {
     }
 }
 
+/// Sorts a short list that is nearly sorted (the cell scan meets the indices
+/// almost in order on spatially ordered clouds) by insertion, falling back
+/// to a general sort when the list turns out far from sorted.
+#[inline]
+fn sort_keys(v: &mut [u64]) {
+    let mut moves = 0;
+    for k in 1..v.len() {
+        let x = v[k];
+        let mut m = k;
+        while m > 0 && v[m - 1] > x {
+            v[m] = v[m - 1];
+            m -= 1;
+        }
+        v[m] = x;
+        moves += k - m;
+        if moves > 4 * v.len() {
+            v.sort_unstable();
+            return;
+        }
+    }
+}
+
+/// Particles per parallel task of [`Neighbours::gather`].
+const GATHER_BLOCK: usize = 256;
+
+/// The cell size of the cell list in units of the mean particle spacing.
+/// About one particle per cell: then a row of cells along axis 0 meets the
+/// particles of one lattice row in order, and the lists of a spatially
+/// ordered cloud come out nearly sorted.
+const CELL_SPACING: f64 = 1.0;
+
+/// The support radius `2 h_i` (with the slack) of particle i.
+#[inline]
+fn support_radius<const D: usize>(cloud: &Cloud<D>, i: usize) -> f64 {
+    SUPPORT_RADIUS * cloud.h[i] * (1.0 + RADIUS_SLACK)
+}
+
 #[inline]
 fn norm2<const D: usize>(v: &Point<D>) -> f64 {
     v.iter().map(|c| c * c).sum()
+}
+
+/// The checks of both searches: the box and the u32 indices.
+fn check_cloud<const D: usize>(cloud: &Cloud<D>) -> Result<()> {
+    check_box(cloud)?;
+    let n = cloud.len();
+    if n > u32::MAX as usize {
+        return Err(SolverError::invalid(
+            "particles",
+            n,
+            "at most 2^32 - 1 are supported",
+        ));
+    }
+    Ok(())
 }
 
 /// A support must not wrap onto itself: `2h` must stay below half the box on
@@ -176,34 +297,207 @@ fn check_box<const D: usize>(cloud: &Cloud<D>) -> Result<()> {
     Ok(())
 }
 
-/// The shifts of the query point that can reach a periodic image of a neighbour.
-fn image_shifts<const D: usize>(
+/// Calls `visit` with each shift of the query point that can reach a periodic
+/// image of a neighbour: zero, and `±L_d` along the periodic axes whose faces
+/// lie within r of x (and their combinations).
+#[inline]
+fn for_each_image<const D: usize>(
     cloud: &Cloud<D>,
     x: &Point<D>,
     r: f64,
     lengths: &Point<D>,
-) -> Vec<Point<D>> {
-    let mut shifts = vec![[0.0; D]];
+    mut visit: impl FnMut(&Point<D>),
+) {
+    // Up to three shifts per axis: 0, +L and -L.
+    let mut options = [[0.0; 3]; D];
+    let mut counts = [1usize; D];
+    let mut images = 1;
     for d in 0..D {
         if !cloud.domain.periodic[d] {
             continue;
         }
-        let mut extra = Vec::new();
-        for s in &shifts {
-            if x[d] - cloud.domain.lo[d] < r {
-                let mut t = *s;
-                t[d] = lengths[d];
-                extra.push(t);
+        if x[d] - cloud.domain.lo[d] < r {
+            options[d][counts[d]] = lengths[d];
+            counts[d] += 1;
+        }
+        if cloud.domain.hi[d] - x[d] < r {
+            options[d][counts[d]] = -lengths[d];
+            counts[d] += 1;
+        }
+        images *= counts[d];
+    }
+    if images == 1 {
+        visit(&[0.0; D]);
+        return;
+    }
+    let mut choice = [0usize; D];
+    for _ in 0..images {
+        let shift: Point<D> = std::array::from_fn(|d| options[d][choice[d]]);
+        visit(&shift);
+        for d in 0..D {
+            choice[d] += 1;
+            if choice[d] < counts[d] {
+                break;
             }
-            if cloud.domain.hi[d] - x[d] < r {
-                let mut t = *s;
-                t[d] = -lengths[d];
-                extra.push(t);
+            choice[d] = 0;
+        }
+    }
+}
+
+/// A uniform grid of cells over the bounding box of the particles, with the
+/// particles sorted by cell (axis 0 fastest, then by index within a cell),
+/// so that a row of cells along axis 0 is one contiguous run.
+struct CellGrid<const D: usize> {
+    origin: Point<D>,
+    /// Inverse cell size.
+    inverse: f64,
+    cells: [usize; D],
+    /// `start[c]..start[c + 1]`: the particles of cell c in `items`/`points`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    points: Vec<Point<D>>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    fn new(cloud: &Cloud<D>) -> Self {
+        let n = cloud.len();
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for x in &cloud.x {
+            for d in 0..D {
+                lo[d] = lo[d].min(x[d]);
+                hi[d] = hi[d].max(x[d]);
             }
         }
-        shifts.extend(extra);
+        let r_max = (0..n).map(|i| support_radius(cloud, i)).fold(0.0, f64::max);
+        let extent: Point<D> = std::array::from_fn(|d| {
+            let e = hi[d] - lo[d];
+            if e.is_finite() && e > 0.0 {
+                e
+            } else {
+                0.0
+            }
+        });
+        // Cells about the mean spacing (between a quarter and one support
+        // radius), coarsened until there are at most a few per particle.
+        let spacing = (cloud.volume.iter().sum::<f64>() / n.max(1) as f64).powf(1.0 / D as f64);
+        let mut size = (CELL_SPACING * spacing).clamp(0.25 * r_max, r_max);
+        if !(size.is_finite() && size > 0.0) {
+            size = extent.iter().fold(1.0, |a, &e| f64::max(a, e));
+        }
+        let max_cells = (4 * n + 64) as f64;
+        let count = |size: f64| -> Point<D> {
+            std::array::from_fn(|d| (extent[d] / size).floor().min(max_cells) + 1.0)
+        };
+        while count(size).iter().product::<f64>() > max_cells {
+            size *= 2.0;
+        }
+        let cells: [usize; D] = count(size).map(|c| c as usize);
+        let inverse = 1.0 / size;
+        let origin: Point<D> = std::array::from_fn(|d| if lo[d].is_finite() { lo[d] } else { 0.0 });
+        let mut grid = Self {
+            origin,
+            inverse,
+            cells,
+            start: Vec::new(),
+            items: Vec::new(),
+            points: Vec::new(),
+        };
+        let total: usize = cells.iter().product();
+        let cell_of: Vec<u32> = cloud
+            .x
+            .iter()
+            .map(|x| {
+                let mut c = 0;
+                for d in (0..D).rev() {
+                    let k = grid.coordinate(x[d], d).clamp(0, cells[d] as isize - 1);
+                    c = c * cells[d] + k as usize;
+                }
+                c as u32
+            })
+            .collect();
+        let mut start = vec![0u32; total + 1];
+        for &c in &cell_of {
+            start[c as usize + 1] += 1;
+        }
+        for c in 0..total {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; n];
+        let mut points = vec![[0.0; D]; n];
+        for (i, &c) in cell_of.iter().enumerate() {
+            let k = fill[c as usize] as usize;
+            fill[c as usize] += 1;
+            items[k] = i as u32;
+            points[k] = cloud.x[i];
+        }
+        grid.start = start;
+        grid.items = items;
+        grid.points = points;
+        grid
     }
-    shifts
+
+    /// The (unclamped) cell coordinate of x along axis d; monotone in x.
+    #[inline]
+    fn coordinate(&self, x: f64, d: usize) -> isize {
+        ((x - self.origin[d]) * self.inverse).floor() as isize
+    }
+
+    /// Appends every particle j with `|x_j - q|² <= r²`, the distance summed
+    /// axis by axis as the k-d tree does, with its separation `x_j - q`.
+    #[inline]
+    fn within(&self, q: &Point<D>, r: f64, found: &mut Vec<(u32, Point<D>)>) {
+        let r2 = r * r;
+        let mut first = [0usize; D];
+        let mut last = [0usize; D];
+        for d in 0..D {
+            // A margin well above the rounding of q ± r and of the distance
+            // test: the cells cover every point the test can accept.
+            let reach = r * (1.0 + 1e-12) + 1e-14 * q[d].abs();
+            let a = self.coordinate(q[d] - reach, d);
+            let b = self.coordinate(q[d] + reach, d);
+            let top = self.cells[d] as isize - 1;
+            if b < 0 || a > top {
+                return;
+            }
+            first[d] = a.max(0) as usize;
+            last[d] = b.min(top) as usize;
+        }
+        // Odometer over the cell rows (axes 1..D); each row is one run along axis 0.
+        let mut row = first;
+        loop {
+            let mut base = 0;
+            for d in (1..D).rev() {
+                base = base * self.cells[d] + row[d];
+            }
+            base *= self.cells[0];
+            let begin = self.start[base + first[0]] as usize;
+            let end = self.start[base + last[0] + 1] as usize;
+            for (p, &j) in self.points[begin..end].iter().zip(&self.items[begin..end]) {
+                let s: Point<D> = std::array::from_fn(|d| p[d] - q[d]);
+                let mut dist = 0.0;
+                for c in &s {
+                    dist += c * c;
+                }
+                if dist <= r2 {
+                    found.push((j, s));
+                }
+            }
+            let mut d = 1;
+            loop {
+                if d >= D {
+                    return;
+                }
+                if row[d] < last[d] {
+                    row[d] += 1;
+                    break;
+                }
+                row[d] = first[d];
+                d += 1;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -245,6 +539,51 @@ mod tests {
                 &Neighbours::brute_force(&c3).unwrap(),
             );
         }
+    }
+
+    /// The cell list must give the k-d tree's lists exactly: same indices in
+    /// the same order, same separations bit for bit.
+    fn assert_identical<const D: usize>(cloud: &Cloud<D>) {
+        let a = Neighbours::search(cloud).unwrap();
+        let b = Neighbours::search_cells(cloud).unwrap();
+        assert_eq!(a.offsets, b.offsets);
+        assert_eq!(a.index, b.index);
+        for (sa, sb) in a.separation.iter().zip(&b.separation) {
+            assert_eq!(sa.map(f64::to_bits), sb.map(f64::to_bits));
+        }
+    }
+
+    #[test]
+    fn cell_list_matches_kd_tree_exactly() {
+        for periodic in [true, false] {
+            let d1 = Domain::new([0.0], [4.0], [periodic]).unwrap();
+            assert_identical(&Cloud::jittered(d1.clone(), [50], 1.5, 0.5, 1).unwrap());
+            assert_identical(&Cloud::lattice(d1, [64], 2.0).unwrap());
+            let d2 = Domain::new([0.0, 0.0], [1.0, 2.0], [periodic, true]).unwrap();
+            assert_identical(&Cloud::jittered(d2.clone(), [12, 20], 1.7, 0.5, 2).unwrap());
+            // Lattice points exactly on the support circle.
+            assert_identical(&Cloud::lattice(d2.clone(), [16, 32], 1.5).unwrap());
+            assert_identical(&Cloud::lattice(d2.clone(), [16, 32], 2.0).unwrap());
+            // Unequal supports, and particles outside the box on a bounded axis.
+            let mut c = Cloud::jittered(d2, [16, 30], 1.5, 0.5, 4).unwrap();
+            for (i, v) in c.volume.iter_mut().enumerate() {
+                *v *= 1.0 + 0.4 * ((i * 7919) % 13) as f64 / 13.0;
+            }
+            c.update_smoothing_lengths();
+            if !periodic {
+                c.x[3][0] -= 0.2;
+                c.x[40][0] += 1.3;
+            }
+            assert_identical(&c);
+            let d3 = Domain::new([0.0; 3], [1.0; 3], [periodic, false, true]).unwrap();
+            assert_identical(&Cloud::jittered(d3.clone(), [8, 8, 8], 1.5, 0.3, 3).unwrap());
+            assert_identical(&Cloud::lattice(d3, [10, 9, 8], 1.5).unwrap());
+        }
+        // A shifted box far from the origin, and a single particle.
+        let d2 = Domain::periodic([1e3, -2e3], [1e3 + 1.0, -2e3 + 1.0]).unwrap();
+        assert_identical(&Cloud::jittered(d2, [24, 24], 1.5, 0.5, 5).unwrap());
+        let d1 = Domain::new([0.0], [1.0], [false]).unwrap();
+        assert_identical(&Cloud::lattice(d1, [1], 1.5).unwrap());
     }
 
     #[test]

@@ -148,124 +148,32 @@ struct Face<const D: usize> {
 impl<const D: usize> Geometry<D> {
     /// Searches neighbours, builds the MLS operators and the area vectors.
     pub fn build(cloud: &Cloud<D>, options: &SchemeOptions) -> Result<Self> {
-        let neighbours = Neighbours::search(cloud)?;
+        let neighbours = Neighbours::search_cells(cloud)?;
         let operators = MlsOperators::build(
             cloud,
             &neighbours,
             Basis::new(options.degree)?,
             options.weight,
         )?;
-        let n = cloud.len();
-        // Pairs where i lies in j's support but not j in i's: seen from j's list.
-        let mut reverse_only: Vec<Vec<(u32, Point<D>)>> = vec![Vec::new(); n];
-        for j in 0..n {
-            for (&i, s) in neighbours.of(j).iter().zip(neighbours.separations(j)) {
-                let i = i as usize;
-                if i != j && neighbours.find(i, j).is_none() {
-                    reverse_only[i].push((j as u32, std::array::from_fn(|d| -s[d])));
-                }
-            }
+        if neighbours.total() >= NO_SLOT as usize {
+            return Err(SolverError::invalid(
+                "particles",
+                neighbours.total(),
+                "at most 2^32 - 2 neighbour slots in all are supported",
+            ));
         }
-        let lists: Vec<Vec<(u32, Point<D>, Point<D>)>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let mut list = Vec::with_capacity(neighbours.count(i) + reverse_only[i].len());
-                let direct = neighbours
-                    .slots(i)
-                    .zip(neighbours.of(i))
-                    .zip(neighbours.separations(i));
-                let candidates = direct
-                    .map(|((slot, &j), s)| (j, *s, Some(slot)))
-                    .chain(reverse_only[i].iter().map(|(j, s)| (*j, *s, None)));
-                for (j, s, slot_ij) in candidates {
-                    let ju = j as usize;
-                    if ju == i {
-                        continue;
-                    }
-                    let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
-                    let area: Point<D> = match options.area {
-                        AreaForm::Symmetric => {
-                            let g_ji = neighbours
-                                .find(ju, i)
-                                .map_or([0.0; D], |k| operators.gradient_weight(ju, k));
-                            std::array::from_fn(|d| {
-                                cloud.volume[i] * g_ij[d] - cloud.volume[ju] * g_ji[d]
-                            })
-                        }
-                        AreaForm::Strong => {
-                            std::array::from_fn(|d| 2.0 * cloud.volume[i] * g_ij[d])
-                        }
-                    };
-                    if area.iter().any(|a| *a != 0.0) {
-                        list.push((j, s, area));
-                    }
-                }
-                list.sort_by_key(|p| p.0);
-                list
-            })
-            .collect();
-        let mut pair_offsets = Vec::with_capacity(n + 1);
-        pair_offsets.push(0);
-        let total: usize = lists.iter().map(Vec::len).sum();
-        let mut pair_index = Vec::with_capacity(total);
-        let mut pair_separation = Vec::with_capacity(total);
-        let mut pair_area = Vec::with_capacity(total);
-        let mut pair_normal = Vec::with_capacity(total);
-        let mut pair_magnitude = Vec::with_capacity(total);
-        let mut area_sum = Vec::with_capacity(n);
-        for list in lists {
-            let mut sum = [0.0; D];
-            for (j, s, a) in list {
-                pair_index.push(j);
-                pair_separation.push(s);
-                pair_area.push(a);
-                let norm = a.iter().map(|c| c * c).sum::<f64>().sqrt();
-                pair_normal.push(std::array::from_fn(|d| a[d] / norm));
-                pair_magnitude.push(norm);
-                for d in 0..D {
-                    sum[d] += a[d];
-                }
-            }
-            area_sum.push(sum);
-            pair_offsets.push(pair_index.len());
-        }
-        let slot_of = |i: usize, j: usize| -> Option<usize> {
-            let list = &pair_index[pair_offsets[i]..pair_offsets[i + 1]];
-            list.binary_search(&(j as u32))
-                .ok()
-                .map(|k| pair_offsets[i] + k)
-        };
-        let mut faces = Vec::with_capacity(total / 2 + 1);
-        let mut slot_face = vec![(u32::MAX, 0u8); total];
-        for i in 0..n {
-            for k in pair_offsets[i]..pair_offsets[i + 1] {
-                let j = pair_index[k] as usize;
-                let reverse = slot_of(j, i);
-                if i > j && reverse.is_some() {
-                    continue; // created from j's side
-                }
-                let f = faces.len() as u32;
-                slot_face[k] = (f, 0);
-                let (normal_j, magnitude_j, antisymmetric) = match reverse {
-                    Some(r) => {
-                        slot_face[r] = (f, 1);
-                        let anti = (0..D).all(|d| pair_area[r][d] == -pair_area[k][d]);
-                        (pair_normal[r], pair_magnitude[r], anti)
-                    }
-                    None => ([0.0; D], 0.0, false),
-                };
-                faces.push(Face {
-                    i: i as u32,
-                    j: j as u32,
-                    separation: pair_separation[k],
-                    normal_i: pair_normal[k],
-                    magnitude_i: pair_magnitude[k],
-                    normal_j,
-                    magnitude_j,
-                    antisymmetric,
-                });
-            }
-        }
+        let reverse = Reverse::of(&neighbours);
+        let pairs = Pairs::build(cloud, options, &neighbours, &operators, &reverse);
+        let (faces, slot_face) = pairs.faces();
+        let Pairs {
+            offsets: pair_offsets,
+            index: pair_index,
+            separation: pair_separation,
+            area: pair_area,
+            normal: pair_normal,
+            magnitude: pair_magnitude,
+            area_sum,
+        } = pairs;
         Ok(Self {
             neighbours,
             operators,
@@ -314,6 +222,403 @@ impl<const D: usize> Geometry<D> {
     /// Total number of directed pairs.
     pub fn pair_count(&self) -> usize {
         self.pair_index.len()
+    }
+}
+
+/// Particles per parallel task when the pairs are built.
+const PAIR_BLOCK: usize = 256;
+
+/// Slot markers of [`Reverse`]: no such slot.
+const NO_SLOT: u32 = u32::MAX;
+
+/// The neighbour lists seen from the other side: for every slot (i, j), the
+/// slot of i in j's list if j's support holds i; and for each particle i the
+/// particles j (in increasing j) whose support holds i while i's does not
+/// hold j, with the slot of i in j's list.
+struct Reverse {
+    slot: Vec<u32>,
+    only_offsets: Vec<usize>,
+    only: Vec<(u32, u32)>,
+}
+
+impl Reverse {
+    /// One pass over the lists in increasing i: the i looked up in j's list
+    /// come in increasing order, so a cursor per list finds each in turn.
+    /// The slots must fit in u32 (checked by the caller).
+    fn of<const D: usize>(nb: &Neighbours<D>) -> Self {
+        let n = nb.len();
+        let mut cursor: Vec<usize> = (0..n).map(|j| nb.slots(j).start).collect();
+        let mut slot = vec![NO_SLOT; nb.total()];
+        let mut lonely = 0;
+        for i in 0..n {
+            for (k, &j) in nb.slots(i).zip(nb.of(i)) {
+                let j = j as usize;
+                let list = nb.of(j);
+                let start = nb.slots(j).start;
+                let mut c = cursor[j];
+                while c - start < list.len() && (list[c - start] as usize) < i {
+                    c += 1;
+                }
+                cursor[j] = c;
+                if c - start < list.len() && list[c - start] as usize == i {
+                    slot[k] = c as u32;
+                } else {
+                    lonely += 1;
+                }
+            }
+        }
+        // The slots (j, i) without a reverse, bucketed by i.
+        let mut only_offsets = vec![0usize; n + 1];
+        let mut only = Vec::new();
+        if lonely > 0 {
+            for j in 0..n {
+                for (k, &i) in nb.slots(j).zip(nb.of(j)) {
+                    if slot[k] == NO_SLOT {
+                        only_offsets[i as usize + 1] += 1;
+                    }
+                }
+            }
+            for i in 0..n {
+                only_offsets[i + 1] += only_offsets[i];
+            }
+            let mut fill = only_offsets[..n].to_vec();
+            only = vec![(0u32, 0u32); only_offsets[n]];
+            for j in 0..n {
+                for (k, &i) in nb.slots(j).zip(nb.of(j)) {
+                    if slot[k] == NO_SLOT {
+                        let i = i as usize;
+                        only[fill[i]] = (j as u32, k as u32);
+                        fill[i] += 1;
+                    }
+                }
+            }
+        }
+        Self {
+            slot,
+            only_offsets,
+            only,
+        }
+    }
+
+    /// The particles j whose support holds i but not i's support j.
+    #[inline]
+    fn only_of(&self, i: usize) -> &[(u32, u32)] {
+        if self.only.is_empty() {
+            &[]
+        } else {
+            &self.only[self.only_offsets[i]..self.only_offsets[i + 1]]
+        }
+    }
+}
+
+/// The candidate partners j != i of particle i in increasing j: those in i's
+/// support (with their slot in i's list, and the slot of i in j's list if
+/// any) and those only whose support holds i, merged.
+struct Candidates<'a> {
+    i: u32,
+    first_slot: usize,
+    direct: &'a [u32],
+    reverse: &'a [u32],
+    only: &'a [(u32, u32)],
+    a: usize,
+    b: usize,
+}
+
+impl<'a> Candidates<'a> {
+    fn of<const D: usize>(nb: &'a Neighbours<D>, reverse: &'a Reverse, i: usize) -> Self {
+        let slots = nb.slots(i);
+        Self {
+            i: i as u32,
+            first_slot: slots.start,
+            direct: nb.of(i),
+            reverse: &reverse.slot[slots],
+            only: reverse.only_of(i),
+            a: 0,
+            b: 0,
+        }
+    }
+}
+
+impl Iterator for Candidates<'_> {
+    /// `(j, slot of j in i's list, slot of i in j's list)`.
+    type Item = (u32, Option<usize>, Option<usize>);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let only = self.only.get(self.b).copied();
+            let item = match (self.direct.get(self.a).copied(), only) {
+                (None, None) => return None,
+                (Some(j), only) if only.is_none_or(|(jo, _)| j < jo) => {
+                    let r = self.reverse[self.a];
+                    self.a += 1;
+                    let back = (r != NO_SLOT).then_some(r as usize);
+                    (j, Some(self.first_slot + self.a - 1), back)
+                }
+                (_, Some((jo, r))) => {
+                    self.b += 1;
+                    (jo, None, Some(r as usize))
+                }
+                (_, None) => unreachable!("handled above"),
+            };
+            if item.0 != self.i {
+                return Some(item);
+            }
+        }
+    }
+}
+
+/// The interaction pairs of every particle in CSR form: the pair arrays of
+/// [`Geometry`].
+struct Pairs<const D: usize> {
+    offsets: Vec<usize>,
+    index: Vec<u32>,
+    separation: Vec<Point<D>>,
+    area: Vec<Point<D>>,
+    normal: Vec<Point<D>>,
+    magnitude: Vec<f64>,
+    area_sum: Vec<Point<D>>,
+}
+
+/// The part of the pair arrays a block of particles fills.
+struct PairSlices<'a, const D: usize> {
+    index: &'a mut [u32],
+    separation: &'a mut [Point<D>],
+    area: &'a mut [Point<D>],
+    normal: &'a mut [Point<D>],
+    magnitude: &'a mut [f64],
+    counts: &'a mut [usize],
+    area_sum: &'a mut [Point<D>],
+}
+
+impl<const D: usize> Pairs<D> {
+    /// The candidates with `A_ij != 0`, written straight into arrays sized by
+    /// the candidate counts, then closed up where a candidate was dropped.
+    fn build(
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        nb: &Neighbours<D>,
+        operators: &MlsOperators<D>,
+        reverse: &Reverse,
+    ) -> Self {
+        let n = nb.len();
+        let mut bound = vec![0usize; n + 1];
+        bound[1..].par_iter_mut().enumerate().for_each(|(i, b)| {
+            // i's own list less i itself, and those only j's support gives.
+            let own = nb.of(i).binary_search(&(i as u32)).is_ok();
+            *b = nb.count(i) - usize::from(own) + reverse.only_of(i).len();
+        });
+        for i in 0..n {
+            bound[i + 1] += bound[i];
+        }
+        let room = bound[n];
+        let mut index = vec![0u32; room];
+        let mut separation = vec![[0.0; D]; room];
+        let mut area = vec![[0.0; D]; room];
+        let mut normal = vec![[0.0; D]; room];
+        let mut magnitude = vec![0.0; room];
+        let mut counts = vec![0usize; n];
+        let mut area_sum = vec![[0.0; D]; n];
+        let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
+        {
+            let mut rest = PairSlices {
+                index: &mut index,
+                separation: &mut separation,
+                area: &mut area,
+                normal: &mut normal,
+                magnitude: &mut magnitude,
+                counts: &mut counts,
+                area_sum: &mut area_sum,
+            };
+            for start in (0..n).step_by(PAIR_BLOCK) {
+                let end = n.min(start + PAIR_BLOCK);
+                let (head, tail) = rest.split(bound[end] - bound[start], end - start);
+                blocks.push((start, head));
+                rest = tail;
+            }
+        }
+        blocks.into_par_iter().for_each(|(start, block)| {
+            block.fill(cloud, options, nb, operators, reverse, start, &bound);
+        });
+        // Close the gaps left by dropped candidates (none on most clouds).
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        for i in 0..n {
+            let at = offsets[i];
+            let from = bound[i];
+            if at != from {
+                let len = counts[i];
+                index.copy_within(from..from + len, at);
+                separation.copy_within(from..from + len, at);
+                area.copy_within(from..from + len, at);
+                normal.copy_within(from..from + len, at);
+                magnitude.copy_within(from..from + len, at);
+            }
+            offsets.push(at + counts[i]);
+        }
+        let total = offsets[n];
+        index.truncate(total);
+        separation.truncate(total);
+        area.truncate(total);
+        normal.truncate(total);
+        magnitude.truncate(total);
+        Self {
+            offsets,
+            index,
+            separation,
+            area,
+            normal,
+            magnitude,
+            area_sum,
+        }
+    }
+
+    /// Each unordered pair once, in the order of the particles and their
+    /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
+    /// both sides have it. Also the face and side of every pair slot.
+    fn faces(&self) -> (Vec<Face<D>>, Vec<(u32, u8)>) {
+        let n = self.area_sum.len();
+        let total = self.index.len();
+        let mut faces = Vec::with_capacity(total / 2 + 1);
+        let mut slot_face = vec![(u32::MAX, 0u8); total];
+        // `cursor[j]`: where the search for a lower index in j's pairs
+        // resumes; the lower indices come in increasing order.
+        let mut cursor: Vec<usize> = self.offsets[..n].to_vec();
+        for i in 0..n {
+            for k in self.offsets[i]..self.offsets[i + 1] {
+                let j = self.index[k] as usize;
+                let reverse = if j < i {
+                    if slot_face[k].0 != u32::MAX {
+                        continue; // created from j's side
+                    }
+                    None
+                } else {
+                    let end = self.offsets[j + 1];
+                    let mut c = cursor[j];
+                    while c < end && (self.index[c] as usize) < i {
+                        c += 1;
+                    }
+                    cursor[j] = c;
+                    (c < end && self.index[c] as usize == i).then_some(c)
+                };
+                let f = faces.len() as u32;
+                slot_face[k] = (f, 0);
+                let (normal_j, magnitude_j, antisymmetric) = match reverse {
+                    Some(r) => {
+                        slot_face[r] = (f, 1);
+                        let anti = (0..D).all(|d| self.area[r][d] == -self.area[k][d]);
+                        (self.normal[r], self.magnitude[r], anti)
+                    }
+                    None => ([0.0; D], 0.0, false),
+                };
+                faces.push(Face {
+                    i: i as u32,
+                    j: j as u32,
+                    separation: self.separation[k],
+                    normal_i: self.normal[k],
+                    magnitude_i: self.magnitude[k],
+                    normal_j,
+                    magnitude_j,
+                    antisymmetric,
+                });
+            }
+        }
+        (faces, slot_face)
+    }
+}
+
+impl<'a, const D: usize> PairSlices<'a, D> {
+    /// The first `room` pair entries and `particles` particles, and the rest.
+    fn split(self, room: usize, particles: usize) -> (Self, Self) {
+        let (index, index_rest) = self.index.split_at_mut(room);
+        let (separation, separation_rest) = self.separation.split_at_mut(room);
+        let (area, area_rest) = self.area.split_at_mut(room);
+        let (normal, normal_rest) = self.normal.split_at_mut(room);
+        let (magnitude, magnitude_rest) = self.magnitude.split_at_mut(room);
+        let (counts, counts_rest) = self.counts.split_at_mut(particles);
+        let (area_sum, area_sum_rest) = self.area_sum.split_at_mut(particles);
+        (
+            Self {
+                index,
+                separation,
+                area,
+                normal,
+                magnitude,
+                counts,
+                area_sum,
+            },
+            Self {
+                index: index_rest,
+                separation: separation_rest,
+                area: area_rest,
+                normal: normal_rest,
+                magnitude: magnitude_rest,
+                counts: counts_rest,
+                area_sum: area_sum_rest,
+            },
+        )
+    }
+
+    /// The pairs of the block's particles `start..`: for each, its candidates
+    /// with `A_ij != 0` in increasing j from `bound[i]` on (the separation from
+    /// i's list, or negated from j's when j is not in i's support).
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        self,
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        nb: &Neighbours<D>,
+        operators: &MlsOperators<D>,
+        reverse: &Reverse,
+        start: usize,
+        bound: &[usize],
+    ) {
+        for (local, (count, sum_out)) in self
+            .counts
+            .iter_mut()
+            .zip(self.area_sum.iter_mut())
+            .enumerate()
+        {
+            let i = start + local;
+            let mut at = bound[i] - bound[start];
+            let first = at;
+            let mut sum = [0.0; D];
+            for (j, slot_ij, slot_ji) in Candidates::of(nb, reverse, i) {
+                let ju = j as usize;
+                let s: Point<D> = match (slot_ij, slot_ji) {
+                    (Some(k), _) => nb.separations(i)[k - nb.slots(i).start],
+                    (None, Some(r)) => {
+                        let s = nb.separations(ju)[r - nb.slots(ju).start];
+                        std::array::from_fn(|d| -s[d])
+                    }
+                    (None, None) => unreachable!("a candidate comes from one side at least"),
+                };
+                let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
+                let area: Point<D> = match options.area {
+                    AreaForm::Symmetric => {
+                        let g_ji = slot_ji.map_or([0.0; D], |r| operators.gradient_weight(ju, r));
+                        std::array::from_fn(|d| {
+                            cloud.volume[i] * g_ij[d] - cloud.volume[ju] * g_ji[d]
+                        })
+                    }
+                    AreaForm::Strong => std::array::from_fn(|d| 2.0 * cloud.volume[i] * g_ij[d]),
+                };
+                if area.iter().any(|a| *a != 0.0) {
+                    self.index[at] = j;
+                    self.separation[at] = s;
+                    self.area[at] = area;
+                    let norm = area.iter().map(|c| c * c).sum::<f64>().sqrt();
+                    self.normal[at] = std::array::from_fn(|d| area[d] / norm);
+                    self.magnitude[at] = norm;
+                    for d in 0..D {
+                        sum[d] += area[d];
+                    }
+                    at += 1;
+                }
+            }
+            *count = at - first;
+            *sum_out = sum;
+        }
     }
 }
 
