@@ -111,7 +111,7 @@ pub struct Geometry<const D: usize> {
     pub neighbours: Neighbours<D>,
     pub operators: MlsOperators<D>,
     /// `pair_offsets[i]..pair_offsets[i + 1]`: the pairs of particle i (j != i
-    /// with `A_ij != 0`: j in i's support or i in j's, sorted by j).
+    /// with `A_ij` above round-off, [`ROUND_OFF_AREA`]: j in i's support or i in j's, sorted by j).
     pair_offsets: Vec<usize>,
     pair_index: Vec<u32>,
     pair_separation: Vec<Point<D>>,
@@ -224,6 +224,14 @@ impl<const D: usize> Geometry<D> {
         self.pair_index.len()
     }
 }
+
+/// Pairs with `|A_ij|` at most this fraction of `(V_i/h_i + V_j/h_j)/2` (the
+/// scale of an area vector) are dropped: their area is the round-off of
+/// gradient weights that cancel exactly. On a 3D lattice at sigma = 1.5, 12% of
+/// the pairs have `|A_ij| ~ 1e-47 V/h`, the smallest genuine ones `1e-4 V/h`;
+/// each would cost a Riemann problem and contribute nothing. The criterion is
+/// symmetric in i and j, so the symmetric area keeps or drops both directions.
+const ROUND_OFF_AREA: f64 = 1e-13;
 
 /// Particles per parallel task when the pairs are built.
 const PAIR_BLOCK: usize = 256;
@@ -392,7 +400,7 @@ struct PairSlices<'a, const D: usize> {
 }
 
 impl<const D: usize> Pairs<D> {
-    /// The candidates with `A_ij != 0`, written straight into arrays sized by
+    /// The candidates with `A_ij` above round-off, written straight into arrays sized by
     /// the candidate counts, then closed up where a candidate was dropped.
     fn build(
         cloud: &Cloud<D>,
@@ -560,7 +568,7 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     }
 
     /// The pairs of the block's particles `start..`: for each, its candidates
-    /// with `A_ij != 0` in increasing j from `bound[i]` on (the separation from
+    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the separation from
     /// i's list, or negated from j's when j is not in i's support).
     #[allow(clippy::too_many_arguments)]
     fn fill(
@@ -603,11 +611,12 @@ impl<'a, const D: usize> PairSlices<'a, D> {
                     }
                     AreaForm::Strong => std::array::from_fn(|d| 2.0 * cloud.volume[i] * g_ij[d]),
                 };
-                if area.iter().any(|a| *a != 0.0) {
+                let norm = area.iter().map(|c| c * c).sum::<f64>().sqrt();
+                let scale = 0.5 * (cloud.volume[i] / cloud.h[i] + cloud.volume[ju] / cloud.h[ju]);
+                if norm > ROUND_OFF_AREA * scale {
                     self.index[at] = j;
                     self.separation[at] = s;
                     self.area[at] = area;
-                    let norm = area.iter().map(|c| c * c).sum::<f64>().sqrt();
                     self.normal[at] = std::array::from_fn(|d| area[d] / norm);
                     self.magnitude[at] = norm;
                     for d in 0..D {
@@ -750,15 +759,12 @@ fn residual_fixed<const D: usize, const M: usize>(
             // Basis at the midpoint in i's scaled coordinates; j's are the
             // mirror image when h_j = h_i (eq. 16).
             let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
-            let mut p = [0.0; M];
-            basis.eval(&xi, &mut p);
+            let p: [f64; M] = basis.eval_fixed(&xi);
             let q: [f64; M] = if hj == hi {
                 std::array::from_fn(|t| parity[t] * p[t])
             } else {
                 let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                let mut q = [0.0; M];
-                basis.eval(&xj, &mut q);
-                q
+                basis.eval_fixed(&xj)
             };
             let left = state_from(i, &p);
             let right = state_from(j, &q);
@@ -766,12 +772,12 @@ fn residual_fixed<const D: usize, const M: usize>(
             let dot = |a: &Point<D>, b: &Point<D>| (0..D).map(|d| a[d] * b[d]).sum::<f64>();
             // F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2 (eq. 17).
             let viscous = options.viscosity.as_ref().map(|visc| {
-                let dp = basis_gradient::<D, M>(basis, &xi);
+                let dp: [[f64; M]; D] = basis.gradient_fixed(&xi);
                 let dq: [[f64; M]; D] = if hj == hi {
                     std::array::from_fn(|d| std::array::from_fn(|t| -parity[t] * dp[d][t]))
                 } else {
                     let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                    basis_gradient::<D, M>(basis, &xj)
+                    basis.gradient_fixed(&xj)
                 };
                 let side_i = thermal_from(i, &p, &dp, hi);
                 let side_j = thermal_from(j, &q, &dq, hj);
@@ -846,21 +852,6 @@ fn residual_fixed<const D: usize, const M: usize>(
             *rate = acc;
             *vol_rate = dv;
         });
-}
-
-/// `∂p/∂xi_d` of every basis term at xi, for each axis d.
-#[inline]
-fn basis_gradient<const D: usize, const M: usize>(
-    basis: &Basis<D>,
-    xi: &Point<D>,
-) -> [[f64; M]; D] {
-    std::array::from_fn(|d| {
-        let mut alpha = [0u8; D];
-        alpha[d] = 1;
-        let mut out = [0.0; M];
-        basis.eval_derivative(xi, alpha, &mut out);
-        out
-    })
 }
 
 #[inline(always)]

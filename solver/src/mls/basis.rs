@@ -58,51 +58,31 @@ impl<const D: usize> Basis<D> {
     }
 
     /// Fills `out[..m]` with `p(xi)`, written out term by term in the order of
-    /// [`Basis::exponents`] (the hot path of every reconstruction).
+    /// [`Basis::exponents`].
     #[inline(always)]
     pub fn eval(&self, xi: &[f64; D], out: &mut [f64]) {
-        let a = xi[0];
-        let b = if D > 1 { xi[1 % D] } else { 0.0 };
-        let c = if D > 2 { xi[2 % D] } else { 0.0 };
-        match D {
-            1 => {
-                let terms = [1.0, a, a * a, a * a * a];
-                out[..=self.degree].copy_from_slice(&terms[..=self.degree]);
-            }
-            2 => {
-                let (aa, bb) = (a * a, b * b);
-                let terms = [1.0, a, b, aa, a * b, bb, aa * a, aa * b, a * bb, bb * b];
-                let m = [0, 3, 6, 10][self.degree];
-                out[..m].copy_from_slice(&terms[..m]);
-            }
-            _ => {
-                let (aa, bb, cc) = (a * a, b * b, c * c);
-                let terms = [
-                    1.0,
-                    a,
-                    b,
-                    c,
-                    aa,
-                    a * b,
-                    a * c,
-                    bb,
-                    b * c,
-                    cc,
-                    aa * a,
-                    aa * b,
-                    aa * c,
-                    a * bb,
-                    a * b * c,
-                    a * cc,
-                    bb * b,
-                    bb * c,
-                    b * cc,
-                    cc * c,
-                ];
-                let m = [0, 4, 10, 20][self.degree];
-                out[..m].copy_from_slice(&terms[..m]);
-            }
-        }
+        let m = self.len();
+        out[..m].copy_from_slice(&cubic_terms(xi)[..m]);
+    }
+
+    /// `p(xi)` for a basis of M terms, M known at compile time: the hot path
+    /// of every fit and reconstruction, where [`Basis::eval`]'s run-time
+    /// length would cost a `memcpy` call per evaluation.
+    #[inline(always)]
+    pub fn eval_fixed<const M: usize>(&self, xi: &[f64; D]) -> [f64; M] {
+        debug_assert_eq!(M, self.len(), "basis of {} terms", self.len());
+        let terms = cubic_terms(xi);
+        std::array::from_fn(|t| terms[t])
+    }
+
+    /// `∂p/∂xi_d` of every term for each axis d, M known at compile time: the
+    /// values of [`Basis::eval_derivative`] with `alpha = e_d`, bit for bit,
+    /// without its loops (the viscous flux needs them at every midpoint).
+    #[inline(always)]
+    pub fn gradient_fixed<const M: usize>(&self, xi: &[f64; D]) -> [[f64; M]; D] {
+        debug_assert_eq!(M, self.len(), "basis of {} terms", self.len());
+        let g = cubic_gradient(xi);
+        std::array::from_fn(|d| std::array::from_fn(|t| g[d][t]))
     }
 
     /// `(-1)^(degree of term t)`: `p(-xi) = parity * p(xi)` term by term.
@@ -166,6 +146,149 @@ fn collect_exponents<const D: usize>(
     }
 }
 
+/// Every monomial of degree <= 3 in D variables, in the order of
+/// [`Basis::exponents`] (degree by degree, lexicographic within a degree);
+/// a basis of m terms is the first m. Unused entries are zero.
+#[inline(always)]
+fn cubic_terms<const D: usize>(xi: &[f64; D]) -> [f64; MAX_TERMS] {
+    let a = xi[0];
+    let b = if D > 1 { xi[1 % D] } else { 0.0 };
+    let c = if D > 2 { xi[2 % D] } else { 0.0 };
+    let mut out = [0.0; MAX_TERMS];
+    match D {
+        1 => out[..4].copy_from_slice(&[1.0, a, a * a, a * a * a]),
+        2 => {
+            let (aa, bb) = (a * a, b * b);
+            out[..10].copy_from_slice(&[1.0, a, b, aa, a * b, bb, aa * a, aa * b, a * bb, bb * b]);
+        }
+        _ => {
+            let (aa, bb, cc) = (a * a, b * b, c * c);
+            out = [
+                1.0,
+                a,
+                b,
+                c,
+                aa,
+                a * b,
+                a * c,
+                bb,
+                b * c,
+                cc,
+                aa * a,
+                aa * b,
+                aa * c,
+                a * bb,
+                a * b * c,
+                a * cc,
+                bb * b,
+                bb * c,
+                b * cc,
+                cc * c,
+            ];
+        }
+    }
+    out
+}
+
+/// The xi-gradient of [`cubic_terms`], axis by axis, each product formed as
+/// [`Basis::eval_derivative`] forms it (`(k a^(k-1)) * b^l ...`).
+#[inline(always)]
+fn cubic_gradient<const D: usize>(xi: &[f64; D]) -> [[f64; MAX_TERMS]; D] {
+    let a = xi[0];
+    let b = if D > 1 { xi[1 % D] } else { 0.0 };
+    let c = if D > 2 { xi[2 % D] } else { 0.0 };
+    let (aa, bb, cc) = (a * a, b * b, c * c);
+    let (a2, b2, c2) = (2.0 * a, 2.0 * b, 2.0 * c);
+    let mut out = [[0.0; MAX_TERMS]; D];
+    match D {
+        1 => out[0][..4].copy_from_slice(&[0.0, 1.0, a2, 3.0 * aa]),
+        2 => {
+            out[0][..10].copy_from_slice(&[0.0, 1.0, 0.0, a2, b, 0.0, 3.0 * aa, a2 * b, bb, 0.0]);
+            out[1 % D][..10].copy_from_slice(&[
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                a,
+                b2,
+                0.0,
+                aa,
+                a * b2,
+                3.0 * bb,
+            ]);
+        }
+        _ => {
+            out[0] = [
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                a2,
+                b,
+                c,
+                0.0,
+                0.0,
+                0.0,
+                3.0 * aa,
+                a2 * b,
+                a2 * c,
+                bb,
+                b * c,
+                cc,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ];
+            out[1 % D] = [
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                a,
+                0.0,
+                b2,
+                c,
+                0.0,
+                0.0,
+                aa,
+                0.0,
+                a * b2,
+                a * c,
+                0.0,
+                3.0 * bb,
+                b2 * c,
+                cc,
+                0.0,
+            ];
+            out[2 % D] = [
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                a,
+                0.0,
+                b,
+                c2,
+                0.0,
+                0.0,
+                aa,
+                0.0,
+                a * b,
+                a * c2,
+                0.0,
+                bb,
+                b * c2,
+                3.0 * cc,
+            ];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,6 +330,62 @@ mod tests {
         check::<1>();
         check::<2>();
         check::<3>();
+    }
+
+    #[test]
+    fn fixed_size_evaluation_matches_eval_bit_for_bit() {
+        fn check<const D: usize, const M: usize>(degree: usize) {
+            let basis = Basis::<D>::new(degree).unwrap();
+            for k in 0..50 {
+                let xi: [f64; D] =
+                    std::array::from_fn(|d| ((k * 7 + d * 13) as f64 * 0.618).sin() * 2.1);
+                let mut slow = [0.0; M];
+                basis.eval(&xi, &mut slow);
+                let fast: [f64; M] = basis.eval_fixed(&xi);
+                assert_eq!(
+                    fast.map(f64::to_bits),
+                    slow.map(f64::to_bits),
+                    "D = {D}, degree {degree}"
+                );
+            }
+        }
+        check::<1, 2>(1);
+        check::<1, 4>(3);
+        check::<2, 6>(2);
+        check::<2, 10>(3);
+        check::<3, 10>(2);
+        check::<3, MAX_TERMS>(3);
+    }
+
+    #[test]
+    fn fixed_size_gradient_matches_eval_derivative_bit_for_bit() {
+        fn check<const D: usize, const M: usize>(degree: usize) {
+            let basis = Basis::<D>::new(degree).unwrap();
+            for k in 0..50 {
+                let xi: [f64; D] =
+                    std::array::from_fn(|d| ((k * 5 + d * 11) as f64 * 0.377).cos() * 1.9);
+                let fast: [[f64; M]; D] = basis.gradient_fixed(&xi);
+                for (d, row) in fast.iter().enumerate() {
+                    let mut alpha = [0u8; D];
+                    alpha[d] = 1;
+                    let mut slow = [0.0; M];
+                    basis.eval_derivative(&xi, alpha, &mut slow);
+                    assert_eq!(
+                        row.map(f64::to_bits),
+                        slow.map(f64::to_bits),
+                        "D = {D}, axis {d}"
+                    );
+                }
+            }
+        }
+        check::<1, 3>(2);
+        check::<1, 4>(3);
+        check::<2, 3>(1);
+        check::<2, 6>(2);
+        check::<2, 10>(3);
+        check::<3, 4>(1);
+        check::<3, 10>(2);
+        check::<3, MAX_TERMS>(3);
     }
 
     #[test]

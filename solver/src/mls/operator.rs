@@ -222,12 +222,12 @@ fn build_fixed<const D: usize, const M: usize>(
     for (s, col) in separations.iter().zip(out.chunks_exact_mut(M)) {
         let xi: Point<D> = std::array::from_fn(|d| s[d] * inv_h);
         let w = col[0];
-        eval_basis::<D, M>(basis, &xi, col);
+        let p: [f64; M] = basis.eval_fixed(&xi);
+        col[..M].copy_from_slice(&p);
         if w > 0.0 {
             weighted += 1;
             // Whole rows, which vectorise: the lower triangle (all that the
             // factorisation reads) gets the same sums as on its own.
-            let p: &[f64; M] = (&col[..M]).try_into().expect("M terms");
             for r in 0..M {
                 let wr = w * p[r];
                 for c in 0..M {
@@ -243,57 +243,6 @@ fn build_fixed<const D: usize, const M: usize>(
         solve_in_place(&moments, col);
     }
     Ok(())
-}
-
-/// `p(xi)` into `out[..M]` for a basis of M terms: the products of
-/// [`Basis::eval`], term by term, but with the number of terms a constant, so
-/// that the terms go straight into the column (`Basis::eval` copies a
-/// run-time number of them, a `memcpy` call per neighbour). A test checks the
-/// two bit for bit.
-#[inline(always)]
-fn eval_basis<const D: usize, const M: usize>(basis: &Basis<D>, xi: &Point<D>, out: &mut [f64]) {
-    debug_assert_eq!(basis.len(), M);
-    let a = xi[0];
-    let b = if D > 1 { xi[1 % D] } else { 0.0 };
-    let c = if D > 2 { xi[2 % D] } else { 0.0 };
-    match (D, M) {
-        (1, 2..=4) => {
-            let terms = [1.0, a, a * a, a * a * a];
-            out[..M].copy_from_slice(&terms[..M]);
-        }
-        (2, 3 | 6 | 10) => {
-            let (aa, bb) = (a * a, b * b);
-            let terms = [1.0, a, b, aa, a * b, bb, aa * a, aa * b, a * bb, bb * b];
-            out[..M].copy_from_slice(&terms[..M]);
-        }
-        (3, 4 | 10 | 20) => {
-            let (aa, bb, cc) = (a * a, b * b, c * c);
-            let terms = [
-                1.0,
-                a,
-                b,
-                c,
-                aa,
-                a * b,
-                a * c,
-                bb,
-                b * c,
-                cc,
-                aa * a,
-                aa * b,
-                aa * c,
-                a * bb,
-                a * b * c,
-                a * cc,
-                bb * b,
-                bb * c,
-                b * cc,
-                cc * c,
-            ];
-            out[..M].copy_from_slice(&terms[..M]);
-        }
-        _ => basis.eval(xi, out),
-    }
 }
 
 /// In-place Cholesky `M = L Lᵀ` of the lower triangle; fails on a relative
@@ -433,37 +382,6 @@ mod tests {
                 "particle {i}: {null:?}"
             );
         }
-    }
-
-    #[test]
-    fn fixed_size_basis_matches_basis_eval_bit_for_bit() {
-        fn check<const D: usize, const M: usize>(degree: usize) {
-            let basis = Basis::<D>::new(degree).unwrap();
-            assert_eq!(basis.len(), M);
-            for k in 0..200 {
-                let xi: Point<D> = std::array::from_fn(|d| {
-                    let t = (k * 7 + d * 13) as f64;
-                    (t * 0.618).sin() * 2.1 + (t * 1.7).cos() * 1e-3
-                });
-                let (mut fast, mut slow) = ([0.0; M], [0.0; M]);
-                eval_basis::<D, M>(&basis, &xi, &mut fast);
-                basis.eval(&xi, &mut slow);
-                assert_eq!(
-                    fast.map(f64::to_bits),
-                    slow.map(f64::to_bits),
-                    "D = {D}, degree {degree}, xi = {xi:?}"
-                );
-            }
-        }
-        check::<1, 2>(1);
-        check::<1, 3>(2);
-        check::<1, 4>(3);
-        check::<2, 3>(1);
-        check::<2, 6>(2);
-        check::<2, 10>(3);
-        check::<3, 4>(1);
-        check::<3, 10>(2);
-        check::<3, MAX_TERMS>(3);
     }
 
     #[test]
