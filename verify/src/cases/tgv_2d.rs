@@ -25,8 +25,10 @@ const RHO0: f64 = 1.0;
 const PRANDTL: f64 = 0.72;
 const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
-/// Particle-shifting coefficient C of DESIGN.md 2.3.
-const SHIFT: f64 = 0.1;
+/// Particle-shifting coefficient C of DESIGN.md 2.3: the smallest of 0.1,
+/// 0.15 and 0.2 for which the low-Mach Lagrangian kinetic-energy error at
+/// t = 1 falls from 25² to 50² (see the choices of the report).
+const SHIFT: f64 = 0.2;
 /// Interval of the sampled time series.
 const SAMPLE: f64 = 0.02;
 
@@ -522,7 +524,10 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
             format!(
                 "Particle shifting w = u + C U_max sum_j (rbar_i/r_ij)² e_ji with C = {SHIFT} (DESIGN.md 2.3 [choice]). DESIGN.md \
                  suggests 0.01-0.05; with this normalisation C = 0.02 let particles clump below half the spacing by t = 0.2 at 20² \
-                 (pure Lagrangian motion compresses the lattice at the hyperbolic points), C = 0.1 kept them above 0.65."
+                 (pure Lagrangian motion compresses the lattice at the hyperbolic points), C = 0.05 let the kinetic energy grow by 55% \
+                 at 25². Measured at commit e35b1e6 (low-Mach, t = 1, sampled every 0.25): C = 0.1 gave Ek errors -0.34% at 25² and +0.64% at 50² (the \
+                 error grows with resolution: too little shifting leaves an anti-dissipative disorder), C = 0.15 +0.50% at 50², \
+                 C = 0.2 -1.17% at 25² and +0.19% at 50²; we use C = 0.2, the smallest value whose error falls with resolution."
             ),
             "Kinetic energy is volume-averaged, sum_i V_i rho_i |u_i|²/2 / sum_i V_i; max speed is the largest particle speed.".into(),
         ],
