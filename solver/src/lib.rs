@@ -21,6 +21,7 @@ pub mod neighbours;
 pub mod physics;
 pub mod scheme;
 pub mod time;
+pub mod turbulence;
 
 pub use ale::Transport;
 pub use cloud::{Cloud, Domain, Point};
