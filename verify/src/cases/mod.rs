@@ -2,10 +2,13 @@
 
 use crate::harness::Case;
 
+mod history;
+mod hit;
 mod mls_1d;
 mod mls_2d;
 mod mls_accuracy;
 mod tgv_2d;
+mod tgv_3d;
 mod vortex;
 
 /// Every registered case, in the order `verify all` runs and `verify list` shows them.
@@ -15,6 +18,8 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(mls_2d::Mls2d),
         Box::new(vortex::Vortex),
         Box::new(tgv_2d::TaylorGreen2d),
+        Box::new(tgv_3d::TaylorGreen3d),
+        Box::new(hit::Hit),
     ]
 }
 
