@@ -758,8 +758,8 @@ fn spectrum_figure(runs: &[Run]) -> Figure {
     Figure {
         name: "fig20-spectrum".into(),
         caption: format!(
-            "Energy spectrum E(k) of sqrt(rho) u at t/tau = {at:.3} (the step nearest {SPECTRUM_TIME}), the initial \
-             spectrum and a k^-5/3 line."
+            "Energy spectrum E(k) of sqrt(rho) u at t/tau = {at:.3} (the step nearest {SPECTRUM_TIME}, or the end of a \
+             shorter run), the initial spectrum and a k^-5/3 line."
         ),
         plot: Plot::Lines(LinePlot {
             title: "energy spectrum".into(),

@@ -1,0 +1,72 @@
+//! Every gate of the 3D periodic cases (`tgv-3d`, `hit`) passes at
+//! `--size quick` (a few steps at 16³), with the time-series CSV files
+//! written. The runner prints one line per gate with the measured value and
+//! its bound, so a failure shows the numbers in the captured output.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use verify::harness::{Context, Size};
+use verify::runner::run_cases;
+
+/// Runs case `name` at quick size in a fresh folder, asserts no gate failed
+/// and no error, and returns the names of the files written.
+fn quick_gates_pass(name: &str) -> Vec<String> {
+    let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
+    let out_dir: PathBuf =
+        std::env::temp_dir().join(format!("verify-quick-3d-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let ctx = Context {
+        size: Size::Quick,
+        out_dir,
+        reference_dir: None,
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        overrides: BTreeMap::new(),
+    };
+    let summary = run_cases(&[case.as_ref()], &ctx).expect("writing the reports");
+    let dir = ctx.case_dir(name);
+    let gates = std::fs::read_to_string(dir.join("summary.csv"))
+        .unwrap_or_else(|e| format!("(no summary.csv: {e})"));
+    println!("{gates}");
+    assert!(summary.errors.is_empty(), "{name}: {:?}", summary.errors);
+    assert_eq!(summary.failed_gates, 0, "{name}: gates failed:\n{gates}");
+    assert!(summary.passed_gates > 0, "{name} has no gates");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("the case folder")
+        .map(|e| {
+            e.expect("a folder entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    files.sort();
+    let _ = std::fs::remove_dir_all(&ctx.out_dir);
+    files
+}
+
+#[test]
+fn tgv_3d_quick_gates_pass() {
+    let files = quick_gates_pass("tgv-3d");
+    for stem in [
+        "timeseries-inviscid-rusanov-16.csv",
+        "timeseries-re1600-rusanov-low-mach-16.csv",
+        "peak-dissipation.csv",
+        "fig23-dissipation-re1600.png",
+    ] {
+        assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
+    }
+}
+
+#[test]
+fn hit_quick_gates_pass() {
+    let files = quick_gates_pass("hit");
+    for stem in [
+        "timeseries-rusanov-16.csv",
+        "timeseries-rusanov-low-mach-16.csv",
+        "initial-conditions.csv",
+        "fig20-spectrum.png",
+    ] {
+        assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
+    }
+}
