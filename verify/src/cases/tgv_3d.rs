@@ -661,7 +661,12 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
             ),
         ],
         choices: vec![
-            format!("CFL = {CFL} (the paper does not give its time step for this case)."),
+            format!(
+                "CFL = {CFL} on the acoustic speed |u| + c (the paper does not give its time step for this case): at \
+                 Mach 0.1 the convective CFL is about {:.2}, so the step is set by stability, not by the accuracy \
+                 of the vortex dynamics; `--set cfl=0.4` reruns with half the step.",
+                CFL / (1.0 + 1.0 / M0)
+            ),
             "Ideal gas with R = 1 for the inviscid case and R = 1/(gamma M0²) at Re = 1600, so that T = 1 there (eq. 33 \
              says the temperature is unity); mu = 1/Re with rho0 = U0 = L = 1."
                 .into(),
