@@ -749,10 +749,12 @@ fn flow_figures(flow: Flow, runs: &[Run], dns: Option<&[[f64; 4]]>) -> Vec<Figur
         list.extend(dns_curve(column));
     }
     let fig = if flow == Flow::Inviscid { 22 } else { 23 };
-    let make = |what: &str, title: &str, y: &str, series: Vec<Series>| Figure {
+    let make = |what: &str, title: &str, y: &str, series: Vec<Series>| {
+        Figure {
         name: format!("fig{fig}-{what}-{}", flow.stem()),
         caption: format!(
-            "{title} against t, {}; dashed: faithful Rusanov, solid: low-Mach correction.",
+            "{title} against t, {}, on a log scale (the faithful flux loses nearly all its energy); dashed: \
+             faithful Rusanov, solid: low-Mach correction.",
             flow.label()
         ),
         plot: Plot::Lines(LinePlot {
@@ -760,10 +762,11 @@ fn flow_figures(flow: Flow, runs: &[Run], dns: Option<&[[f64; 4]]>) -> Vec<Figur
             x_label: "t".into(),
             y_label: y.into(),
             log_x: false,
-            log_y: false,
+            log_y: true,
             series,
             slope_triangles: Vec::new(),
         }),
+    }
     };
     vec![
         make("kinetic-energy", "kinetic energy", "Ek", energy),
