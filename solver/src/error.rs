@@ -43,6 +43,33 @@ pub enum SolverError {
         value: f64,
         state: Vec<f64>,
     },
+    /// A fluid particle lies on or behind a wall, within its ghost band
+    /// (DESIGN.md 3): the wall is oriented the wrong way or cuts the fluid.
+    #[error(
+        "fluid particle {particle} at {position:?} lies on or behind wall {wall} (signed distance \
+         {distance:.3e} along the outward normal): the fluid must lie on the left of each segment"
+    )]
+    WallSide {
+        particle: usize,
+        position: Vec<f64>,
+        wall: usize,
+        distance: f64,
+    },
+    /// The support of a particle is not full next to a boundary (DESIGN.md 3):
+    /// its kernel sum is too small a fraction of the full one.
+    #[error(
+        "particle {particle} at {position:?} ({role}) has an \
+         incomplete support: kernel fill {fill:.3} with {neighbours} neighbours; a boundary without \
+         a wall, a gap at a corner between walls, or a fluid region thinner than two supports"
+    )]
+    IncompleteSupport {
+        particle: usize,
+        position: Vec<f64>,
+        neighbours: usize,
+        fill: f64,
+        /// `fluid`, or which fluid particle and wall a ghost mirrors.
+        role: String,
+    },
 }
 
 impl SolverError {

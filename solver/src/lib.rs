@@ -11,6 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod ale;
+pub mod boundary;
 pub mod cloud;
 pub mod diagnostics;
 pub mod error;
@@ -23,6 +24,7 @@ pub mod scheme;
 pub mod time;
 
 pub use ale::Transport;
+pub use boundary::{Boundary, Segment, Wall, WallKind};
 pub use cloud::{Cloud, Domain, Point};
 pub use error::{Result, SolverError};
 pub use linear::Linear;

@@ -1,0 +1,549 @@
+//! Walls and far fields by mirror (ghost) particles (DESIGN.md 3, after
+//! Marrone et al. 2013, the paper's ref. [51]; the paper gives no formula, so
+//! this whole module is a **[choice]**).
+//!
+//! Every fluid particle within two supports (`4 h`) of a wall gets one ghost
+//! at its mirror image, with the same volume and smoothing length. The ghosts
+//! are appended to the cloud after the fluid particles (indices `n_fluid..`):
+//! the interior scheme then runs unchanged, the ghosts being neighbours of the
+//! fluid particles that are never updated. Before every Runge-Kutta stage a
+//! ghost takes the state of its mirror partner, transformed by the kind of
+//! its wall ([`WallKind`]). Two supports of ghosts make every fluid support
+//! full, and the fit of every ghost a fluid particle sees full too.
+//!
+//! A boundary is a list of [`Wall`]s, each a [`WallKind`] on a [`Surface`].
+//! The surfaces here are oriented straight [`Segment`]s in 2D; a curved wall or
+//! a 3D surface is another [`Surface`] (on a curved wall the image of a ghost
+//! is not a particle, and its state would come from the MLS fit there, DESIGN.md 3).
+//! Walls do not move: walls are for Eulerian simulations (w = 0).
+
+use crate::cloud::{Cloud, Point};
+use crate::error::{Result, SolverError};
+use crate::mls::Weight;
+use crate::neighbours::Neighbours;
+use crate::physics::State;
+use std::sync::Arc;
+
+/// Depth of the ghost band in smoothing lengths: two supports of radius `2 h`.
+pub const GHOST_DEPTH: f64 = 4.0;
+
+/// Smallest admitted support fill (see [`Boundary::check_supports`]): the
+/// kernel sum `sum_j V_j W(|x_j - x_i| / h_i)` over the integral of W. A
+/// full support gives 1 on a lattice (the cubic spline at sigma = 1.5 to a
+/// few 1e-4) and within a few percent on jittered clouds; a particle at
+/// `dx/2` from an open edge about 0.72, at `h` about 0.92.
+pub const MIN_FILL: f64 = 0.85;
+
+/// What a wall imposes on the ghosts of its fluid particles (DESIGN.md 3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WallKind<const D: usize> {
+    /// A no-slip adiabatic wall moving tangentially with `velocity`: the ghost
+    /// velocity is odd about it, `u_g = 2 u_wall - u_m`; density, pressure and
+    /// temperature are even (zero normal heat flux).
+    NoSlip { velocity: Point<D> },
+    /// A slip (inviscid) wall: the normal velocity is reversed, the tangential
+    /// velocity, density, pressure and temperature are even.
+    Slip,
+    /// A far field: every ghost holds the given free-stream state.
+    FarField { state: State<D> },
+}
+
+impl<const D: usize> WallKind<D> {
+    /// `no-slip`, `slip` or `far-field`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            WallKind::NoSlip { .. } => "no-slip",
+            WallKind::Slip => "slip",
+            WallKind::FarField { .. } => "far-field",
+        }
+    }
+
+    /// The ghost state mirroring the conservative state `m` across a wall of
+    /// outward unit normal `n`.
+    pub fn ghost_state(&self, m: &State<D>, n: &Point<D>) -> State<D> {
+        match self {
+            WallKind::NoSlip { velocity } => {
+                let kinetic = |mom: &[f64; D]| 0.5 * mom.iter().map(|c| c * c).sum::<f64>() / m.rho;
+                let mom: [f64; D] = std::array::from_fn(|d| 2.0 * m.rho * velocity[d] - m.mom[d]);
+                State {
+                    rho: m.rho,
+                    mom,
+                    energy: m.energy - kinetic(&m.mom) + kinetic(&mom),
+                }
+            }
+            WallKind::Slip => {
+                let normal: f64 = (0..D).map(|d| m.mom[d] * n[d]).sum();
+                State {
+                    rho: m.rho,
+                    mom: std::array::from_fn(|d| m.mom[d] - 2.0 * normal * n[d]),
+                    energy: m.energy,
+                }
+            }
+            WallKind::FarField { state } => *state,
+        }
+    }
+}
+
+/// The foot of the perpendicular from a point onto a surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projection<const D: usize> {
+    /// The nearest point of the surface.
+    pub point: Point<D>,
+    /// The unit outward normal there: from the fluid into the wall.
+    pub normal: Point<D>,
+}
+
+/// The geometry of a wall: the nearest point and the outward normal.
+pub trait Surface<const D: usize>: Send + Sync + std::fmt::Debug {
+    /// The projection of x onto the surface, or `None` where x does not face
+    /// it (beyond the ends of a segment).
+    fn project(&self, x: &Point<D>) -> Option<Projection<D>>;
+}
+
+/// An oriented straight segment from `a` to `b`: the fluid lies on its left,
+/// so a closed fluid region is bounded counter-clockwise (a body inside the
+/// fluid clockwise), and the outward normal is the right-hand normal of `b - a`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    pub a: Point<2>,
+    pub b: Point<2>,
+}
+
+impl Segment {
+    /// A segment of positive length.
+    pub fn new(a: Point<2>, b: Point<2>) -> Result<Self> {
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        if !(len > 0.0 && len.is_finite()) {
+            return Err(SolverError::invalid(
+                "segment",
+                format!("{a:?} -> {b:?}"),
+                "a wall segment needs two distinct finite end points",
+            ));
+        }
+        Ok(Self { a, b })
+    }
+}
+
+impl Surface<2> for Segment {
+    fn project(&self, x: &Point<2>) -> Option<Projection<2>> {
+        let t = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
+        let len2 = t[0] * t[0] + t[1] * t[1];
+        let s = ((x[0] - self.a[0]) * t[0] + (x[1] - self.a[1]) * t[1]) / len2;
+        if !(0.0..=1.0).contains(&s) {
+            return None;
+        }
+        let len = len2.sqrt();
+        Some(Projection {
+            point: [self.a[0] + s * t[0], self.a[1] + s * t[1]],
+            normal: [t[1] / len, -t[0] / len],
+        })
+    }
+}
+
+/// A boundary condition on a surface.
+#[derive(Clone, Debug)]
+pub struct Wall<const D: usize> {
+    pub kind: WallKind<D>,
+    pub surface: Arc<dyn Surface<D>>,
+}
+
+impl<const D: usize> Wall<D> {
+    /// A wall of the given kind on a surface.
+    pub fn new(kind: WallKind<D>, surface: impl Surface<D> + 'static) -> Self {
+        Self {
+            kind,
+            surface: Arc::new(surface),
+        }
+    }
+}
+
+/// One ghost: its mirror partner, its wall, and the wall normal at the foot point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ghost<const D: usize> {
+    /// The fluid particle it mirrors.
+    pub partner: usize,
+    /// Index of its wall in [`Boundary::walls`].
+    pub wall: usize,
+    /// Outward unit normal of the wall at the foot point.
+    pub normal: Point<D>,
+}
+
+/// The walls of a simulation and the ghosts they made on a fluid cloud.
+#[derive(Clone, Debug)]
+pub struct Boundary<const D: usize> {
+    walls: Vec<Wall<D>>,
+    ghosts: Vec<Ghost<D>>,
+    n_fluid: usize,
+}
+
+impl<const D: usize> Boundary<D> {
+    /// Mirrors the fluid `cloud` across `walls`: returns the boundary and the
+    /// cloud with the ghosts appended after the fluid particles. The box
+    /// grows along bounded axes to hold the ghosts.
+    ///
+    /// Errors name the particle and the wall: a fluid particle on or behind a
+    /// wall within the ghost band, a ghost mirrored across a periodic axis (a
+    /// wall must not cut a periodic direction), a no-slip wall velocity that
+    /// is not tangential, or a non-physical far-field state.
+    pub fn mirror(walls: Vec<Wall<D>>, cloud: &Cloud<D>) -> Result<(Self, Cloud<D>)> {
+        if walls.is_empty() {
+            return Err(SolverError::invalid(
+                "walls",
+                0,
+                "a boundary needs at least one wall",
+            ));
+        }
+        for (w, wall) in walls.iter().enumerate() {
+            if let WallKind::FarField { state } = &wall.kind {
+                if !(state.is_finite() && state.rho > 0.0) {
+                    return Err(SolverError::invalid(
+                        "far_field",
+                        format!("{:?}", state.to_vec()),
+                        format!("wall {w}: the free-stream state needs a positive density"),
+                    ));
+                }
+            }
+        }
+        let n_fluid = cloud.len();
+        let mut ghosts = Vec::new();
+        let mut x = cloud.x.clone();
+        let mut volume = cloud.volume.clone();
+        let mut domain = cloud.domain.clone();
+        for (w, wall) in walls.iter().enumerate() {
+            for i in 0..n_fluid {
+                let xi = &cloud.x[i];
+                let Some(foot) = wall.surface.project(xi) else {
+                    continue;
+                };
+                let signed: f64 = (0..D)
+                    .map(|d| (xi[d] - foot.point[d]) * foot.normal[d])
+                    .sum();
+                let band = GHOST_DEPTH * cloud.h[i];
+                if signed.abs() >= band {
+                    continue;
+                }
+                if signed >= 0.0 {
+                    return Err(SolverError::WallSide {
+                        particle: i,
+                        position: xi.to_vec(),
+                        wall: w,
+                        distance: signed,
+                    });
+                }
+                if let WallKind::NoSlip { velocity } = &wall.kind {
+                    let normal: f64 = (0..D).map(|d| velocity[d] * foot.normal[d]).sum();
+                    let speed = velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if normal.abs() > 1e-12 * speed {
+                        return Err(SolverError::invalid(
+                            "wall_velocity",
+                            format!("{velocity:?}"),
+                            format!(
+                                "wall {w} at {:?}: walls do not move, so the wall velocity \
+                                 must be tangential (normal part {normal:e})",
+                                foot.point
+                            ),
+                        ));
+                    }
+                }
+                let image: Point<D> = std::array::from_fn(|d| 2.0 * foot.point[d] - xi[d]);
+                for d in 0..D {
+                    if domain.periodic[d] {
+                        if image[d] < domain.lo[d] || image[d] > domain.hi[d] {
+                            return Err(SolverError::invalid(
+                                "walls",
+                                w,
+                                format!(
+                                    "wall {w} mirrors particle {i} at {xi:?} to {image:?}, across \
+                                     the periodic axis {d}: a wall must not cut a periodic direction"
+                                ),
+                            ));
+                        }
+                    } else {
+                        domain.lo[d] = domain.lo[d].min(image[d]);
+                        domain.hi[d] = domain.hi[d].max(image[d]);
+                    }
+                }
+                ghosts.push(Ghost {
+                    partner: i,
+                    wall: w,
+                    normal: foot.normal,
+                });
+                x.push(image);
+                volume.push(cloud.volume[i]);
+            }
+        }
+        let full = Cloud::new(domain, x, volume, cloud.sigma)?;
+        Ok((
+            Self {
+                walls,
+                ghosts,
+                n_fluid,
+            },
+            full,
+        ))
+    }
+
+    /// The walls, in the order their ghosts name them.
+    pub fn walls(&self) -> &[Wall<D>] {
+        &self.walls
+    }
+
+    /// The ghosts; ghost k is particle `n_fluid + k`.
+    pub fn ghosts(&self) -> &[Ghost<D>] {
+        &self.ghosts
+    }
+
+    /// Number of fluid particles (the ghosts follow them).
+    pub fn n_fluid(&self) -> usize {
+        self.n_fluid
+    }
+
+    /// Sets every ghost state from its mirror partner (DESIGN.md 3); `states`
+    /// holds the fluid states followed by the ghost states.
+    pub fn refresh(&self, states: &mut [State<D>]) {
+        let (fluid, ghost_states) = states.split_at_mut(self.n_fluid);
+        for (g, u) in self.ghosts.iter().zip(ghost_states) {
+            *u = self.walls[g.wall]
+                .kind
+                .ghost_state(&fluid[g.partner], &g.normal);
+        }
+    }
+
+    /// The fluid states followed by their ghosts' states.
+    pub fn with_ghost_states(&self, fluid: &[State<D>]) -> Vec<State<D>> {
+        let mut states = fluid.to_vec();
+        states.resize(
+            self.n_fluid + self.ghosts.len(),
+            State {
+                rho: 1.0,
+                mom: [0.0; D],
+                energy: 1.0,
+            },
+        );
+        self.refresh(&mut states);
+        states
+    }
+
+    /// Checks that every fluid particle, and every ghost a fluid particle
+    /// sees, has a full support: its kernel sum `sum_j V_j W(|x_j - x_i|/h_i)`
+    /// is at least [`MIN_FILL`] of `h_i^D` times the integral of W. A lower
+    /// fill means a boundary without a wall, a gap at a corner of two walls,
+    /// or a fluid region too thin for two supports of ghosts.
+    pub fn check_supports(
+        &self,
+        cloud: &Cloud<D>,
+        nb: &Neighbours<D>,
+        weight: Weight,
+    ) -> Result<()> {
+        let integral = kernel_integral::<D>(weight);
+        let mut seen = vec![false; cloud.len()];
+        for i in 0..self.n_fluid {
+            seen[i] = true;
+            for &j in nb.of(i) {
+                seen[j as usize] = true;
+            }
+        }
+        for i in (0..cloud.len()).filter(|&i| seen[i]) {
+            let h = cloud.h[i];
+            let sum: f64 = nb
+                .of(i)
+                .iter()
+                .zip(nb.separations(i))
+                .map(|(&j, s)| {
+                    let r = s.iter().map(|c| c * c).sum::<f64>().sqrt();
+                    cloud.volume[j as usize] * weight.eval(r / h)
+                })
+                .sum();
+            let fill = sum / (integral * h.powi(D as i32));
+            if fill < MIN_FILL {
+                let role = match i.checked_sub(self.n_fluid).map(|k| self.ghosts[k]) {
+                    Some(g) => format!(
+                        "ghost of fluid particle {} across wall {}",
+                        g.partner, g.wall
+                    ),
+                    None => "fluid".to_string(),
+                };
+                return Err(SolverError::IncompleteSupport {
+                    particle: i,
+                    position: cloud.x[i].to_vec(),
+                    neighbours: nb.count(i),
+                    fill,
+                    role,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `int W(|xi|) dxi` over R^D in scaled coordinates, by Simpson's rule in the
+/// radius (the weights are smooth on [0, 2] but for the spline's knot at
+/// q = 1, which is a node).
+fn kernel_integral<const D: usize>(weight: Weight) -> f64 {
+    let sphere = match D {
+        1 => 2.0,
+        2 => 2.0 * std::f64::consts::PI,
+        _ => 4.0 * std::f64::consts::PI,
+    };
+    let n = 2000;
+    let dq = 2.0 / n as f64;
+    let f = |k: usize| {
+        let q = k as f64 * dq;
+        weight.eval(q) * q.powi(D as i32 - 1)
+    };
+    let mut sum = f(0) + f(n);
+    for k in 1..n {
+        sum += if k % 2 == 1 { 4.0 } else { 2.0 } * f(k);
+    }
+    sphere * sum * dq / 3.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cloud::Domain;
+
+    fn state(rho: f64, u: [f64; 2], energy: f64) -> State<2> {
+        State {
+            rho,
+            mom: [rho * u[0], rho * u[1]],
+            energy,
+        }
+    }
+
+    #[test]
+    fn segment_projects_with_right_hand_normal() {
+        // Tilted wall from (0, 0) to (2, 2): fluid on the left (above).
+        let s = Segment::new([0.0, 0.0], [2.0, 2.0]).unwrap();
+        let p = s.project(&[0.5, 1.5]).unwrap();
+        assert!((p.point[0] - 1.0).abs() < 1e-15 && (p.point[1] - 1.0).abs() < 1e-15);
+        let r = 0.5f64.sqrt();
+        assert!((p.normal[0] - r).abs() < 1e-15 && (p.normal[1] + r).abs() < 1e-15);
+        assert!(s.project(&[-1.0, -0.5]).is_none(), "beyond the end at a");
+        assert!(s.project(&[3.0, 2.5]).is_none(), "beyond the end at b");
+        assert!(Segment::new([1.0, 1.0], [1.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn ghost_states_follow_the_wall_kind() {
+        let n = [0.6, -0.8];
+        let m = state(1.3, [0.7, -0.2], 3.1);
+        let internal =
+            |u: &State<2>| u.energy - 0.5 * (u.mom[0].powi(2) + u.mom[1].powi(2)) / u.rho;
+        // No-slip: mean velocity of partner and ghost is the wall velocity.
+        let g = WallKind::NoSlip {
+            velocity: [0.8, 0.6],
+        }
+        .ghost_state(&m, &n);
+        assert_eq!(g.rho, m.rho);
+        for d in 0..2 {
+            assert!(((g.mom[d] + m.mom[d]) / (2.0 * m.rho) - [0.8, 0.6][d]).abs() < 1e-15);
+        }
+        assert!(
+            (internal(&g) - internal(&m)).abs() < 1e-14,
+            "pressure and temperature even"
+        );
+        // Slip: normal part reversed, tangential kept, energy unchanged.
+        let g = WallKind::Slip.ghost_state(&m, &n);
+        let dot = |a: &[f64; 2], b: &[f64; 2]| a[0] * b[0] + a[1] * b[1];
+        let t = [0.8, 0.6];
+        assert!((dot(&g.mom, &n) + dot(&m.mom, &n)).abs() < 1e-15);
+        assert!((dot(&g.mom, &t) - dot(&m.mom, &t)).abs() < 1e-15);
+        assert_eq!((g.rho, g.energy), (m.rho, m.energy));
+        // Far field: the given state.
+        let inf = state(1.0, [0.1, 0.0], 2.5);
+        assert_eq!(WallKind::FarField { state: inf }.ghost_state(&m, &n), inf);
+    }
+
+    /// A channel periodic in x between walls at y = 0 and y = 1.
+    fn channel(n: usize) -> (Domain<2>, Cloud<2>) {
+        let dom = Domain::new([0.0, 0.0], [0.5, 1.0], [true, false]).unwrap();
+        let cloud = Cloud::lattice(dom.clone(), [n / 2, n], 1.5).unwrap();
+        (dom, cloud)
+    }
+
+    fn no_slip(a: [f64; 2], b: [f64; 2]) -> Wall<2> {
+        Wall::new(
+            WallKind::NoSlip { velocity: [0.0; 2] },
+            Segment::new(a, b).unwrap(),
+        )
+    }
+
+    #[test]
+    fn channel_ghosts_are_two_supports_of_mirror_images() {
+        let n = 16;
+        let (_, cloud) = channel(n);
+        let walls = vec![
+            no_slip([0.0, 0.0], [0.5, 0.0]),
+            no_slip([0.5, 1.0], [0.0, 1.0]),
+        ];
+        let (boundary, full) = Boundary::mirror(walls, &cloud).unwrap();
+        // 4h = 6 dx: six rows of ghosts below and above.
+        assert_eq!(boundary.ghosts().len(), 2 * 6 * n / 2);
+        let dx = 1.0 / n as f64;
+        assert!((full.domain.lo[1] + 5.5 * dx).abs() < 1e-14);
+        assert!((full.domain.hi[1] - 1.0 - 5.5 * dx).abs() < 1e-14);
+        for (k, g) in boundary.ghosts().iter().enumerate() {
+            let (xg, xm) = (full.x[boundary.n_fluid() + k], cloud.x[g.partner]);
+            let wall_y = if g.wall == 0 { 0.0 } else { 1.0 };
+            assert!((xg[0] - xm[0]).abs() < 1e-15);
+            assert!((xg[1] + xm[1] - 2.0 * wall_y).abs() < 1e-14);
+            assert_eq!(full.volume[boundary.n_fluid() + k], cloud.volume[g.partner]);
+        }
+        let nb = Neighbours::search_cells(&full).unwrap();
+        boundary
+            .check_supports(&full, &nb, Weight::CubicSpline)
+            .unwrap();
+    }
+
+    #[test]
+    fn a_missing_wall_leaves_an_incomplete_support() {
+        let (_, cloud) = channel(16);
+        let walls = vec![no_slip([0.0, 0.0], [0.5, 0.0])];
+        let (boundary, full) = Boundary::mirror(walls, &cloud).unwrap();
+        let nb = Neighbours::search_cells(&full).unwrap();
+        let e = boundary
+            .check_supports(&full, &nb, Weight::CubicSpline)
+            .unwrap_err();
+        match e {
+            SolverError::IncompleteSupport { position, fill, .. } => {
+                assert!(
+                    position[1] > 0.9,
+                    "the particle is near the open top: {position:?}"
+                );
+                assert!(fill < MIN_FILL);
+            }
+            other => panic!("unexpected error {other}"),
+        }
+    }
+
+    #[test]
+    fn particles_behind_a_wall_and_periodic_cuts_are_refused() {
+        let (_, cloud) = channel(16);
+        // Reversed orientation: the fluid is behind the bottom wall.
+        let e = Boundary::mirror(vec![no_slip([0.5, 0.0], [0.0, 0.0])], &cloud).unwrap_err();
+        assert!(matches!(e, SolverError::WallSide { wall: 0, .. }), "{e}");
+        assert!(e.to_string().contains("wall 0"));
+        // A wall across the periodic x axis.
+        let e = Boundary::mirror(vec![no_slip([0.0, 1.0], [0.0, 0.0])], &cloud).unwrap_err();
+        assert!(e.to_string().contains("periodic axis 0"), "{e}");
+        // A moving wall with a normal velocity.
+        let wall = Wall::new(
+            WallKind::NoSlip {
+                velocity: [0.0, 1.0],
+            },
+            Segment::new([0.0, 0.0], [0.5, 0.0]).unwrap(),
+        );
+        let e = Boundary::mirror(vec![wall], &cloud).unwrap_err();
+        assert!(e.to_string().contains("wall_velocity"), "{e}");
+    }
+
+    #[test]
+    fn kernel_integrals_match_closed_forms() {
+        // Cubic spline: 1.5 in 1D, 0.7 pi in 2D, pi in 3D.
+        let pi = std::f64::consts::PI;
+        assert!((kernel_integral::<1>(Weight::CubicSpline) - 1.5).abs() < 1e-10);
+        assert!((kernel_integral::<2>(Weight::CubicSpline) - 0.7 * pi).abs() < 1e-10);
+        assert!((kernel_integral::<3>(Weight::CubicSpline) - pi).abs() < 1e-10);
+    }
+}
