@@ -1,8 +1,13 @@
 //! Time integration: third-order SSP Runge-Kutta (Gottlieb-Shu, the paper's
 //! ref. [39]) on `(V U, V, x)` (DESIGN.md 2.4), with the CFL time step.
+//! With walls ([`Simulation::with_walls`], Eulerian only) the particles
+//! `n_fluid..` are ghosts (DESIGN.md 3): refreshed before every stage, never
+//! updated, and left out of dt, totals and the state checks.
 
 use crate::ale::Transport;
+use crate::boundary::{Boundary, Wall};
 use crate::cloud::{Cloud, Point};
+use crate::diagnostics::{totals, Totals};
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::physics::State;
@@ -40,6 +45,8 @@ pub struct Simulation<const D: usize> {
     pub time: f64,
     pub steps: usize,
     geometry: Geometry<D>,
+    /// Walls and their ghosts, particles `n_fluid..` (DESIGN.md 3).
+    boundary: Option<Boundary<D>>,
 }
 
 /// The SSP-RK3 stages as `U^(k) = a U^n + b (U^(k-1) + dt L(U^(k-1)))`.
@@ -74,7 +81,66 @@ impl<const D: usize> Simulation<D> {
             time: 0.0,
             steps: 0,
             geometry,
+            boundary: None,
         })
+    }
+
+    /// A simulation of the fluid `cloud` and `states` bounded by `walls`
+    /// (DESIGN.md 3): the ghosts of [`Boundary::mirror`] are appended as
+    /// particles `n_fluid..`, their states refreshed from their partners
+    /// before every stage and never updated. Walls do not move, so the
+    /// transport must be Eulerian. Errors: a particle behind a wall, or a
+    /// support left incomplete ([`Boundary::check_supports`]).
+    pub fn with_walls(
+        cloud: Cloud<D>,
+        states: Vec<State<D>>,
+        options: SchemeOptions,
+        transport: Transport<D>,
+        walls: Vec<Wall<D>>,
+    ) -> Result<Self> {
+        if transport.moves() {
+            return Err(SolverError::invalid(
+                "transport",
+                transport.name(),
+                "walls are implemented for Eulerian (fixed) particles only",
+            ));
+        }
+        if states.len() != cloud.len() {
+            return Err(SolverError::invalid(
+                "states",
+                states.len(),
+                format!("one state per fluid particle is needed ({})", cloud.len()),
+            ));
+        }
+        check_state(&options.gas, &cloud, &states, 0, 0.0)?;
+        let (boundary, full) = Boundary::mirror(walls, &cloud)?;
+        let states = boundary.with_ghost_states(&states);
+        let mut sim = Self::new(full, states, options, transport)?;
+        boundary.check_supports(&sim.cloud, &sim.geometry.neighbours, options.weight)?;
+        sim.boundary = Some(boundary);
+        Ok(sim)
+    }
+
+    /// The walls and ghosts, if any.
+    pub fn boundary(&self) -> Option<&Boundary<D>> {
+        self.boundary.as_ref()
+    }
+
+    /// Number of fluid particles: all particles but the ghosts.
+    pub fn n_fluid(&self) -> usize {
+        self.boundary
+            .as_ref()
+            .map_or(self.cloud.len(), |b| b.n_fluid())
+    }
+
+    /// The states of the fluid particles (without the ghosts).
+    pub fn fluid_states(&self) -> &[State<D>] {
+        &self.states[..self.n_fluid()]
+    }
+
+    /// Conserved totals over the fluid particles.
+    pub fn totals(&self) -> Totals<D> {
+        totals(&self.cloud, self.fluid_states())
     }
 
     /// The geometry (neighbours, MLS operators, areas) of the current positions.
@@ -93,7 +159,7 @@ impl<const D: usize> Simulation<D> {
             self.time,
         );
         let mut dt = f64::INFINITY;
-        for (i, u) in self.states.iter().enumerate() {
+        for (i, u) in self.fluid_states().iter().enumerate() {
             let prim = gas.primitive(u);
             let rel: f64 = (0..D)
                 .map(|d| (prim.u[d] - w[i][d]).powi(2))
@@ -131,6 +197,9 @@ impl<const D: usize> Simulation<D> {
             &mut rates,
         );
         self.add_source(&self.cloud, &self.states, self.time, &mut rates);
+        let n_fluid = self.n_fluid();
+        rates.conserved[n_fluid..].fill(State::zero());
+        rates.volume[n_fluid..].fill(0.0);
         (rates, w)
     }
 
@@ -153,7 +222,15 @@ impl<const D: usize> Simulation<D> {
                 "the time step must be positive and finite",
             ));
         }
+        if self.boundary.is_some() && self.transport.moves() {
+            return Err(SolverError::invalid(
+                "transport",
+                self.transport.name(),
+                "walls are implemented for Eulerian (fixed) particles only",
+            ));
+        }
         let n = self.cloud.len();
+        let n_fluid = self.n_fluid();
         let start_q: Vec<State<D>> = self
             .states
             .iter()
@@ -169,13 +246,16 @@ impl<const D: usize> Simulation<D> {
         let stage_times = [0.0, 1.0, 0.5];
         for (k, &(a, b)) in STAGES.iter().enumerate() {
             let time = self.time + stage_times[k] * dt;
+            if let Some(b) = &self.boundary {
+                b.refresh(&mut states);
+            }
             let geometry = moved.as_ref().unwrap_or(&self.geometry);
             let w = self
                 .transport
                 .velocities(&cloud, &geometry.neighbours, &states, time);
             residual(&self.options, geometry, &cloud, &states, &w, &mut rates);
             self.add_source(&cloud, &states, time, &mut rates);
-            for i in 0..n {
+            for i in 0..n_fluid {
                 let v_prev = cloud.volume[i];
                 let mut q = states[i].scaled(v_prev);
                 q.axpy(dt, &rates.conserved[i]);
@@ -198,10 +278,19 @@ impl<const D: usize> Simulation<D> {
                         .wrap(&std::array::from_fn(|d| start[d] + displacement[i][d]));
                 }
             }
-            check_state(&self.options.gas, &cloud, &states, self.steps + 1, time)?;
+            check_state(
+                &self.options.gas,
+                &cloud,
+                &states[..n_fluid],
+                self.steps + 1,
+                time,
+            )?;
             if self.transport.moves() {
                 moved = Some(Geometry::build(&cloud, &self.options)?);
             }
+        }
+        if let Some(b) = &self.boundary {
+            b.refresh(&mut states);
         }
         self.cloud = cloud;
         self.states = states;
