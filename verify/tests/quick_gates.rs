@@ -50,3 +50,8 @@ fn mls_2d_quick_gates_pass() {
 fn vortex_quick_gates_pass() {
     assert_quick_gates_pass("vortex");
 }
+
+#[test]
+fn walls_quick_gates_pass() {
+    assert_quick_gates_pass("walls");
+}

@@ -7,6 +7,7 @@ mod mls_2d;
 mod mls_accuracy;
 mod tgv_2d;
 mod vortex;
+mod walls;
 
 /// Every registered case, in the order `verify all` runs and `verify list` shows them.
 pub fn all() -> Vec<Box<dyn Case>> {
@@ -15,6 +16,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(mls_2d::Mls2d),
         Box::new(vortex::Vortex),
         Box::new(tgv_2d::TaylorGreen2d),
+        Box::new(walls::Walls),
     ]
 }
 

@@ -1,0 +1,528 @@
+//! Case `walls` (issue #5, DESIGN.md 3): the wall verification before the
+//! cylinder. Start-up plane Couette flow and body-force-driven Poiseuille flow
+//! between no-slip walls against their analytic series, the steady linear
+//! Couette profile, and uniform flow along slip walls, all with the mirror
+//! (ghost) particles of `sphmls::boundary`.
+
+use crate::convergence::convergence;
+use crate::harness::{
+    Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, Plot, Section, Series,
+    Size, SlopeTriangle, Style, Table,
+};
+use sphmls::boundary::{Segment, Wall, WallKind};
+use sphmls::diagnostics::l2_norm;
+use sphmls::physics::Viscosity;
+use sphmls::time::body_force;
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, Transport};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// Couette and Poiseuille channels and a slip-wall free stream.
+pub struct Walls;
+
+/// Channel height H, density, reference speed U (Couette wall speed,
+/// Poiseuille centre-line speed), Mach number U/c and Reynolds number U H / nu.
+const HEIGHT: f64 = 1.0;
+const RHO: f64 = 1.0;
+const SPEED: f64 = 1.0;
+const MACH: f64 = 0.1;
+const RE: f64 = 10.0;
+const PRANDTL: f64 = 0.72;
+const SIGMA: f64 = 1.5;
+const CFL: f64 = 0.4;
+/// Columns of the periodic strip (the flow does not depend on x; the support
+/// 2h = 3 dx must stay below half the period).
+const COLUMNS: usize = 8;
+/// Viscous time `T = nu t / H²` of the start-up comparison: well before the
+/// steady state (the slowest mode is still exp(-pi² T) = 0.61 of its start).
+const T_VISC: f64 = 0.05;
+/// Steps of the steady-Couette and slip-wall checks.
+const HOLD_STEPS: usize = 100;
+
+fn levels(size: Size) -> Vec<usize> {
+    match size {
+        Size::Quick => vec![8, 16],
+        Size::Small => vec![8, 16, 32],
+        Size::Paper => vec![8, 16, 32, 64, 128],
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Flow {
+    Couette,
+    Poiseuille,
+}
+
+impl Flow {
+    fn name(self) -> &'static str {
+        match self {
+            Flow::Couette => "Couette",
+            Flow::Poiseuille => "Poiseuille",
+        }
+    }
+
+    /// The analytic start-up solution from rest, `s = y/H`, `T = nu t / H²`:
+    /// Couette `u = U [s + sum_n 2 (-1)^n / (n pi) sin(n pi s) e^(-n² pi² T)]`,
+    /// Poiseuille (`G = 8 nu U / H²`)
+    /// `u = 4 U [s (1 - s) - sum_{n odd} 8 / (n pi)³ sin(n pi s) e^(-n² pi² T)]`.
+    fn exact(self, y: f64, t_visc: f64) -> f64 {
+        let s = y / HEIGHT;
+        let mode = |n: f64| (n * PI * s).sin() * (-n * n * PI * PI * t_visc).exp();
+        match self {
+            Flow::Couette => {
+                let series: f64 = (1..200)
+                    .map(|n| 2.0 * (-1f64).powi(n) / (n as f64 * PI) * mode(n as f64))
+                    .sum();
+                SPEED * (s + series)
+            }
+            Flow::Poiseuille => {
+                let series: f64 = (1..200)
+                    .step_by(2)
+                    .map(|n| 8.0 / (n as f64 * PI).powi(3) * mode(n as f64))
+                    .sum();
+                4.0 * SPEED * (s * (1.0 - s) - series)
+            }
+        }
+    }
+}
+
+fn pressure(gas: &IdealGas) -> f64 {
+    RHO * (SPEED / MACH).powi(2) / gas.gamma
+}
+
+/// The strip `[0, COLUMNS dx] x [0, H]`, periodic in x, `n` particles across.
+fn strip(n: usize) -> anyhow::Result<Cloud<2>> {
+    let dx = HEIGHT / n as f64;
+    let dom = Domain::new([0.0, 0.0], [COLUMNS as f64 * dx, HEIGHT], [true, false])?;
+    Ok(Cloud::lattice(dom, [COLUMNS, n], SIGMA)?)
+}
+
+/// Walls at y = 0 and y = H, oriented with the fluid between them.
+fn channel(
+    cloud: &Cloud<2>,
+    bottom: WallKind<2>,
+    top: WallKind<2>,
+) -> anyhow::Result<Vec<Wall<2>>> {
+    let l = cloud.domain.hi[0];
+    Ok(vec![
+        Wall::new(bottom, Segment::new([0.0, 0.0], [l, 0.0])?),
+        Wall::new(top, Segment::new([l, HEIGHT], [0.0, HEIGHT])?),
+    ])
+}
+
+fn options(viscous: bool) -> anyhow::Result<SchemeOptions> {
+    Ok(SchemeOptions {
+        area: AreaForm::Symmetric,
+        viscosity: if viscous {
+            Some(Viscosity::constant(RHO * SPEED * HEIGHT / RE, PRANDTL)?)
+        } else {
+            None
+        },
+        ..SchemeOptions::default()
+    })
+}
+
+fn parallel_flow(
+    cloud: &Cloud<2>,
+    gas: &IdealGas,
+    u: impl Fn(f64) -> f64,
+) -> Vec<sphmls::State<2>> {
+    cloud
+        .x
+        .iter()
+        .map(|x| {
+            gas.conservative(&Primitive {
+                rho: RHO,
+                u: [u(x[1]), 0.0],
+                p: pressure(gas),
+            })
+        })
+        .collect()
+}
+
+/// One start-up run.
+struct Run {
+    n: usize,
+    l2: f64,
+    max: f64,
+    ghosts: usize,
+    steps: usize,
+    wall: f64,
+    /// (y, u) of the particles of the first column.
+    profile: Vec<(f64, f64)>,
+}
+
+fn start_up(flow: Flow, n: usize) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let cloud = strip(n)?;
+    let options = options(true)?;
+    let nu = RHO * SPEED * HEIGHT / RE / RHO;
+    let top = match flow {
+        Flow::Couette => SPEED,
+        Flow::Poiseuille => 0.0,
+    };
+    let walls = channel(
+        &cloud,
+        WallKind::NoSlip { velocity: [0.0; 2] },
+        WallKind::NoSlip {
+            velocity: [top, 0.0],
+        },
+    )?;
+    let states = parallel_flow(&cloud, &gas, |_| 0.0);
+    let mut sim = Simulation::with_walls(cloud, states, options, Transport::Eulerian, walls)?;
+    if flow == Flow::Poiseuille {
+        sim.source = Some(body_force([8.0 * nu * SPEED / (HEIGHT * HEIGHT), 0.0]));
+    }
+    let clock = Instant::now();
+    sim.run_until(T_VISC * HEIGHT * HEIGHT / nu, CFL, |_| {})
+        .map_err(|e| anyhow::anyhow!("walls: {} at n = {n}: {e}", flow.name()))?;
+    let errors: Vec<f64> = sim
+        .fluid_states()
+        .iter()
+        .zip(&sim.cloud.x)
+        .map(|(u, x)| (u.mom[0] / u.rho - flow.exact(x[1], T_VISC)) / SPEED)
+        .collect();
+    let x0 = sim.cloud.x[0][0];
+    let profile = sim
+        .fluid_states()
+        .iter()
+        .zip(&sim.cloud.x)
+        .filter(|(_, x)| x[0] == x0)
+        .map(|(u, x)| (x[1], u.mom[0] / u.rho))
+        .collect();
+    Ok(Run {
+        n,
+        l2: l2_norm(errors.iter().copied()),
+        max: errors.iter().fold(0.0f64, |m, e| m.max(e.abs())),
+        ghosts: sim.boundary().map_or(0, |b| b.ghosts().len()),
+        steps: sim.steps,
+        wall: clock.elapsed().as_secs_f64(),
+        profile,
+    })
+}
+
+/// The steady Couette profile `u = U y / H` after [`HOLD_STEPS`] steps: the
+/// largest deviation of u and of v, relative to U.
+fn steady_couette(n: usize) -> anyhow::Result<(f64, f64)> {
+    let gas = IdealGas::default();
+    let cloud = strip(n)?;
+    let walls = channel(
+        &cloud,
+        WallKind::NoSlip { velocity: [0.0; 2] },
+        WallKind::NoSlip {
+            velocity: [SPEED, 0.0],
+        },
+    )?;
+    let states = parallel_flow(&cloud, &gas, |y| SPEED * y / HEIGHT);
+    let mut sim =
+        Simulation::with_walls(cloud, states, options(true)?, Transport::Eulerian, walls)?;
+    for _ in 0..HOLD_STEPS {
+        let dt = sim.stable_dt(CFL);
+        sim.step(dt)?;
+    }
+    let mut du: f64 = 0.0;
+    let mut dv: f64 = 0.0;
+    for (u, x) in sim.fluid_states().iter().zip(&sim.cloud.x) {
+        du = du.max((u.mom[0] / u.rho - SPEED * x[1] / HEIGHT).abs() / SPEED);
+        dv = dv.max((u.mom[1] / u.rho).abs() / SPEED);
+    }
+    Ok((du, dv))
+}
+
+/// Uniform inviscid flow `u = (U, 0)` between slip walls (bottom) and a slip
+/// wall or far field (top): the largest relative change of any component.
+fn uniform_slip(n: usize, far_field: bool) -> anyhow::Result<f64> {
+    let gas = IdealGas::default();
+    let cloud = strip(n)?;
+    let states = parallel_flow(&cloud, &gas, |_| SPEED);
+    let top = if far_field {
+        WallKind::FarField { state: states[0] }
+    } else {
+        WallKind::Slip
+    };
+    let walls = channel(&cloud, WallKind::Slip, top)?;
+    let mut sim = Simulation::with_walls(
+        cloud,
+        states.clone(),
+        options(false)?,
+        Transport::Eulerian,
+        walls,
+    )?;
+    for _ in 0..HOLD_STEPS {
+        let dt = sim.stable_dt(CFL);
+        sim.step(dt)?;
+    }
+    let mut worst: f64 = 0.0;
+    for (u, e) in sim.fluid_states().iter().zip(&states) {
+        let scale = [RHO, SPEED, SPEED, e.energy];
+        for ((a, b), s) in u.to_vec().into_iter().zip(e.to_vec()).zip(scale) {
+            worst = worst.max((a - b).abs() / s);
+        }
+    }
+    Ok(worst)
+}
+
+impl Case for Walls {
+    fn name(&self) -> &'static str {
+        "walls"
+    }
+
+    fn title(&self) -> &'static str {
+        "Walls by mirror particles: Couette, Poiseuille and slip-wall free stream"
+    }
+
+    fn paper_section(&self) -> &'static str {
+        "beyond the paper (issue #5, DESIGN.md 3), before Sections 4.4-4.5"
+    }
+
+    fn describe_size(&self, size: Size) -> String {
+        let l: Vec<String> = levels(size).iter().map(|n| n.to_string()).collect();
+        format!(
+            "Couette and Poiseuille start-up to nu t/H² = {T_VISC} at {} particles across; \
+             steady Couette and slip-wall free stream for {HOLD_STEPS} steps",
+            l.join(", ")
+        )
+    }
+
+    fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
+        let levels = levels(ctx.size);
+        let mut runs = Vec::new();
+        for flow in [Flow::Couette, Flow::Poiseuille] {
+            let r = levels
+                .iter()
+                .map(|&n| start_up(flow, n))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            runs.push((flow, r));
+        }
+        let hold_n = 16;
+        let steady = steady_couette(hold_n)?;
+        let slip = [uniform_slip(hold_n, false)?, uniform_slip(hold_n, true)?];
+        Ok(build_report(&levels, &runs, steady, slip, hold_n))
+    }
+}
+
+fn build_report(
+    levels: &[usize],
+    runs: &[(Flow, Vec<Run>)],
+    steady: (f64, f64),
+    slip: [f64; 2],
+    hold_n: usize,
+) -> CaseReport {
+    let mut gates = Vec::new();
+    let mut sections = Vec::new();
+    let h: Vec<f64> = levels.iter().map(|&n| HEIGHT / n as f64).collect();
+    let mut error_series = Vec::new();
+    for (flow, rs) in runs {
+        let l2: Vec<f64> = rs.iter().map(|r| r.l2).collect();
+        let max: Vec<f64> = rs.iter().map(|r| r.max).collect();
+        let c = convergence(&h, &l2, levels.len());
+        let cm = convergence(&h, &max, levels.len());
+        gates.push(Gate::new(
+            format!("{}: fitted order of the L2 velocity error", flow.name()),
+            c.fitted,
+            Criterion::AtLeast(1.8),
+        ));
+        if levels.len() > 2 {
+            gates.push(Gate::new(
+                format!(
+                    "{}: order of the L2 velocity error, finest pair",
+                    flow.name()
+                ),
+                c.eoc.last().copied().unwrap_or(f64::NAN),
+                Criterion::AtLeast(1.8),
+            ));
+        }
+        let rows = rs
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let order = |v: &[f64]| if k == 0 { f64::NAN } else { v[k - 1] };
+                vec![
+                    Cell::Int(r.n as i64),
+                    Cell::Sci(r.l2),
+                    Cell::Fixed(order(&c.eoc), 2),
+                    Cell::Sci(r.max),
+                    Cell::Fixed(order(&cm.eoc), 2),
+                    Cell::Int(r.ghosts as i64),
+                    Cell::Int(r.steps as i64),
+                    Cell::Fixed(r.wall, 2),
+                ]
+            })
+            .collect();
+        let table = Table {
+            name: format!("{}-errors", flow.name().to_lowercase()),
+            caption: format!(
+                "{}: velocity error relative to U at nu t/H² = {T_VISC} against the start-up series, \
+                 with its order per refinement (fitted over all levels: L2 {:.2}, max {:.2}); ghosts, steps and wall seconds.",
+                flow.name(),
+                c.fitted,
+                cm.fitted
+            ),
+            columns: ["n across", "L2 error", "L2 order", "max error", "max order", "ghosts", "steps", "wall s"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        };
+        error_series.push(Series {
+            label: format!("{} L2", flow.name()),
+            points: h.iter().copied().zip(l2.iter().copied()).collect(),
+            style: Style::LineMarkers,
+        });
+        error_series.push(Series {
+            label: format!("{} max", flow.name()),
+            points: h.iter().copied().zip(max.iter().copied()).collect(),
+            style: Style::DashedLine,
+        });
+        let finest = rs.last().expect("at least one level");
+        let exact = Series {
+            label: "analytic".into(),
+            points: (0..=200)
+                .map(|k| {
+                    let y = HEIGHT * k as f64 / 200.0;
+                    (flow.exact(y, T_VISC), y)
+                })
+                .collect(),
+            style: Style::Line,
+        };
+        let steady_curve = Series {
+            label: "steady".into(),
+            points: (0..=200)
+                .map(|k| {
+                    let y = HEIGHT * k as f64 / 200.0;
+                    (flow.exact(y, f64::INFINITY), y)
+                })
+                .collect(),
+            style: Style::DashedLine,
+        };
+        let coarse = &rs[0];
+        let particles = |r: &Run| Series {
+            label: format!("SPH-MLS n = {}", r.n),
+            points: r.profile.iter().map(|&(y, u)| (u, y)).collect(),
+            style: Style::Markers,
+        };
+        let mut series = vec![exact, steady_curve, particles(finest)];
+        if rs.len() > 1 {
+            series.push(particles(coarse));
+        }
+        sections.push(Section {
+            heading: format!("{} start-up flow", flow.name()),
+            paragraphs: vec![match flow {
+                Flow::Couette => "From rest, the top wall set moving at U at t = 0, the bottom wall at rest: \
+                    u = U [s + sum_n 2 (-1)^n / (n pi) sin(n pi s) exp(-n² pi² T)], s = y/H, T = nu t/H². \
+                    The impulsive start is a jump in the ghost velocities at t = 0."
+                    .into(),
+                Flow::Poiseuille => "From rest between walls at rest, driven by the body force G = 8 nu U/H² per unit \
+                    mass (the solver's `body_force` source): u = 4U [s (1 - s) - sum_{n odd} 8/(n pi)³ sin(n pi s) exp(-n² pi² T)]; \
+                    its steady state is u = G y (H - y)/(2 nu)."
+                    .into(),
+            }],
+            tables: vec![table],
+            figures: vec![Figure {
+                name: format!("{}-profile", flow.name().to_lowercase()),
+                caption: format!(
+                    "{}: u across the channel at nu t/H² = {T_VISC} (one column of particles) against the start-up series, \
+                     and the steady profile (dashed).",
+                    flow.name()
+                ),
+                plot: Plot::Lines(LinePlot {
+                    title: format!("{} profile, nu t/H² = {T_VISC}", flow.name()),
+                    x_label: "u / U".into(),
+                    y_label: "y / H".into(),
+                    log_x: false,
+                    log_y: false,
+                    series,
+                    slope_triangles: Vec::new(),
+                }),
+            }],
+        });
+    }
+    sections.push(Section {
+        heading: "Convergence".into(),
+        paragraphs: vec![
+            "Errors of both flows against the particle spacing dx = H/n, on uniform lattices."
+                .into(),
+        ],
+        tables: Vec::new(),
+        figures: vec![Figure {
+            name: "convergence".into(),
+            caption: "Velocity errors relative to U against dx/H (L2 solid, max dashed).".into(),
+            plot: Plot::Lines(LinePlot {
+                title: "wall flows: velocity error".into(),
+                x_label: "dx / H".into(),
+                y_label: "error / U".into(),
+                log_x: true,
+                log_y: true,
+                series: error_series,
+                slope_triangles: vec![SlopeTriangle {
+                    order: 2.0,
+                    label: "2".into(),
+                }],
+            }),
+        }],
+    });
+    gates.push(Gate::new(
+        format!("steady Couette: max |u - U y/H| / U after {HOLD_STEPS} steps"),
+        steady.0,
+        Criterion::AtMost(1e-12),
+    ));
+    gates.push(Gate::new(
+        format!("steady Couette: max |v| / U after {HOLD_STEPS} steps"),
+        steady.1,
+        Criterion::AtMost(1e-12),
+    ));
+    gates.push(Gate::new(
+        "uniform flow between slip walls: max relative change",
+        slip[0],
+        Criterion::AtMost(1e-12),
+    ));
+    gates.push(Gate::new(
+        "uniform flow, slip wall and far field: max relative change",
+        slip[1],
+        Criterion::AtMost(1e-12),
+    ));
+    sections.push(Section {
+        heading: "Exact states".into(),
+        paragraphs: vec![format!(
+            "At n = {hold_n} across, {HOLD_STEPS} steps. The linear Couette profile and its odd continuation into \
+             the ghosts are reproduced exactly by the quadratic fits, and the adiabatic walls heat the fluid uniformly, \
+             so u = U y/H stays an exact solution: max |u - U y/H| / U = {:.2e}, max |v| / U = {:.2e}. \
+             A uniform inviscid stream along slip walls (normal velocity reversed in the ghosts) changes by at most \
+             {:.2e} (relative, any component) between two slip walls, and {:.2e} with a far field on top.",
+            steady.0, steady.1, slip[0], slip[1]
+        )],
+        tables: Vec::new(),
+        figures: Vec::new(),
+    });
+    CaseReport {
+        setup: vec![
+            format!(
+                "Channel of height H = {HEIGHT} between walls at y = 0 and y = H, periodic in x over {COLUMNS} columns \
+                 (the flow does not depend on x); cell-centred lattices of n = {} particles across.",
+                levels.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+            ),
+            format!(
+                "rho = {RHO}, U = {SPEED}, Mach U/c = {MACH}, Re = U H / nu = {RE}, Pr = {PRANDTL}, gamma = 1.4, constant viscosity."
+            ),
+            format!(
+                "Eulerian, quadratic basis, cubic spline, sigma = {SIGMA}, symmetric area, conservative reconstruction, \
+                 faithful Rusanov, SSP-RK3 with CFL = {CFL} and the viscous limit."
+            ),
+            "Walls: mirror (ghost) particles of every fluid particle within 4h of a wall (two supports), \
+             same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m with rho, p, T even; slip: normal velocity reversed; \
+             far field: the free-stream state. Ghost states refreshed before every Runge-Kutta stage, never updated."
+                .into(),
+        ],
+        choices: vec![
+            "Mirror particles for walls (DESIGN.md 3 [choice]; the paper gives no wall formula).".into(),
+            format!(
+                "The compressible runs are compared with the incompressible analytic solutions: at Mach {MACH} the \
+                 compressibility and the viscous heating of the adiabatic walls perturb them by O(M²)."
+            ),
+            "On jittered clouds the viscous scheme grows a slow mode even without walls (periodic shear wave, \
+             +-0.2 dx, both area forms): this case stays on lattices; the cylinder's polar cloud is smooth, not jittered."
+                .into(),
+        ],
+        sections,
+        gates,
+    }
+}
