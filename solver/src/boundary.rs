@@ -19,7 +19,7 @@
 
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
-use crate::mls::Weight;
+use crate::linear::Linear;
 use crate::neighbours::Neighbours;
 use crate::physics::State;
 use std::sync::Arc;
@@ -27,12 +27,15 @@ use std::sync::Arc;
 /// Depth of the ghost band in smoothing lengths: two supports of radius `2 h`.
 pub const GHOST_DEPTH: f64 = 4.0;
 
-/// Smallest admitted support fill (see [`Boundary::check_supports`]): the
-/// kernel sum `sum_j V_j W(|x_j - x_i| / h_i)` over the integral of W. A
-/// full support gives 1 on a lattice (the cubic spline at sigma = 1.5 to a
-/// few 1e-4) and within a few percent on jittered clouds; a particle at
-/// `dx/2` from an open edge about 0.72, at `h` about 0.92.
-pub const MIN_FILL: f64 = 0.85;
+/// Smallest admitted reach of a support (see [`Boundary::check_supports`]),
+/// in smoothing lengths: in every direction of the lattice stencil
+/// `{-1, 0, 1}^D \ 0`, some neighbour must lie at least this far along it.
+/// A full support reaches `2h` along the axes of a lattice, and at least
+/// 1.1 h in every stencil direction on a seeded random cloud of the paper's
+/// kind (+-V/2, tested); next to an open edge the reach outwards is the
+/// distance to the edge, so the first two lattice rows (reach 0 and
+/// `dx = 2h/3`) fail.
+pub const MIN_REACH: f64 = 0.8;
 
 /// What a wall imposes on the ghosts of its fluid particles (DESIGN.md 3).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -312,30 +315,19 @@ impl<const D: usize> Boundary<D> {
     /// The fluid states followed by their ghosts' states.
     pub fn with_ghost_states(&self, fluid: &[State<D>]) -> Vec<State<D>> {
         let mut states = fluid.to_vec();
-        states.resize(
-            self.n_fluid + self.ghosts.len(),
-            State {
-                rho: 1.0,
-                mom: [0.0; D],
-                energy: 1.0,
-            },
-        );
+        // Placeholders, every one overwritten by the refresh.
+        states.resize(self.n_fluid + self.ghosts.len(), State::zero());
         self.refresh(&mut states);
         states
     }
 
     /// Checks that every fluid particle, and every ghost a fluid particle
-    /// sees, has a full support: its kernel sum `sum_j V_j W(|x_j - x_i|/h_i)`
-    /// is at least [`MIN_FILL`] of `h_i^D` times the integral of W. A lower
-    /// fill means a boundary without a wall, a gap at a corner of two walls,
-    /// or a fluid region too thin for two supports of ghosts.
-    pub fn check_supports(
-        &self,
-        cloud: &Cloud<D>,
-        nb: &Neighbours<D>,
-        weight: Weight,
-    ) -> Result<()> {
-        let integral = kernel_integral::<D>(weight);
+    /// sees, has a full support: in each direction e of the stencil
+    /// `{-1, 0, 1}^D \ 0` (normalised) the reach `max_j (x_j - x_i) . e / h_i`
+    /// is at least [`MIN_REACH`]. A shorter reach means a boundary without a
+    /// wall, a gap at a corner of two walls, or a fluid region too thin for
+    /// two supports of ghosts.
+    pub fn check_supports(&self, cloud: &Cloud<D>, nb: &Neighbours<D>) -> Result<()> {
         let mut seen = vec![false; cloud.len()];
         for i in 0..self.n_fluid {
             seen[i] = true;
@@ -343,19 +335,10 @@ impl<const D: usize> Boundary<D> {
                 seen[j as usize] = true;
             }
         }
+        let directions = stencil_directions::<D>();
         for i in (0..cloud.len()).filter(|&i| seen[i]) {
-            let h = cloud.h[i];
-            let sum: f64 = nb
-                .of(i)
-                .iter()
-                .zip(nb.separations(i))
-                .map(|(&j, s)| {
-                    let r = s.iter().map(|c| c * c).sum::<f64>().sqrt();
-                    cloud.volume[j as usize] * weight.eval(r / h)
-                })
-                .sum();
-            let fill = sum / (integral * h.powi(D as i32));
-            if fill < MIN_FILL {
+            let (reach, e) = shortest_reach(nb, &directions, i, cloud.h[i]);
+            if reach < MIN_REACH {
                 let role = match i.checked_sub(self.n_fluid).map(|k| self.ghosts[k]) {
                     Some(g) => format!(
                         "ghost of fluid particle {} across wall {}",
@@ -367,7 +350,8 @@ impl<const D: usize> Boundary<D> {
                     particle: i,
                     position: cloud.x[i].to_vec(),
                     neighbours: nb.count(i),
-                    fill,
+                    reach,
+                    direction: e.to_vec(),
                     role,
                 });
             }
@@ -376,26 +360,45 @@ impl<const D: usize> Boundary<D> {
     }
 }
 
-/// `int W(|xi|) dxi` over R^D in scaled coordinates, by Simpson's rule in the
-/// radius (the weights are smooth on [0, 2] but for the spline's knot at
-/// q = 1, which is a node).
-fn kernel_integral<const D: usize>(weight: Weight) -> f64 {
-    let sphere = match D {
-        1 => 2.0,
-        2 => 2.0 * std::f64::consts::PI,
-        _ => 4.0 * std::f64::consts::PI,
-    };
-    let n = 2000;
-    let dq = 2.0 / n as f64;
-    let f = |k: usize| {
-        let q = k as f64 * dq;
-        weight.eval(q) * q.powi(D as i32 - 1)
-    };
-    let mut sum = f(0) + f(n);
-    for k in 1..n {
-        sum += if k % 2 == 1 { 4.0 } else { 2.0 } * f(k);
+/// The unit vectors along `{-1, 0, 1}^D \ 0`: 2, 8 or 26 directions.
+fn stencil_directions<const D: usize>() -> Vec<Point<D>> {
+    let mut out = Vec::new();
+    for code in 0..3usize.pow(D as u32) {
+        let mut rest = code;
+        let v: Point<D> = std::array::from_fn(|_| {
+            let c = (rest % 3) as f64 - 1.0;
+            rest /= 3;
+            c
+        });
+        let norm = v.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            out.push(v.map(|c| c / norm));
+        }
     }
-    sphere * sum * dq / 3.0
+    out
+}
+
+/// The shortest reach `min_e max_j (x_j - x_i) . e / h` of particle i over the
+/// directions e, and the direction that gives it.
+fn shortest_reach<const D: usize>(
+    nb: &Neighbours<D>,
+    directions: &[Point<D>],
+    i: usize,
+    h: f64,
+) -> (f64, Point<D>) {
+    let mut best = (f64::INFINITY, [0.0; D]);
+    for e in directions {
+        let reach = nb
+            .separations(i)
+            .iter()
+            .map(|s| (0..D).map(|d| s[d] * e[d]).sum::<f64>())
+            .fold(0.0f64, f64::max)
+            / h;
+        if reach < best.0 {
+            best = (reach, *e);
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -491,9 +494,39 @@ mod tests {
             assert_eq!(full.volume[boundary.n_fluid() + k], cloud.volume[g.partner]);
         }
         let nb = Neighbours::search_cells(&full).unwrap();
-        boundary
-            .check_supports(&full, &nb, Weight::CubicSpline)
-            .unwrap();
+        boundary.check_supports(&full, &nb).unwrap();
+        // Every support reaches its full radius 2h = 3 dx along the axes.
+        let dirs = stencil_directions::<2>();
+        assert_eq!(dirs.len(), 8);
+        for i in 0..boundary.n_fluid() {
+            let axes: Vec<[f64; 2]> = dirs
+                .iter()
+                .filter(|e| e[0] * e[1] == 0.0)
+                .copied()
+                .collect();
+            let (reach, _) = shortest_reach(&nb, &axes, i, full.h[i]);
+            assert!((reach - 2.0).abs() < 1e-12, "particle {i}: reach {reach}");
+        }
+    }
+
+    #[test]
+    fn jittered_channel_supports_pass_the_reach_check() {
+        // The paper's random clouds (+-V/2, Section 4.1) with both walls.
+        let dom = Domain::new([0.0, 0.0], [0.5, 1.0], [true, false]).unwrap();
+        let cloud = Cloud::jittered(dom, [16, 32], 1.5, 0.5, 3).unwrap();
+        let walls = vec![
+            no_slip([0.0, 0.0], [0.5, 0.0]),
+            no_slip([0.5, 1.0], [0.0, 1.0]),
+        ];
+        let (boundary, full) = Boundary::mirror(walls, &cloud).unwrap();
+        let nb = Neighbours::search_cells(&full).unwrap();
+        let dirs = stencil_directions::<2>();
+        let lo = (0..boundary.n_fluid())
+            .map(|i| shortest_reach(&nb, &dirs, i, full.h[i]).0)
+            .fold(f64::INFINITY, f64::min);
+        println!("jittered channel: shortest reach {lo:.3} h");
+        assert!(lo > 1.1, "shortest reach {lo}");
+        boundary.check_supports(&full, &nb).unwrap();
     }
 
     #[test]
@@ -502,16 +535,22 @@ mod tests {
         let walls = vec![no_slip([0.0, 0.0], [0.5, 0.0])];
         let (boundary, full) = Boundary::mirror(walls, &cloud).unwrap();
         let nb = Neighbours::search_cells(&full).unwrap();
-        let e = boundary
-            .check_supports(&full, &nb, Weight::CubicSpline)
-            .unwrap_err();
+        let e = boundary.check_supports(&full, &nb).unwrap_err();
         match e {
-            SolverError::IncompleteSupport { position, fill, .. } => {
+            SolverError::IncompleteSupport {
+                position,
+                reach,
+                direction,
+                ..
+            } => {
                 assert!(
                     position[1] > 0.9,
                     "the particle is near the open top: {position:?}"
                 );
-                assert!(fill < MIN_FILL);
+                assert!(
+                    reach < MIN_REACH && direction[1] > 0.0,
+                    "{reach} along {direction:?}"
+                );
             }
             other => panic!("unexpected error {other}"),
         }
@@ -536,14 +575,5 @@ mod tests {
         );
         let e = Boundary::mirror(vec![wall], &cloud).unwrap_err();
         assert!(e.to_string().contains("wall_velocity"), "{e}");
-    }
-
-    #[test]
-    fn kernel_integrals_match_closed_forms() {
-        // Cubic spline: 1.5 in 1D, 0.7 pi in 2D, pi in 3D.
-        let pi = std::f64::consts::PI;
-        assert!((kernel_integral::<1>(Weight::CubicSpline) - 1.5).abs() < 1e-10);
-        assert!((kernel_integral::<2>(Weight::CubicSpline) - 0.7 * pi).abs() < 1e-10);
-        assert!((kernel_integral::<3>(Weight::CubicSpline) - pi).abs() < 1e-10);
     }
 }

@@ -56,17 +56,19 @@ pub enum SolverError {
         distance: f64,
     },
     /// The support of a particle is not full next to a boundary (DESIGN.md 3):
-    /// its kernel sum is too small a fraction of the full one.
+    /// in some direction no neighbour lies far enough.
     #[error(
-        "particle {particle} at {position:?} ({role}) has an \
-         incomplete support: kernel fill {fill:.3} with {neighbours} neighbours; a boundary without \
-         a wall, a gap at a corner between walls, or a fluid region thinner than two supports"
+        "particle {particle} at {position:?} ({role}) has an incomplete support: it reaches only \
+         {reach:.3} h along {direction:?} with {neighbours} neighbours; a boundary without a wall, \
+         a gap at a corner between walls, or a fluid region thinner than two supports"
     )]
     IncompleteSupport {
         particle: usize,
         position: Vec<f64>,
         neighbours: usize,
-        fill: f64,
+        /// The shortest reach of the support, in smoothing lengths, and its direction.
+        reach: f64,
+        direction: Vec<f64>,
         /// `fluid`, or which fluid particle and wall a ghost mirrors.
         role: String,
     },

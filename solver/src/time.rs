@@ -116,7 +116,7 @@ impl<const D: usize> Simulation<D> {
         let (boundary, full) = Boundary::mirror(walls, &cloud)?;
         let states = boundary.with_ghost_states(&states);
         let mut sim = Self::new(full, states, options, transport)?;
-        boundary.check_supports(&sim.cloud, &sim.geometry.neighbours, options.weight)?;
+        boundary.check_supports(&sim.cloud, &sim.geometry.neighbours)?;
         sim.boundary = Some(boundary);
         Ok(sim)
     }
