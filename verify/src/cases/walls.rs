@@ -13,7 +13,10 @@ use sphmls::boundary::{Segment, Wall, WallKind};
 use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
 use sphmls::time::body_force;
-use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, Transport};
+use sphmls::{
+    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    Transport,
+};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -110,9 +113,10 @@ fn channel(
     ])
 }
 
-fn options(viscous: bool) -> anyhow::Result<SchemeOptions> {
+fn options(viscous: bool, riemann: RiemannSolver) -> anyhow::Result<SchemeOptions> {
     Ok(SchemeOptions {
         area: AreaForm::Symmetric,
+        riemann,
         viscosity: if viscous {
             Some(Viscosity::constant(RHO * SPEED * HEIGHT / RE, PRANDTL)?)
         } else {
@@ -120,6 +124,16 @@ fn options(viscous: bool) -> anyhow::Result<SchemeOptions> {
         },
         ..SchemeOptions::default()
     })
+}
+
+/// The faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
+const FLUXES: [RiemannSolver; 2] = [RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach];
+
+fn flux_label(riemann: RiemannSolver) -> &'static str {
+    match riemann {
+        RiemannSolver::Rusanov => "faithful Rusanov",
+        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
+    }
 }
 
 fn parallel_flow(
@@ -140,6 +154,9 @@ fn parallel_flow(
         .collect()
 }
 
+/// The start-up runs of one flow: per Riemann solver, one run per level.
+type FlowRuns = Vec<(RiemannSolver, Vec<Run>)>;
+
 /// One start-up run.
 struct Run {
     n: usize,
@@ -152,10 +169,10 @@ struct Run {
     profile: Vec<(f64, f64)>,
 }
 
-fn start_up(flow: Flow, n: usize) -> anyhow::Result<Run> {
+fn start_up(flow: Flow, riemann: RiemannSolver, n: usize) -> anyhow::Result<Run> {
     let gas = IdealGas::default();
     let cloud = strip(n)?;
-    let options = options(true)?;
+    let options = options(true, riemann)?;
     let nu = RHO * SPEED * HEIGHT / RE / RHO;
     let top = match flow {
         Flow::Couette => SPEED,
@@ -214,8 +231,13 @@ fn steady_couette(n: usize) -> anyhow::Result<(f64, f64)> {
         },
     )?;
     let states = parallel_flow(&cloud, &gas, |y| SPEED * y / HEIGHT);
-    let mut sim =
-        Simulation::with_walls(cloud, states, options(true)?, Transport::Eulerian, walls)?;
+    let mut sim = Simulation::with_walls(
+        cloud,
+        states,
+        options(true, RiemannSolver::Rusanov)?,
+        Transport::Eulerian,
+        walls,
+    )?;
     for _ in 0..HOLD_STEPS {
         let dt = sim.stable_dt(CFL);
         sim.step(dt)?;
@@ -244,7 +266,7 @@ fn uniform_slip(n: usize, far_field: bool) -> anyhow::Result<f64> {
     let mut sim = Simulation::with_walls(
         cloud,
         states.clone(),
-        options(false)?,
+        options(false, RiemannSolver::Rusanov)?,
         Transport::Eulerian,
         walls,
     )?;
@@ -288,11 +310,15 @@ impl Case for Walls {
         let levels = levels(ctx.size);
         let mut runs = Vec::new();
         for flow in [Flow::Couette, Flow::Poiseuille] {
-            let r = levels
-                .iter()
-                .map(|&n| start_up(flow, n))
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            runs.push((flow, r));
+            let mut variants = Vec::new();
+            for riemann in FLUXES {
+                let r = levels
+                    .iter()
+                    .map(|&n| start_up(flow, riemann, n))
+                    .collect::<anyhow::Result<Vec<_>>>()?;
+                variants.push((riemann, r));
+            }
+            runs.push((flow, variants));
         }
         let hold_n = 16;
         let steady = steady_couette(hold_n)?;
@@ -303,7 +329,7 @@ impl Case for Walls {
 
 fn build_report(
     levels: &[usize],
-    runs: &[(Flow, Vec<Run>)],
+    runs: &[(Flow, FlowRuns)],
     steady: (f64, f64),
     slip: [f64; 2],
     hold_n: usize,
@@ -312,49 +338,48 @@ fn build_report(
     let mut sections = Vec::new();
     let h: Vec<f64> = levels.iter().map(|&n| HEIGHT / n as f64).collect();
     let mut error_series = Vec::new();
-    for (flow, rs) in runs {
-        let l2: Vec<f64> = rs.iter().map(|r| r.l2).collect();
-        let max: Vec<f64> = rs.iter().map(|r| r.max).collect();
-        let c = convergence(&h, &l2, levels.len());
-        let cm = convergence(&h, &max, levels.len());
-        gates.push(Gate::new(
-            format!("{}: fitted order of the L2 velocity error", flow.name()),
-            c.fitted,
-            Criterion::AtLeast(1.8),
-        ));
-        if levels.len() > 2 {
+    for (flow, variants) in runs {
+        let mut tables = Vec::new();
+        for (riemann, rs) in variants {
+            let label = format!("{}, {}", flow.name(), flux_label(*riemann));
+            let l2: Vec<f64> = rs.iter().map(|r| r.l2).collect();
+            let max: Vec<f64> = rs.iter().map(|r| r.max).collect();
+            let c = convergence(&h, &l2, levels.len());
+            let cm = convergence(&h, &max, levels.len());
             gates.push(Gate::new(
-                format!(
-                    "{}: order of the L2 velocity error, finest pair",
-                    flow.name()
-                ),
-                c.eoc.last().copied().unwrap_or(f64::NAN),
+                format!("{label}: fitted order of the L2 velocity error"),
+                c.fitted,
                 Criterion::AtLeast(1.8),
             ));
-        }
-        let rows = rs
-            .iter()
-            .enumerate()
-            .map(|(k, r)| {
-                let order = |v: &[f64]| if k == 0 { f64::NAN } else { v[k - 1] };
-                vec![
-                    Cell::Int(r.n as i64),
-                    Cell::Sci(r.l2),
-                    Cell::Fixed(order(&c.eoc), 2),
-                    Cell::Sci(r.max),
-                    Cell::Fixed(order(&cm.eoc), 2),
-                    Cell::Int(r.ghosts as i64),
-                    Cell::Int(r.steps as i64),
-                    Cell::Fixed(r.wall, 2),
-                ]
-            })
-            .collect();
-        let table = Table {
-            name: format!("{}-errors", flow.name().to_lowercase()),
+            if levels.len() > 2 {
+                gates.push(Gate::new(
+                    format!("{label}: order of the L2 velocity error, finest pair"),
+                    c.eoc.last().copied().unwrap_or(f64::NAN),
+                    Criterion::AtLeast(1.8),
+                ));
+            }
+            let rows = rs
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    let order = |v: &[f64]| if k == 0 { f64::NAN } else { v[k - 1] };
+                    vec![
+                        Cell::Int(r.n as i64),
+                        Cell::Sci(r.l2),
+                        Cell::Fixed(order(&c.eoc), 2),
+                        Cell::Sci(r.max),
+                        Cell::Fixed(order(&cm.eoc), 2),
+                        Cell::Int(r.ghosts as i64),
+                        Cell::Int(r.steps as i64),
+                        Cell::Fixed(r.wall, 2),
+                    ]
+                })
+                .collect();
+            tables.push(Table {
+            name: format!("{}-{}-errors", flow.name().to_lowercase(), riemann.name()),
             caption: format!(
-                "{}: velocity error relative to U at nu t/H² = {T_VISC} against the start-up series, \
+                "{label}: velocity error relative to U at nu t/H² = {T_VISC} against the start-up series, \
                  with its order per refinement (fitted over all levels: L2 {:.2}, max {:.2}); ghosts, steps and wall seconds.",
-                flow.name(),
                 c.fitted,
                 cm.fitted
             ),
@@ -362,17 +387,20 @@ fn build_report(
                 .map(String::from)
                 .to_vec(),
             rows,
-        };
-        error_series.push(Series {
-            label: format!("{} L2", flow.name()),
-            points: h.iter().copied().zip(l2.iter().copied()).collect(),
-            style: Style::LineMarkers,
         });
-        error_series.push(Series {
-            label: format!("{} max", flow.name()),
-            points: h.iter().copied().zip(max.iter().copied()).collect(),
-            style: Style::DashedLine,
-        });
+            error_series.push(Series {
+                label: format!("{label} L2"),
+                points: h.iter().copied().zip(l2.iter().copied()).collect(),
+                style: Style::LineMarkers,
+            });
+            error_series.push(Series {
+                label: format!("{label} max"),
+                points: h.iter().copied().zip(max.iter().copied()).collect(),
+                style: Style::DashedLine,
+            });
+        }
+        // The profiles of the faithful flux.
+        let rs = &variants[0].1;
         let finest = rs.last().expect("at least one level");
         let exact = Series {
             label: "analytic".into(),
@@ -416,12 +444,12 @@ fn build_report(
                     its steady state is u = G y (H - y)/(2 nu)."
                     .into(),
             }],
-            tables: vec![table],
+            tables,
             figures: vec![Figure {
                 name: format!("{}-profile", flow.name().to_lowercase()),
                 caption: format!(
-                    "{}: u across the channel at nu t/H² = {T_VISC} (one column of particles) against the start-up series, \
-                     and the steady profile (dashed).",
+                    "{}: u across the channel at nu t/H² = {T_VISC} (one column of particles, faithful Rusanov) against \
+                     the start-up series, and the steady profile (dashed).",
                     flow.name()
                 ),
                 plot: Plot::Lines(LinePlot {
@@ -439,7 +467,11 @@ fn build_report(
     sections.push(Section {
         heading: "Convergence".into(),
         paragraphs: vec![
-            "Errors of both flows against the particle spacing dx = H/n, on uniform lattices."
+            "Errors of both flows against the particle spacing dx = H/n, on uniform lattices. The faithful \
+             Rusanov dissipation scales with the sound speed (DESIGN.md 2.2a): halving the Mach number to 0.05 \
+             doubled the faithful errors in a side run, so at these resolutions they are dominated by the flux \
+             dissipation, which converges faster than the second-order viscous discretisation; the low-Mach rows \
+             show the latter more directly."
                 .into(),
         ],
         tables: Vec::new(),
@@ -505,7 +537,8 @@ fn build_report(
             ),
             format!(
                 "Eulerian, quadratic basis, cubic spline, sigma = {SIGMA}, symmetric area, conservative reconstruction, \
-                 faithful Rusanov, SSP-RK3 with CFL = {CFL} and the viscous limit."
+                 SSP-RK3 with CFL = {CFL} and the viscous limit; the start-up flows with the faithful Rusanov flux and with \
+                 the low-Mach correction (DESIGN.md 2.2a), the exact-state checks with the faithful one."
             ),
             "Walls: mirror (ghost) particles of every fluid particle within 4h of a wall (two supports), \
              same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m with rho, p, T even; slip: normal velocity reversed; \
