@@ -144,6 +144,17 @@ fn steady_couette_profile_is_held_to_round_off() {
     let options = viscous_options(AreaForm::Symmetric);
     let mut sim = Simulation::with_walls(cloud, u0, options, Transport::Eulerian, walls).unwrap();
     let e0 = sim.totals().energy;
+    // Ghosts (particles n_fluid..) are in the cloud but not in the totals,
+    // and their rates are discarded.
+    let n_fluid = sim.n_fluid();
+    assert!(sim.cloud.len() > n_fluid);
+    let fluid_volume: f64 = sim.cloud.volume[..n_fluid].iter().sum();
+    assert_eq!(sim.totals().volume, fluid_volume);
+    assert!((fluid_volume - HEIGHT * sim.cloud.domain.hi[0]).abs() < 1e-12);
+    let (rates, _) = sim.rates();
+    assert!(rates.conserved[n_fluid..]
+        .iter()
+        .all(|r| r.to_vec().iter().all(|&c| c == 0.0)));
     for _ in 0..100 {
         let dt = sim.stable_dt(0.4);
         sim.step(dt).unwrap();
