@@ -10,6 +10,7 @@ mod mls_accuracy;
 mod tgv_2d;
 mod tgv_3d;
 mod vortex;
+mod walls;
 
 /// Every registered case, in the order `verify all` runs and `verify list` shows them.
 pub fn all() -> Vec<Box<dyn Case>> {
@@ -18,6 +19,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(mls_2d::Mls2d),
         Box::new(vortex::Vortex),
         Box::new(tgv_2d::TaylorGreen2d),
+        Box::new(walls::Walls),
         Box::new(tgv_3d::TaylorGreen3d),
         Box::new(hit::Hit),
     ]
