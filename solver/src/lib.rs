@@ -11,6 +11,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod ale;
+pub mod checkpoint;
 pub mod cloud;
 pub mod diagnostics;
 pub mod error;
@@ -21,6 +22,7 @@ pub mod neighbours;
 pub mod physics;
 pub mod scheme;
 pub mod time;
+pub mod vtu;
 
 pub use ale::Transport;
 pub use cloud::{Cloud, Domain, Point};

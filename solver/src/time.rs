@@ -7,6 +7,7 @@ use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::physics::State;
 use crate::scheme::{check_state, residual, Geometry, Rates, SchemeOptions};
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
 /// A source term `S(x, t, U)` per unit volume (eq. 2): body forces and
@@ -221,14 +222,90 @@ impl<const D: usize> Simulation<D> {
         cfl: f64,
         mut observe: impl FnMut(&Self),
     ) -> Result<()> {
+        self.advance_until(t_end, cfl, |sim| {
+            observe(sim);
+            ControlFlow::Continue(())
+        })
+        .map(|_| ())
+    }
+
+    /// [`Simulation::run_until`] that `observe` may stop between two steps by
+    /// returning `ControlFlow::Break`; returns whether t_end was reached. The
+    /// steps taken are those of an uninterrupted run, so continuing later
+    /// (in this process or from a checkpoint) gives the same states.
+    pub fn advance_until(
+        &mut self,
+        t_end: f64,
+        cfl: f64,
+        mut observe: impl FnMut(&Self) -> ControlFlow<()>,
+    ) -> Result<bool> {
         if !(cfl > 0.0 && cfl.is_finite()) {
             return Err(SolverError::invalid("cfl", cfl, "must be positive"));
         }
         while self.time < t_end * (1.0 - 1e-12) {
             let dt = self.stable_dt(cfl).min(t_end - self.time);
             self.step(dt)?;
-            observe(self);
+            if observe(self).is_break() {
+                return Ok(self.time >= t_end * (1.0 - 1e-12));
+            }
         }
+        Ok(true)
+    }
+
+    /// Replaces the state of a simulation built as at the start of a run
+    /// (same options, transport and initial cloud) with a saved one, e.g.
+    /// from a [`Checkpoint`](crate::checkpoint::Checkpoint). Moving particles
+    /// get their geometry rebuilt on the saved positions, as the step that
+    /// produced them did; fixed (Eulerian) nodes keep the geometry of the
+    /// initial nodes, which the saved positions must equal.
+    pub fn restore(
+        &mut self,
+        cloud: Cloud<D>,
+        states: Vec<State<D>>,
+        time: f64,
+        steps: usize,
+    ) -> Result<()> {
+        let n = self.cloud.len();
+        let lengths = [cloud.len(), cloud.volume.len(), cloud.h.len(), states.len()];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(SolverError::invalid(
+                "particles",
+                format!("{lengths:?}"),
+                format!("positions, volumes, h and states must number {n}, as in this run"),
+            ));
+        }
+        if cloud.domain != self.cloud.domain || cloud.sigma != self.cloud.sigma {
+            return Err(SolverError::invalid(
+                "cloud",
+                format!("sigma {} in {:?}", cloud.sigma, cloud.domain),
+                format!(
+                    "this run has sigma {} in {:?}",
+                    self.cloud.sigma, self.cloud.domain
+                ),
+            ));
+        }
+        if !self.transport.moves() && cloud.x != self.cloud.x {
+            return Err(SolverError::invalid(
+                "positions",
+                "moved nodes",
+                "Eulerian nodes must stay at the positions this run starts from",
+            ));
+        }
+        if !(time >= 0.0 && time.is_finite()) {
+            return Err(SolverError::invalid(
+                "time",
+                time,
+                "must be finite and >= 0",
+            ));
+        }
+        check_state(&self.options.gas, &cloud, &states, steps, time)?;
+        if self.transport.moves() {
+            self.geometry = Geometry::build(&cloud, &self.options)?;
+        }
+        self.cloud = cloud;
+        self.states = states;
+        self.time = time;
+        self.steps = steps;
         Ok(())
     }
 }

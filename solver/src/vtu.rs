@@ -1,0 +1,350 @@
+//! ParaView output: the particles of a [`Simulation`] as a VTK XML
+//! UnstructuredGrid (`.vtu`, one `VTK_VERTEX` cell per particle, binary data
+//! in a raw appended block with UInt64 headers, little endian) and a `.pvd`
+//! collection that indexes the files by time.
+//!
+//! Point data: `volume`, `h`, `density`, `velocity` (3 components, zero
+//! beyond D), `pressure`, `temperature`, `vorticity` (2D: the scalar
+//! `dv/dx - du/dy`; 3D: the curl, 3 components; absent in 1D) and
+//! `neighbours` (the support size, the particle itself included). Velocity
+//! gradients are MLS derivatives at the particles, `grad u_i = sum_j g_ij u_j`.
+
+use crate::cloud::Point;
+use crate::time::Simulation;
+use std::io::Write;
+use std::path::Path;
+
+/// VTK cell type of a single point.
+const VTK_VERTEX: u8 = 1;
+
+/// One array of the appended block.
+enum Data {
+    F64(Vec<f64>),
+    I64(Vec<i64>),
+    I32(Vec<i32>),
+    U8(Vec<u8>),
+}
+
+impl Data {
+    fn type_name(&self) -> &'static str {
+        match self {
+            Data::F64(_) => "Float64",
+            Data::I64(_) => "Int64",
+            Data::I32(_) => "Int32",
+            Data::U8(_) => "UInt8",
+        }
+    }
+
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Data::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Data::I64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Data::I32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Data::U8(v) => v.clone(),
+        }
+    }
+}
+
+/// A named array with its number of components.
+struct Array {
+    name: &'static str,
+    components: usize,
+    data: Data,
+}
+
+/// The velocity of every particle and its MLS gradient `[d u_a / d x_b]`.
+fn velocity_and_gradient<const D: usize>(
+    sim: &Simulation<D>,
+) -> (Vec<Point<D>>, Vec<[Point<D>; D]>) {
+    let u: Vec<Point<D>> = sim
+        .states
+        .iter()
+        .map(|s| std::array::from_fn(|d| s.mom[d] / s.rho))
+        .collect();
+    let g = sim.geometry();
+    let grad = (0..sim.cloud.len())
+        .map(|i| {
+            let mut du = [[0.0; D]; D];
+            for (slot, &j) in g.neighbours.slots(i).zip(g.neighbours.of(i)) {
+                let w = g.operators.gradient_weight(i, slot);
+                for a in 0..D {
+                    for b in 0..D {
+                        du[a][b] += w[b] * u[j as usize][a];
+                    }
+                }
+            }
+            du
+        })
+        .collect();
+    (u, grad)
+}
+
+/// The arrays written for `sim`, in file order.
+fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
+    let gas = &sim.options.gas;
+    let prim: Vec<_> = sim.states.iter().map(|u| gas.primitive(u)).collect();
+    let (u, grad) = velocity_and_gradient(sim);
+    let scalar = |name, v: Vec<f64>| Array {
+        name,
+        components: 1,
+        data: Data::F64(v),
+    };
+    let mut arrays = vec![
+        scalar("volume", sim.cloud.volume.clone()),
+        scalar("h", sim.cloud.h.clone()),
+        scalar("density", prim.iter().map(|w| w.rho).collect()),
+        Array {
+            name: "velocity",
+            components: 3,
+            data: Data::F64(
+                u.iter()
+                    .flat_map(|v| (0..3).map(move |d| if d < D { v[d] } else { 0.0 }))
+                    .collect(),
+            ),
+        },
+        scalar("pressure", prim.iter().map(|w| w.p).collect()),
+        scalar(
+            "temperature",
+            prim.iter().map(|w| gas.temperature(w)).collect(),
+        ),
+    ];
+    // grad[a][b] = d u_a / d x_b.
+    let at = |g: &[Point<D>; D], a: usize, b: usize| g[a][b];
+    match D {
+        2 => arrays.push(scalar(
+            "vorticity",
+            grad.iter().map(|g| at(g, 1, 0) - at(g, 0, 1)).collect(),
+        )),
+        3 => arrays.push(Array {
+            name: "vorticity",
+            components: 3,
+            data: Data::F64(
+                grad.iter()
+                    .flat_map(|g| {
+                        [
+                            at(g, 2, 1) - at(g, 1, 2),
+                            at(g, 0, 2) - at(g, 2, 0),
+                            at(g, 1, 0) - at(g, 0, 1),
+                        ]
+                    })
+                    .collect(),
+            ),
+        }),
+        _ => {}
+    }
+    let nb = &sim.geometry().neighbours;
+    arrays.push(Array {
+        name: "neighbours",
+        components: 1,
+        data: Data::I32((0..sim.cloud.len()).map(|i| nb.count(i) as i32).collect()),
+    });
+    arrays
+}
+
+/// Writes the particles of `sim` to `path` as a `.vtu` file (via
+/// `<path>.tmp` and a rename, so ParaView never opens a half-written file).
+pub fn write_vtu<const D: usize>(path: &Path, sim: &Simulation<D>) -> std::io::Result<()> {
+    let n = sim.cloud.len();
+    let points = Array {
+        name: "Points",
+        components: 3,
+        data: Data::F64(
+            sim.cloud
+                .x
+                .iter()
+                .flat_map(|x| (0..3).map(move |d| if d < D { x[d] } else { 0.0 }))
+                .collect(),
+        ),
+    };
+    let cells = [
+        Array {
+            name: "connectivity",
+            components: 1,
+            data: Data::I64((0..n as i64).collect()),
+        },
+        Array {
+            name: "offsets",
+            components: 1,
+            data: Data::I64((1..=n as i64).collect()),
+        },
+        Array {
+            name: "types",
+            components: 1,
+            data: Data::U8(vec![VTK_VERTEX; n]),
+        },
+    ];
+    let fields = point_data(sim);
+
+    let mut xml = String::new();
+    let mut block = Vec::new();
+    let mut entry = |xml: &mut String, a: &Array| {
+        xml.push_str(&format!(
+            "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n",
+            a.data.type_name(),
+            a.name,
+            a.components,
+            block.len()
+        ));
+        let bytes = a.data.bytes();
+        block.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        block.extend_from_slice(&bytes);
+    };
+    xml.push_str(
+        "<?xml version=\"1.0\"?>\n\
+         <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
+         \x20 <UnstructuredGrid>\n",
+    );
+    xml.push_str(&format!(
+        "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:e}</DataArray>\n    </FieldData>\n",
+        sim.time
+    ));
+    xml.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n      <PointData>\n"
+    ));
+    for a in &fields {
+        entry(&mut xml, a);
+    }
+    xml.push_str("      </PointData>\n      <Points>\n");
+    entry(&mut xml, &points);
+    xml.push_str("      </Points>\n      <Cells>\n");
+    for a in &cells {
+        entry(&mut xml, a);
+    }
+    xml.push_str(
+        "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _",
+    );
+
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        f.write_all(xml.as_bytes())?;
+        f.write_all(&block)?;
+        f.write_all(b"\n  </AppendedData>\n</VTKFile>\n")?;
+        f.flush()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Writes a ParaView collection listing `(time, file)` pairs; the file names
+/// are written as given, relative to the `.pvd` file's folder.
+pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> {
+    let mut xml = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, file) in entries {
+        xml.push_str(&format!(
+            "    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+        ));
+    }
+    xml.push_str("  </Collection>\n</VTKFile>\n");
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, xml)?;
+    std::fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Cloud, Domain, IdealGas, Primitive, SchemeOptions, Transport};
+
+    /// The raw bytes of the array called `name`, found from its `offset`
+    /// attribute and the UInt64 length header in the appended block.
+    fn read_array<'a>(file: &'a [u8], name: &str) -> (&'a str, &'a [u8]) {
+        let marker = b"<AppendedData encoding=\"raw\">";
+        let at = file
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .expect("appended section");
+        let header = std::str::from_utf8(&file[..at]).expect("XML header is text");
+        let start = at + file[at..].iter().position(|&b| b == b'_').expect("`_`") + 1;
+        let tag = header
+            .lines()
+            .find(|l| l.contains(&format!("Name=\"{name}\"")))
+            .unwrap_or_else(|| panic!("no array {name}"));
+        let attr = |key: &str| {
+            let from = tag.find(&format!("{key}=\"")).expect(key) + key.len() + 2;
+            &tag[from..from + tag[from..].find('"').unwrap()]
+        };
+        let offset: usize = attr("offset").parse().unwrap();
+        let len_bytes: [u8; 8] = file[start + offset..start + offset + 8].try_into().unwrap();
+        let len = u64::from_le_bytes(len_bytes) as usize;
+        let data = &file[start + offset + 8..start + offset + 8 + len];
+        (attr("type"), data)
+    }
+
+    fn f64s(bytes: &[u8]) -> Vec<f64> {
+        bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect()
+    }
+
+    /// A solid-body rotation u = (-y, x) about the box centre has vorticity 2;
+    /// the MLS gradient of the quadratic basis is exact for it away from the
+    /// periodic seam, so the interior particles read back 2.
+    #[test]
+    fn written_fields_read_back() {
+        let gas = IdealGas::default();
+        let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0]).unwrap();
+        let cloud = Cloud::lattice(domain, [16, 16], 1.5).unwrap();
+        let states: Vec<_> = cloud
+            .x
+            .iter()
+            .map(|x| {
+                gas.conservative(&Primitive {
+                    rho: 1.0 + x[0],
+                    u: [-(x[1] - 0.5), x[0] - 0.5],
+                    p: 2.0,
+                })
+            })
+            .collect();
+        let sim =
+            Simulation::new(cloud, states, SchemeOptions::default(), Transport::Eulerian).unwrap();
+        let path = std::env::temp_dir().join(format!("sphmls-vtu-{}.vtu", std::process::id()));
+        write_vtu(&path, &sim).unwrap();
+        let file = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert!(file.ends_with(b"</VTKFile>\n"));
+
+        let (ty, pts) = read_array(&file, "Points");
+        assert_eq!(ty, "Float64");
+        let pts = f64s(pts);
+        assert_eq!(pts.len(), 3 * 256);
+        let (_, rho) = read_array(&file, "density");
+        let rho = f64s(rho);
+        let (_, p) = read_array(&file, "pressure");
+        let (_, vel) = read_array(&file, "velocity");
+        let vel = f64s(vel);
+        let (_, w) = read_array(&file, "vorticity");
+        let w = f64s(w);
+        for i in 0..256 {
+            let x = sim.cloud.x[i];
+            assert_eq!(
+                [pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]],
+                [x[0], x[1], 0.0]
+            );
+            assert!((rho[i] - (1.0 + x[0])).abs() < 1e-14);
+            assert!((vel[3 * i + 1] - (x[0] - 0.5)).abs() < 1e-14);
+            let interior = x.iter().all(|c| (0.2..0.8).contains(c));
+            if interior {
+                assert!((w[i] - 2.0).abs() < 1e-10, "vorticity {} at {x:?}", w[i]);
+            }
+        }
+        assert!(f64s(p).iter().all(|&v| (v - 2.0).abs() < 1e-12));
+        let (ty, nb) = read_array(&file, "neighbours");
+        assert_eq!(ty, "Int32");
+        let counts: Vec<i32> = nb
+            .chunks_exact(4)
+            .map(|c| i32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(counts[0] as usize, sim.geometry().neighbours.count(0));
+        assert!(counts.iter().all(|&c| c > 6));
+        let (ty, types) = read_array(&file, "types");
+        assert_eq!((ty, types.len()), ("UInt8", 256));
+        assert!(types.iter().all(|&t| t == VTK_VERTEX));
+        let (_, offsets) = read_array(&file, "offsets");
+        assert_eq!(&offsets[offsets.len() - 8..], 256i64.to_le_bytes());
+    }
+}
