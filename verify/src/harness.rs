@@ -12,6 +12,8 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 /// How much work a case does: `quick` for tests and CI, `small` for `verify all`,
 /// `paper` for the paper's resolutions where this machine can hold them.
@@ -46,6 +48,34 @@ pub struct Context {
     /// text. Every entry has been checked against the [`ParamSpec`] of each
     /// case that declares the name; a case ignores names it does not declare.
     pub overrides: BTreeMap<String, String>,
+    /// Progress, resume and interruption of the time loops (see [`crate::drive`]).
+    pub control: RunControl,
+}
+
+/// How much a run prints while it runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Verbosity {
+    /// Nothing but the runner's gate lines and summary (`-q`; also the
+    /// default of a [`Context`] built in code, e.g. by tests).
+    #[default]
+    Quiet,
+    /// A progress bar per run on a terminal, a line per run otherwise.
+    Normal,
+    /// Also one diagnostic line per time step (`-v`).
+    Verbose,
+}
+
+/// What the command line says about the time loops of the cases, beyond
+/// their parameters: printing, resuming, and the Ctrl-C flag.
+#[derive(Clone, Debug, Default)]
+pub struct RunControl {
+    pub verbosity: Verbosity,
+    /// Root of an earlier `--out` tree whose checkpoints the runs continue
+    /// from (`--resume DIR`); runs without a checkpoint there start afresh.
+    pub resume_from: Option<PathBuf>,
+    /// Set by the Ctrl-C / SIGTERM handler; time loops check it between
+    /// steps, write a checkpoint and stop.
+    pub stop: Arc<AtomicBool>,
 }
 
 impl Context {
@@ -82,6 +112,9 @@ pub struct ParamSpec {
     pub help: &'static str,
     /// Type, default and allowed values.
     pub kind: ParamKind,
+    /// What the case does when the parameter is not set, where that is not
+    /// simply the default value (e.g. "every resolution of the size").
+    pub unset: Option<&'static str>,
 }
 
 /// The type of a [`ParamSpec`], its default and its allowed values. Bounds are
@@ -195,6 +228,17 @@ pub trait Case: Send + Sync {
     /// The parameters `--set NAME=VALUE` may override (default: none).
     fn parameters(&self) -> Vec<ParamSpec> {
         Vec::new()
+    }
+    /// Checks the combination of parameters in `ctx` before any case runs
+    /// (each value alone has passed its [`ParamKind::check`]), e.g. that
+    /// sigma leaves enough neighbours for the basis degree.
+    fn validate(&self, _ctx: &Context) -> anyhow::Result<()> {
+        Ok(())
+    }
+    /// A rough wall time of [`Case::run`] in `ctx` on this machine, printed
+    /// before long (`--size paper`) runs start; `None` when unknown.
+    fn estimated_seconds(&self, _ctx: &Context) -> Option<f64> {
+        None
     }
 }
 
@@ -458,6 +502,7 @@ mod tests {
             overrides: [("sigma", "2.5"), ("n", "64"), ("flux", "hllc")]
                 .map(|(k, v)| (k.to_string(), v.to_string()))
                 .into(),
+            control: RunControl::default(),
         };
         assert_eq!(ctx.float("sigma"), Some(2.5));
         assert_eq!(ctx.int("n"), Some(64));

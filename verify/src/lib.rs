@@ -3,7 +3,9 @@
 //! PNG figures and the CSV data behind them.
 
 pub mod cases;
+pub mod config;
 pub mod convergence;
+pub mod drive;
 pub mod harness;
 pub mod plot;
 pub mod report;

@@ -1,15 +1,19 @@
 //! Command-line interface of the verification harness.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::builder::RangedU64ValueParser;
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
 use verify::cases;
-use verify::harness::{Case, Context, Size};
+use verify::config::{read_config, show};
+use verify::harness::{Case, Context, RunControl, Size, Verbosity};
+use verify::report::fmt_duration;
 use verify::runner::{check_overrides, run_cases};
 
 /// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
@@ -39,6 +43,30 @@ struct Cli {
     /// Overrides a case parameter (repeatable); `verify list` shows the parameters of each case.
     #[arg(long = "set", global = true, value_name = "NAME=VALUE", value_parser = parse_assignment)]
     set: Vec<(String, String)>,
+
+    /// Reads case parameters from a TOML file of `name = value` lines (`verify show CASE` writes one); `--set` wins over it.
+    #[arg(long, global = true, value_name = "FILE")]
+    config: Option<PathBuf>,
+
+    /// Writes ParaView files (.vtu per output, .pvd index) of every run each T of simulated time; the same as `--set output_every=T`.
+    #[arg(long, global = true, value_name = "T")]
+    output_every: Option<String>,
+
+    /// Writes a checkpoint of every run each T of simulated time (and at its end); the same as `--set checkpoint_every=T`.
+    #[arg(long, global = true, value_name = "T")]
+    checkpoint_every: Option<String>,
+
+    /// Continues the runs from the checkpoints under DIR, an earlier `--out` folder (usually the same as `--out`); runs without a checkpoint there start afresh.
+    #[arg(long, global = true, value_name = "DIR")]
+    resume: Option<PathBuf>,
+
+    /// Prints no progress, only the gate lines and the summary.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+
+    /// Prints one diagnostic line per time step.
+    #[arg(short, long, global = true)]
+    verbose: bool,
 }
 
 /// Splits `NAME=VALUE` at the first `=`.
@@ -64,6 +92,12 @@ enum Command {
     },
     /// Runs every case and writes their reports.
     All,
+    /// Prints the resolved parameters of a case (defaults, `--config`, `--set`) as a TOML case file.
+    Show {
+        /// Name of the case, as shown by `verify list`.
+        #[arg(value_name = "CASE")]
+        case: String,
+    },
 }
 
 /// An error with the exit code it should end the process with.
@@ -138,17 +172,31 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         }
         Command::All => cases::all(),
         Command::Run { cases: names } => select(names)?,
+        Command::Show { case } => select(std::slice::from_ref(case))?,
     };
     let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
-    let mut overrides = BTreeMap::new();
-    for (name, value) in cli.set {
-        if overrides.insert(name.clone(), value).is_some() {
+    let usage = |e: anyhow::Error| Failure::usage(format!("{e:#}"));
+    let mut overrides = match &cli.config {
+        Some(path) => read_config(path, &refs).map_err(usage)?,
+        None => BTreeMap::new(),
+    };
+    let mut given = BTreeMap::new();
+    let flags = [
+        ("output_every", cli.output_every.clone()),
+        ("checkpoint_every", cli.checkpoint_every.clone()),
+    ];
+    let flags = flags
+        .into_iter()
+        .filter_map(|(name, value)| Some((name.to_string(), value?)));
+    for (name, value) in cli.set.into_iter().chain(flags) {
+        if given.insert(name.clone(), value.clone()).is_some() {
             return Err(Failure::usage(format!(
                 "parameter `{name}` is set more than once"
             )));
         }
+        overrides.insert(name, value);
     }
-    check_overrides(&refs, &overrides).map_err(|e| Failure::usage(format!("{e:#}")))?;
+    check_overrides(&refs, &overrides).map_err(usage)?;
 
     let reference_dir = match cli.reference_dir {
         Some(dir) if dir.is_dir() => Some(dir),
@@ -165,18 +213,72 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             .map(|n| n.get())
             .unwrap_or(1)
     });
+    if let Some(dir) = &cli.resume {
+        check_resume_dir(dir, &refs)?;
+    }
+    let verbosity = match (cli.quiet, cli.verbose) {
+        (true, _) => Verbosity::Quiet,
+        (_, true) => Verbosity::Verbose,
+        _ => Verbosity::Normal,
+    };
     let ctx = Context {
         size: cli.size,
         out_dir: cli.out,
         reference_dir,
         threads,
         overrides,
+        control: RunControl {
+            verbosity,
+            resume_from: cli.resume,
+            stop: Arc::new(AtomicBool::new(false)),
+        },
     };
+    for case in &refs {
+        case.validate(&ctx).map_err(|e| {
+            Failure::usage(format!("{}: {}", case.name(), one_line(&format!("{e:#}"))))
+        })?;
+    }
+    if let Command::Show { .. } = cli.command {
+        print!("{}", show(refs[0], &ctx));
+        return Ok(ExitCode::SUCCESS);
+    }
+    if ctx.size == Size::Paper && verbosity != Verbosity::Quiet {
+        let estimates: Vec<String> = refs
+            .iter()
+            .filter_map(|case| Some((case.name(), case.estimated_seconds(&ctx)?)))
+            .map(|(name, secs)| format!("{name} ~{}", fmt_duration(secs)))
+            .collect();
+        if !estimates.is_empty() {
+            println!(
+                "note: --size paper is for people with time; rough estimate with {threads} thread(s) here: {}",
+                estimates.join(", ")
+            );
+        }
+    }
+    let stop = ctx.control.stop.clone();
+    ctrlc::set_handler(move || {
+        if stop.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: the checkpoints on disk are whole (they are
+            // renamed into place), so leaving at once loses nothing saved.
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping after the current step and saving a checkpoint (Ctrl-C again to quit at once)");
+    })
+    .map_err(|e| Failure::from(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
     let summary = pool.install(|| run_cases(&refs, &ctx))?;
+    if summary.interrupted {
+        return Err(Failure {
+            message: format!(
+                "interrupted; the checkpoints are under {0}; continue with the same command and `--resume {0}`",
+                ctx.out_dir.display()
+            ),
+            code: 130,
+        });
+    }
     // One line on stderr says why the exit code is non-zero.
     let message = match summary.errors.as_slice() {
         [] if summary.success() => return Ok(ExitCode::SUCCESS),
@@ -189,6 +291,46 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         many => format!("{} cases failed: {}", many.len(), many.join("; ")),
     };
     Err(Failure { message, code: 1 })
+}
+
+/// Text on one line: runs of blanks and line breaks become one space.
+fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Refuses a `--resume` folder that does not exist or holds no checkpoint of
+/// any selected case (a mistyped path would otherwise silently start afresh).
+fn check_resume_dir(dir: &Path, cases: &[&dyn Case]) -> Result<(), Failure> {
+    if !dir.is_dir() {
+        return Err(Failure::usage(format!(
+            "resume directory {} does not exist",
+            dir.display()
+        )));
+    }
+    let has_checkpoints = |case: &&dyn Case| {
+        std::fs::read_dir(dir.join(case.name()).join("checkpoints")).is_ok_and(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .any(|e| e.path().extension().is_some_and(|x| x == "ckpt"))
+        })
+    };
+    if !cases.iter().any(has_checkpoints) {
+        let looked: Vec<String> = cases
+            .iter()
+            .map(|case| {
+                dir.join(case.name())
+                    .join("checkpoints")
+                    .display()
+                    .to_string()
+            })
+            .collect();
+        return Err(Failure::usage(format!(
+            "resume directory {} holds no checkpoint (looked in {})",
+            dir.display(),
+            looked.join(", ")
+        )));
+    }
+    Ok(())
 }
 
 /// The registered cases called `names`, in the order given, without repeats.
@@ -239,8 +381,12 @@ fn list() {
         }
         let width = parameters.iter().map(|p| p.name.len()).max().unwrap_or(0);
         for p in &parameters {
+            let unset = p
+                .unset
+                .map(|u| format!("; not set: {u}"))
+                .unwrap_or_default();
             println!(
-                "      {:<width$}  {}: {}",
+                "      {:<width$}  {}: {}{unset}",
                 p.name,
                 p.kind.describe(),
                 p.help

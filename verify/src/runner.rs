@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context as _, Result};
@@ -32,6 +33,8 @@ pub struct RunSummary {
     pub errors: Vec<String>,
     /// Gates that were met.
     pub passed_gates: usize,
+    /// Whether Ctrl-C (or SIGTERM) stopped the run before every case ended.
+    pub interrupted: bool,
 }
 
 impl RunSummary {
@@ -97,6 +100,10 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
         summary.passed_gates += outcome.passed;
         summary.failed_gates += outcome.failed;
         summary.errors.extend(outcome.error);
+        if ctx.control.stop.load(Ordering::SeqCst) {
+            summary.interrupted = true;
+            break;
+        }
     }
     println!(
         "total: {} case(s) in {}: {} gate(s) passed, {} failed, {} case error(s)",
@@ -122,7 +129,7 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
     let name = case.name();
     let dir = ctx.case_dir(name);
     let start = Instant::now();
-    let result = fresh_dir(&dir).and_then(|()| run_guarded(case, ctx));
+    let result = fresh_dir(&dir, resumes_in_place(ctx)).and_then(|()| run_guarded(case, ctx));
     let wall = start.elapsed().as_secs_f64();
     let meta = RunMeta {
         size: ctx.size,
@@ -204,10 +211,42 @@ fn overrides_bullet(case: &dyn Case, ctx: &Context) -> Option<String> {
     })
 }
 
-/// Empties (or creates) a case folder so no file of an earlier run is left.
-fn fresh_dir(dir: &Path) -> Result<()> {
+/// Sub-folders of a case folder that a run resumed in place continues.
+const KEPT_ON_RESUME: [&str; 2] = ["checkpoints", "vtu"];
+
+/// Whether `--resume` names the output folder itself, so the checkpoints
+/// and ParaView files of the case folders must survive the fresh start.
+fn resumes_in_place(ctx: &Context) -> bool {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    ctx.control
+        .resume_from
+        .as_deref()
+        .is_some_and(|dir| same(dir, &ctx.out_dir))
+}
+
+/// Empties (or creates) a case folder so no file of an earlier run is left,
+/// except, when `keep_resumable`, the folders a resumed run continues.
+fn fresh_dir(dir: &Path, keep_resumable: bool) -> Result<()> {
     if dir.exists() {
-        fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+        let clear = |path: &Path| -> Result<()> {
+            if path.is_dir() {
+                fs::remove_dir_all(path)
+            } else {
+                fs::remove_file(path)
+            }
+            .with_context(|| format!("clearing {}", path.display()))
+        };
+        for entry in fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+            let entry = entry.with_context(|| format!("reading {}", dir.display()))?;
+            let keep =
+                keep_resumable && KEPT_ON_RESUME.iter().any(|name| entry.file_name() == *name);
+            if !keep {
+                clear(&entry.path())?;
+            }
+        }
     }
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
 }
@@ -449,6 +488,7 @@ mod tests {
                         min: 1,
                         max: 9,
                     },
+                    unset: None,
                 }],
                 Outcome::Error => vec![ParamSpec {
                     name: "level",
@@ -458,6 +498,7 @@ mod tests {
                         min: 1,
                         max: 3,
                     },
+                    unset: None,
                 }],
                 Outcome::Panic => Vec::new(),
             }
@@ -497,6 +538,7 @@ mod tests {
             reference_dir: None,
             threads: 1,
             overrides: BTreeMap::from([("level".to_string(), "2".to_string())]),
+            control: Default::default(),
         };
         let gates = Fake {
             name: "gates",
@@ -520,7 +562,8 @@ mod tests {
                     "error: no reference found".to_string(),
                     "panics: panicked: boom".to_string()
                 ],
-                passed_gates: 1
+                passed_gates: 1,
+                interrupted: false,
             }
         );
         assert!(!summary.success());

@@ -226,3 +226,351 @@ fn sigma_too_small_fails_in_the_solver() {
         "{line}"
     );
 }
+
+// ---- Case files, output, checkpoints and resume (issue 7) ----
+
+/// A file in a fresh temporary folder, with `text` in it.
+fn temp_file(tag: &str, name: &str, text: &[u8]) -> PathBuf {
+    let dir = fresh_out(tag);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("writing a temp file");
+    path
+}
+
+/// Runs `verify <args>` as given (no `--out` added).
+fn verify_raw(args: &[&str]) -> Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(args)
+        .output()
+        .expect("running the verify binary")
+}
+
+/// Asserts a failure of `verify <args>` (run as given) like [`fails`].
+fn fails_raw(args: &[&str], code: i32, expected: &[&str]) -> String {
+    let output = verify_raw(args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let context = format!(
+        "verify {}\nstatus: {:?}\nstderr:\n{stderr}\nstdout:\n{}",
+        args.join(" "),
+        output.status,
+        String::from_utf8_lossy(&output.stdout)
+    );
+    assert_eq!(output.status.code(), Some(code), "{context}");
+    assert!(!stderr.contains("panicked"), "{context}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "expected one line on stderr; {context}");
+    assert!(lines[0].starts_with("error: "), "{context}");
+    for word in expected {
+        assert!(lines[0].contains(word), "missing `{word}`; {context}");
+    }
+    lines[0].to_string()
+}
+
+/// A quick vortex run: one lattice configuration per motion at 16² to t = 0.1.
+const SMALL_VORTEX: [&str; 12] = [
+    "--size",
+    "quick",
+    "--threads",
+    "1",
+    "run",
+    "vortex",
+    "--set",
+    "n=16",
+    "--set",
+    "t_end=0.1",
+    "--set",
+    "area=symmetric",
+];
+
+#[test]
+fn ten_bad_inputs_each_get_one_clear_line() {
+    // 1. A typo in a key.
+    fails(
+        "bad-key",
+        &["run", "vortex", "--set", "sigmma=1.5"],
+        USAGE,
+        &[
+            "unknown parameter `sigmma`",
+            "vortex accepts n, sigma, degree",
+        ],
+    );
+    // 2. A string where a number goes, in a case file.
+    let config = temp_file("bad-string", "case.toml", b"n = 16\nsigma = \"wide\"\n");
+    fails(
+        "bad-string",
+        &["run", "vortex", "--config", config.to_str().unwrap()],
+        USAGE,
+        &["case.toml", "`sigma` must be float in [0.1, 4]", "string"],
+    );
+    // 3. Sigma 0.1: too few neighbours for the quadratic basis.
+    fails(
+        "bad-sigma",
+        &["run", "vortex", "--set", "sigma=0.1"],
+        USAGE,
+        &[
+            "vortex",
+            "`sigma` = 0.1",
+            "too few neighbours",
+            "allowed: sigma >=",
+        ],
+    );
+    // 4. A negative end time.
+    fails(
+        "bad-t-end",
+        &["run", "tgv-2d", "--set", "t_end=-1"],
+        USAGE,
+        &["`-1`", "`t_end`", "[1e-9, 1000]"],
+    );
+    // 5. An unreadable config path.
+    fails(
+        "bad-config-path",
+        &["run", "vortex", "--config", "/nonexistent/case.toml"],
+        USAGE,
+        &["cannot read config file /nonexistent/case.toml"],
+    );
+    // 6. A config file that is not TOML.
+    let config = temp_file("bad-toml", "case.toml", b"n = = 3\n");
+    fails(
+        "bad-toml",
+        &["run", "vortex", "--config", config.to_str().unwrap()],
+        USAGE,
+        &["case.toml", "not valid TOML"],
+    );
+    // 7. A negative viscosity, i.e. a negative Reynolds number.
+    fails(
+        "bad-re",
+        &["run", "tgv-2d", "--set", "re=-100"],
+        USAGE,
+        &["`-100`", "`re`", "[1e-3, 1e6]"],
+    );
+    // 8. A word not among the choices.
+    fails(
+        "bad-ale",
+        &["run", "vortex", "--set", "ale=sideways"],
+        USAGE,
+        &["`sideways`", "`ale`", "one of eulerian, lagrangian"],
+    );
+    // 9. A resume folder that does not exist, and one without checkpoints.
+    fails(
+        "bad-resume",
+        &["run", "vortex", "--resume", "/nonexistent/runs"],
+        USAGE,
+        &["resume directory /nonexistent/runs does not exist"],
+    );
+    let empty = fresh_out("empty-resume");
+    std::fs::create_dir_all(&empty).unwrap();
+    fails(
+        "empty-resume",
+        &["run", "vortex", "--resume", empty.to_str().unwrap()],
+        USAGE,
+        &["holds no checkpoint", "vortex/checkpoints"],
+    );
+    // 10. Output asked of a case without a time loop, and a non-numeric interval.
+    fails(
+        "bad-output-case",
+        &["run", "mls-1d", "--output-every", "1"],
+        USAGE,
+        &[
+            "unknown parameter `output_every`",
+            "mls-1d accepts sigma, degree",
+        ],
+    );
+    fails(
+        "bad-output-every",
+        &["run", "vortex", "--output-every", "often"],
+        USAGE,
+        &["`often`", "`output_every`", "finite number"],
+    );
+    // 11. An integer parameter given a fraction in a case file.
+    let config = temp_file("bad-int", "case.toml", b"n = 32.5\n");
+    fails(
+        "bad-int",
+        &["run", "vortex", "--config", config.to_str().unwrap()],
+        USAGE,
+        &["`n` must be integer in [8, 1024]", "float"],
+    );
+    for tag in ["bad-string", "bad-toml", "bad-int", "empty-resume"] {
+        let _ = std::fs::remove_dir_all(fresh_out(tag));
+    }
+}
+
+#[test]
+fn show_prints_a_case_file_that_reads_back() {
+    let output = verify_raw(&["show", "vortex", "--set", "n=24", "--set", "cfl=0.3"]);
+    assert!(output.status.success(), "{output:?}");
+    let shown = String::from_utf8_lossy(&output.stdout).to_string();
+    for line in [
+        "n = 24",
+        "cfl = 0.3",
+        "sigma = 1.5",
+        "degree = 2",
+        "reconstruction = \"conservative\"",
+        "t_end = 5.0",
+        "# ale = \"eulerian\"",
+        "# not set: both",
+        "# output_every = 1.0",
+    ] {
+        assert!(
+            shown.lines().any(|l| l == line),
+            "`{line}` missing:\n{shown}"
+        );
+    }
+    let file = temp_file("show", "vortex.toml", shown.as_bytes());
+    let again = verify_raw(&["show", "vortex", "--config", file.to_str().unwrap()]);
+    assert!(again.status.success(), "{again:?}");
+    assert_eq!(String::from_utf8_lossy(&again.stdout), shown);
+    // --set wins over the file.
+    let over = verify_raw(&[
+        "show",
+        "vortex",
+        "--config",
+        file.to_str().unwrap(),
+        "--set",
+        "n=40",
+    ]);
+    assert!(String::from_utf8_lossy(&over.stdout)
+        .lines()
+        .any(|l| l == "n = 40"));
+    let tgv = verify_raw(&["show", "tgv-2d"]);
+    let tgv = String::from_utf8_lossy(&tgv.stdout).to_string();
+    for key in [
+        "re = 100.0",
+        "mach = 0.1",
+        "shift = 0.1",
+        "# n = 50",
+        "cfl = 0.4",
+        "# riemann = \"rusanov\"",
+    ] {
+        assert!(tgv.lines().any(|l| l == key), "`{key}` missing:\n{tgv}");
+    }
+    let _ = std::fs::remove_dir_all(fresh_out("show"));
+}
+
+#[test]
+fn output_every_writes_vtu_files_and_a_pvd_index() {
+    let out = fresh_out("vtu");
+    let mut args = vec!["--out", out.to_str().unwrap(), "-q"];
+    args.extend(SMALL_VORTEX);
+    args.extend(["--set", "ale=eulerian", "--output-every", "0.05"]);
+    let output = verify_raw(&args);
+    assert!(output.status.success(), "{output:?}");
+    let vtu = out.join("vortex/vtu");
+    let pvd = std::fs::read_to_string(vtu.join("stationary-eulerian-symmetric-16.pvd"))
+        .expect("pvd index");
+    let files: Vec<&str> = pvd
+        .lines()
+        .filter_map(|l| l.split("file=\"").nth(1)?.split('"').next())
+        .collect();
+    // t = 0, the first steps past 0.05 and 0.1 (the end).
+    assert_eq!(files.len(), 3, "{pvd}");
+    for file in &files {
+        let bytes = std::fs::read(vtu.join(file)).expect("vtu file");
+        assert!(bytes.starts_with(b"<?xml"), "{file}");
+        let text = String::from_utf8_lossy(&bytes);
+        assert!(text.contains("NumberOfPoints=\"256\""), "{file}");
+        assert!(text.contains("Name=\"vorticity\""), "{file}");
+    }
+    assert!(pvd.contains("timestep=\"0e0\""), "{pvd}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The final checkpoint of every run under `out`, by file name.
+fn final_states(out: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let dir = out.join("vortex/checkpoints");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ckpt"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            (name, std::fs::read(p).unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
+    use std::io::{BufRead, BufReader};
+    let straight = fresh_out("straight");
+    let mut args = vec!["--out", straight.to_str().unwrap(), "-q"];
+    args.extend(SMALL_VORTEX);
+    args.extend(["--checkpoint-every", "0.04"]);
+    let output = verify_raw(&args);
+    assert!(output.status.success(), "{output:?}");
+    let expected = final_states(&straight);
+    assert_eq!(expected.len(), 5, "five configurations run");
+
+    // The same run, stopped with SIGINT during its third simulation.
+    let stopped = fresh_out("stopped");
+    let mut args = vec!["--out", stopped.to_str().unwrap(), "-v"];
+    args.extend(SMALL_VORTEX);
+    args.extend(["--checkpoint-every", "0.04"]);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("starting verify");
+    let stdout = child.stdout.take().unwrap();
+    for line in BufReader::new(stdout).lines() {
+        let line = line.unwrap();
+        if line.contains("convected-eulerian-symmetric-16 step 3 ") {
+            let status = std::process::Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .status()
+                .expect("kill");
+            assert!(status.success());
+            break;
+        }
+    }
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let partial = final_states(&stopped);
+    assert!(partial.len() < 5 && !partial.is_empty(), "{partial:?}");
+
+    let mut args = vec!["--out", stopped.to_str().unwrap(), "-q"];
+    args.extend(SMALL_VORTEX);
+    args.extend([
+        "--checkpoint-every",
+        "0.04",
+        "--resume",
+        stopped.to_str().unwrap(),
+    ]);
+    let output = verify_raw(&args);
+    assert!(output.status.success(), "{output:?}");
+    let resumed = final_states(&stopped);
+    assert_eq!(resumed.len(), expected.len());
+    for ((name, a), (other, b)) in expected.iter().zip(&resumed) {
+        assert_eq!(name, other);
+        assert!(a == b, "{name}: the resumed run ends in another state");
+    }
+
+    // A truncated checkpoint is named, and the run exits non-zero.
+    let (name, bytes) = &resumed[0];
+    let path = stopped.join("vortex/checkpoints").join(name);
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let mut args = vec!["--out", stopped.to_str().unwrap(), "-q"];
+    args.extend(SMALL_VORTEX);
+    args.extend([
+        "--checkpoint-every",
+        "0.04",
+        "--resume",
+        stopped.to_str().unwrap(),
+    ]);
+    fails_raw(&args, 1, &[name.as_str(), "truncated"]);
+    // Other parameters than the checkpoint's are refused.
+    let mut args = vec!["--out", straight.to_str().unwrap(), "-q"];
+    args.extend(SMALL_VORTEX);
+    args.extend(["--set", "cfl=0.3", "--resume", straight.to_str().unwrap()]);
+    fails_raw(&args, 1, &["belongs to", "cfl=0.4", "not to this run"]);
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&stopped);
+}

@@ -19,6 +19,7 @@ fn quick_context(tag: &str) -> Context {
         reference_dir: None,
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         overrides: BTreeMap::new(),
+        control: Default::default(),
     }
 }
 

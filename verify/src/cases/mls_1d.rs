@@ -45,21 +45,23 @@ pub(super) fn study_parameters() -> Vec<ParamSpec> {
     vec![
         ParamSpec {
             name: "sigma",
-            help: "run the convergence study at this sigma only (default: both 1.5 and 2.0)",
+            help: "run the convergence study at this sigma only",
             kind: ParamKind::Float {
                 default: 1.5,
                 min: 0.1,
                 max: 4.0,
             },
+            unset: Some("the study runs sigma = 1.5 and 2.0"),
         },
         ParamSpec {
             name: "degree",
-            help: "basis degree of the convergence study (default: both 2 and 3)",
+            help: "basis degree of the convergence study",
             kind: ParamKind::Int {
                 default: 2,
                 min: 1,
                 max: 3,
             },
+            unset: Some("the study runs degrees 2 and 3"),
         },
     ]
 }

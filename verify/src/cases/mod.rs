@@ -2,6 +2,7 @@
 
 use crate::harness::Case;
 
+mod common;
 mod mls_1d;
 mod mls_2d;
 mod mls_accuracy;

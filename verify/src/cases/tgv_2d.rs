@@ -2,16 +2,15 @@
 //! at Re = 100, Eulerian and Lagrangian with particle shifting, with the
 //! faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
 
+use super::common::{self, Scheme};
 use crate::convergence::convergence;
+use crate::drive::{loop_parameters, Driver, Outcome};
 use crate::harness::{
-    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, Plot, Section,
-    Series, Size, Style, Table,
+    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
+    ParamSpec, Plot, Section, Series, Size, Style, Table,
 };
 use sphmls::physics::Viscosity;
-use sphmls::{
-    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
-    Transport,
-};
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, Simulation, Transport};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -30,26 +29,58 @@ const SHIFT: f64 = 0.1;
 /// Interval of the sampled time series.
 const SAMPLE: f64 = 0.02;
 
+/// What the case runs: the size's resolutions and end time, the physical and
+/// scheme settings, and which variants (`None`: all), each overridable.
 struct Plan {
     levels: Vec<usize>,
     t_end: f64,
+    re: f64,
+    mach: f64,
+    cfl: f64,
+    shift: f64,
+    scheme: Scheme,
+    lagrangian: Option<bool>,
+    riemann: Option<RiemannSolver>,
 }
 
-fn plan(size: Size) -> Plan {
+/// Resolutions and end time of a size.
+fn size_plan(size: Size) -> (Vec<usize>, f64) {
     match size {
-        Size::Quick => Plan {
-            levels: vec![20],
-            t_end: 0.2,
-        },
+        Size::Quick => (vec![20], 0.2),
         // t = 1 carries the acceptance checks; t = 2 is run at the paper size.
-        Size::Small => Plan {
-            levels: vec![25, 50],
-            t_end: 1.0,
-        },
-        Size::Paper => Plan {
-            levels: vec![25, 50, 100],
-            t_end: 2.0,
-        },
+        Size::Small => (vec![25, 50], 1.0),
+        Size::Paper => (vec![25, 50, 100], 2.0),
+    }
+}
+
+impl Plan {
+    fn new(ctx: &Context) -> Self {
+        let (levels, t_end) = size_plan(ctx.size);
+        Plan {
+            levels: ctx.int("n").map_or(levels, |n| vec![n as usize]),
+            t_end: ctx.float("t_end").unwrap_or(t_end),
+            re: ctx.float("re").unwrap_or(RE),
+            mach: ctx.float("mach").unwrap_or(MACH),
+            cfl: ctx.float("cfl").unwrap_or(CFL),
+            shift: ctx.float("shift").unwrap_or(SHIFT),
+            scheme: Scheme::new(ctx, SIGMA),
+            lagrangian: ctx.choice("ale").map(|a| a == "lagrangian-shifting"),
+            riemann: ctx.choice("riemann").and_then(RiemannSolver::from_name),
+        }
+    }
+
+    /// Whether the physics and scheme are the defaults the gates were set for.
+    fn is_default(&self) -> bool {
+        self.re == RE
+            && self.mach == MACH
+            && self.cfl == CFL
+            && self.shift == SHIFT
+            && self.scheme.is_default(SIGMA)
+    }
+
+    fn runs(&self, v: &Variant) -> bool {
+        self.lagrangian.is_none_or(|l| l == v.lagrangian)
+            && self.riemann.is_none_or(|r| r == v.riemann)
     }
 }
 
@@ -62,26 +93,26 @@ fn main_level(levels: &[usize]) -> usize {
     }
 }
 
-fn p0() -> f64 {
-    let c0 = U0 / MACH;
+fn p0(mach: f64) -> f64 {
+    let c0 = U0 / mach;
     RHO0 * c0 * c0 / IdealGas::default().gamma
 }
 
-fn initial(x: &[f64; 2]) -> Primitive<2> {
+fn initial(x: &[f64; 2], mach: f64) -> Primitive<2> {
     let (kx, ky) = (2.0 * PI * x[0], 2.0 * PI * x[1]);
     Primitive {
         rho: RHO0,
         u: [U0 * kx.sin() * ky.cos(), -U0 * kx.cos() * ky.sin()],
-        p: p0() + RHO0 * U0 * U0 * ((2.0 * kx).cos() + (2.0 * ky).cos()) / 4.0,
+        p: p0(mach) + RHO0 * U0 * U0 * ((2.0 * kx).cos() + (2.0 * ky).cos()) / 4.0,
     }
 }
 
-/// Exact decay of the maximum speed and of the kinetic energy.
-fn exact_speed(t: f64) -> f64 {
-    (-8.0 * PI * PI * t / RE).exp()
+/// Exact decay of the maximum speed and of the kinetic energy at Reynolds number re.
+fn exact_speed(t: f64, re: f64) -> f64 {
+    (-8.0 * PI * PI * t / re).exp()
 }
-fn exact_energy(t: f64) -> f64 {
-    (-16.0 * PI * PI * t / RE).exp()
+fn exact_energy(t: f64, re: f64) -> f64 {
+    (-16.0 * PI * PI * t / re).exp()
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,11 +172,15 @@ struct Sample {
     min_distance: f64,
 }
 
+/// A |u| map: its time and (x, y, |u|) per particle.
+type Map = (f64, Vec<(f64, f64, f64)>);
+
 struct Run {
     n: usize,
+    re: f64,
     samples: Vec<Sample>,
     /// |u| maps with particle positions at t = 0, 1, 2 (those reached).
-    maps: Vec<(f64, Vec<(f64, f64, f64)>)>,
+    maps: Vec<Map>,
     wall: f64,
     steps: usize,
 }
@@ -154,11 +189,11 @@ impl Run {
     /// Relative error of the normalised kinetic energy at time t (the sample nearest t).
     fn energy_error(&self, t: f64) -> f64 {
         self.at(t)
-            .map_or(f64::NAN, |s| s.energy / exact_energy(s.t) - 1.0)
+            .map_or(f64::NAN, |s| s.energy / exact_energy(s.t, self.re) - 1.0)
     }
     fn speed_error(&self, t: f64) -> f64 {
         self.at(t)
-            .map_or(f64::NAN, |s| s.max_speed / exact_speed(s.t) - 1.0)
+            .map_or(f64::NAN, |s| s.max_speed / exact_speed(s.t, self.re) - 1.0)
     }
     fn at(&self, t: f64) -> Option<&Sample> {
         self.samples.iter().find(|s| (s.t - t).abs() < 1e-9)
@@ -216,25 +251,64 @@ fn speed_map(sim: &Simulation<2>) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-fn run_one(variant: Variant, n: usize, t_end: f64) -> anyhow::Result<Run> {
+/// The samples, the sample counter and the maps of a run, as checkpoint data.
+fn encode(k: usize, samples: &[Sample], maps: &[Map]) -> Vec<f64> {
+    let mut data = vec![k as f64, samples.len() as f64];
+    for s in samples {
+        data.extend([s.t, s.max_speed, s.energy, s.min_distance]);
+    }
+    data.push(maps.len() as f64);
+    for (t, points) in maps {
+        data.extend([*t, points.len() as f64]);
+        data.extend(points.iter().flat_map(|&(x, y, v)| [x, y, v]));
+    }
+    data
+}
+
+/// The inverse of [`encode`]; `None` if the data do not have its layout.
+fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
+    let mut it = data.iter().copied();
+    let mut next = || it.next();
+    let k = next()? as usize;
+    let samples = (0..next()? as usize)
+        .map(|_| {
+            Some(Sample {
+                t: next()?,
+                max_speed: next()?,
+                energy: next()?,
+                min_distance: next()?,
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    let maps = (0..next()? as usize)
+        .map(|_| {
+            let t = next()?;
+            let points = (0..next()? as usize)
+                .map(|_| Some((next()?, next()?, next()?)))
+                .collect::<Option<Vec<_>>>()?;
+            Some((t, points))
+        })
+        .collect::<Option<Vec<_>>>()?;
+    next().is_none().then_some((k, samples, maps))
+}
+
+fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let gas = IdealGas::default();
     let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
-    let cloud = Cloud::lattice(domain, [n, n], SIGMA)?;
+    let cloud = Cloud::lattice(domain, [n, n], plan.scheme.sigma)?;
     let states = cloud
         .x
         .iter()
-        .map(|x| gas.conservative(&initial(x)))
+        .map(|x| gas.conservative(&initial(x, plan.mach)))
         .collect();
-    let viscosity = Viscosity::constant(RHO0 * U0 / RE, PRANDTL)?;
-    let options = SchemeOptions {
-        area: AreaForm::Symmetric,
-        riemann: variant.riemann,
-        viscosity: Some(viscosity),
-        gas,
-        ..SchemeOptions::default()
-    };
+    let viscosity = Viscosity::constant(RHO0 * U0 / plan.re, PRANDTL)?;
+    let mut options = plan.scheme.options(AreaForm::Symmetric);
+    options.riemann = variant.riemann;
+    options.viscosity = Some(viscosity);
     let transport = if variant.lagrangian {
-        Transport::Shifted { coefficient: SHIFT }
+        Transport::Shifted {
+            coefficient: plan.shift,
+        }
     } else {
         Transport::Eulerian
     };
@@ -245,12 +319,30 @@ fn run_one(variant: Variant, n: usize, t_end: f64) -> anyhow::Result<Run> {
     };
     let mut samples = vec![sample(&sim, e0)];
     let mut maps = vec![(0.0, speed_map(&sim))];
-    let clock = Instant::now();
     let mut k = 1;
-    while sim.time < t_end * (1.0 - 1e-12) {
-        let target = (k as f64 * SAMPLE).min(t_end);
-        sim.run_until(target, CFL, |_| {})
-            .map_err(|e| anyhow::anyhow!("tgv-2d {} at {n}²: {e}", variant.label()))?;
+    let stem = format!("{}-{n}", variant.stem());
+    let label = format!(
+        "tgv-2d {stem} re={} mach={} cfl={} shift={} {} t_end={}",
+        plan.re,
+        plan.mach,
+        plan.cfl,
+        plan.shift,
+        plan.scheme.describe(),
+        plan.t_end
+    );
+    let (mut driver, saved) = Driver::start(ctx, "tgv-2d", &stem, label, &mut sim, plan.t_end)?;
+    if let Some(data) = saved {
+        (k, samples, maps) = decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("tgv-2d {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
+    let clock = Instant::now();
+    while sim.time < plan.t_end * (1.0 - 1e-12) {
+        let target = (k as f64 * SAMPLE).min(plan.t_end);
+        let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples, &maps))?;
+        if let Outcome::BlewUp(e) = outcome {
+            anyhow::bail!("tgv-2d {} at {n}²: {e}", variant.label());
+        }
         samples.push(Sample {
             t: target,
             ..sample(&sim, e0)
@@ -260,8 +352,10 @@ fn run_one(variant: Variant, n: usize, t_end: f64) -> anyhow::Result<Run> {
         }
         k += 1;
     }
+    driver.finish(&sim, &encode(k, &samples, &maps))?;
     Ok(Run {
         n,
+        re: plan.re,
         samples,
         maps,
         wall: clock.elapsed().as_secs_f64(),
@@ -283,23 +377,116 @@ impl Case for TaylorGreen2d {
     }
 
     fn describe_size(&self, size: Size) -> String {
-        let p = plan(size);
-        let l: Vec<String> = p.levels.iter().map(|n| format!("{n}²")).collect();
+        let (levels, t_end) = size_plan(size);
+        let l: Vec<String> = levels.iter().map(|n| format!("{n}²")).collect();
         format!(
-            "N = {}, t = 0..{}; Eulerian and Lagrangian+shifting, faithful and low-Mach Rusanov",
+            "N = {}, t = 0..{t_end}; Eulerian and Lagrangian+shifting, faithful and low-Mach Rusanov",
             l.join(", "),
-            p.t_end
         )
     }
 
+    fn parameters(&self) -> Vec<ParamSpec> {
+        let mut p = vec![
+            ParamSpec {
+                name: "n",
+                help: "run only this resolution, particles per axis",
+                kind: ParamKind::Int {
+                    default: 50,
+                    min: 8,
+                    max: 1024,
+                },
+                unset: Some("every resolution of the size"),
+            },
+            common::sigma(SIGMA),
+            common::degree(),
+            common::reconstruction(),
+            ParamSpec {
+                name: "re",
+                help: "Reynolds number rho0 U L / mu",
+                kind: ParamKind::Float {
+                    default: RE,
+                    min: 1e-3,
+                    max: 1e6,
+                },
+                unset: None,
+            },
+            ParamSpec {
+                name: "mach",
+                help: "Mach number U / c0 (sets the background pressure p0)",
+                kind: ParamKind::Float {
+                    default: MACH,
+                    min: 1e-3,
+                    max: 0.9,
+                },
+                unset: None,
+            },
+            ParamSpec {
+                name: "ale",
+                help: "run only the Eulerian or the Lagrangian+shifting variants",
+                kind: ParamKind::Choice {
+                    default: "eulerian",
+                    options: &["eulerian", "lagrangian-shifting"],
+                },
+                unset: Some("both"),
+            },
+            ParamSpec {
+                name: "shift",
+                help: "particle-shifting coefficient C of the Lagrangian variants (DESIGN.md 2.3)",
+                kind: ParamKind::Float {
+                    default: SHIFT,
+                    min: 0.0,
+                    max: 1.0,
+                },
+                unset: None,
+            },
+            ParamSpec {
+                name: "riemann",
+                help: "run only this Riemann solver: faithful Rusanov or the low-Mach correction",
+                kind: ParamKind::Choice {
+                    default: "rusanov",
+                    options: &["rusanov", "rusanov-low-mach"],
+                },
+                unset: Some("both"),
+            },
+            common::cfl(CFL),
+            common::t_end(
+                1.0,
+                Some("the end time of the size (quick 0.2, small 1, paper 2)"),
+            ),
+        ];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        Plan::new(ctx).scheme.check_neighbours()
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let plan = Plan::new(ctx);
+        // Steps are set by the sound speed U / Mach: dt ~ CFL dx Mach / U.
+        // Cost of a particle step in thread-seconds, taken from the vortex
+        // case's inviscid ones plus half for the viscous fluxes: Eulerian
+        // ~1.5e-5, Lagrangian+shifting ~6e-5; two variants of each.
+        let work: f64 = plan
+            .levels
+            .iter()
+            .map(|&n| {
+                let n = n as f64;
+                n * n * plan.t_end * n * (1.0 + plan.mach) / (plan.cfl * plan.mach)
+            })
+            .sum();
+        Some(work * 2.0 * (1.5e-5 + 6e-5) / ctx.threads.max(1) as f64)
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
-        let plan = plan(ctx.size);
+        let plan = Plan::new(ctx);
         let mut runs: Vec<(Variant, Vec<Run>)> = Vec::new();
-        for v in variants() {
+        for v in variants().into_iter().filter(|v| plan.runs(v)) {
             let r = plan
                 .levels
                 .iter()
-                .map(|&n| run_one(v, n, plan.t_end))
+                .map(|&n| run_one(v, n, &plan, ctx))
                 .collect::<anyhow::Result<Vec<_>>>()?;
             runs.push((v, r));
         }
@@ -342,7 +529,9 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         }
     }
     let t_gate = check_times[0];
-    for (v, rs) in runs {
+    // The gates hold for the default physics and scheme, with every variant.
+    let gated = plan.is_default() && plan.lagrangian.is_none() && plan.riemann.is_none();
+    for (v, rs) in runs.iter().filter(|_| gated) {
         let Some(r) = rs.iter().find(|r| r.n == main) else {
             continue;
         };
@@ -378,7 +567,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
             ));
         }
     }
-    if ctx.size == Size::Quick {
+    if ctx.size == Size::Quick && gated {
         // At the quick size the correction must beat the faithful flux.
         for lagrangian in [false, true] {
             let err = |riemann| {
@@ -432,7 +621,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
             columns,
             rows,
         }],
-        figures: history_figures(runs, main),
+        figures: history_figures(runs, main, plan.re),
     };
 
     // Convergence of the kinetic-energy error.
@@ -498,7 +687,8 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
     let maps_section = Section {
         heading: "Velocity magnitude and particle positions (Fig. 12)".into(),
         paragraphs: vec![format!(
-            "Particle shifting coefficient C = {SHIFT} (DESIGN.md 2.3 [choice])."
+            "Particle shifting coefficient C = {} (DESIGN.md 2.3 [choice]).",
+            plan.shift
         )],
         tables: Vec::new(),
         figures: maps,
@@ -507,13 +697,17 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
     CaseReport {
         setup: vec![
             "Domain [0, 1]² periodic; u = U sin 2 pi x cos 2 pi y, v = -U cos 2 pi x sin 2 pi y, p = p0 + rho0 U² (cos 4 pi x + cos 4 pi y)/4, rho = rho0 = 1, U = 1.".into(),
-            format!("Re = rho0 U L / mu = {RE} (L = 1), Mach U/c0 = {MACH} (p0 = {:.3}), Pr = {PRANDTL}, gamma = 1.4.", p0()),
+            format!("Re = rho0 U L / mu = {} (L = 1), Mach U/c0 = {} (p0 = {:.3}), Pr = {PRANDTL}, gamma = 1.4.", plan.re, plan.mach, p0(plan.mach)),
             format!(
-                "Resolutions {}; quadratic basis, sigma = {SIGMA}, symmetric area, conservative reconstruction, SSP-RK3 with CFL = {CFL} and the viscous limit; t = 0..{}.",
+                "Resolutions {}; basis degree {}, sigma = {}, symmetric area, {} reconstruction, SSP-RK3 with CFL = {} and the viscous limit; t = 0..{}.",
                 plan.levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+                plan.scheme.degree,
+                plan.scheme.sigma,
+                plan.scheme.reconstruction.name(),
+                plan.cfl,
                 plan.t_end
             ),
-            format!("Variants: Eulerian (w = 0) and Lagrangian with particle shifting (C = {SHIFT}), each with the faithful Rusanov flux and with the low-Mach correction."),
+            format!("Variants: Eulerian (w = 0) and Lagrangian with particle shifting (C = {}), each with the faithful Rusanov flux and with the low-Mach correction.", plan.shift),
         ],
         choices: vec![
             "The paper writes the domain as [0, 2 pi]² with the decay rates exp(-8 pi² t/Re) and exp(-16 pi² t/Re), which fit the unit square with wavenumber 2 pi: we use [0, 1]² (DESIGN.md 4).".into(),
@@ -533,7 +727,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
 
 /// Fig. 13: max speed and kinetic energy against time with the exact curves,
 /// and the particle-disorder measure of the Lagrangian runs.
-fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize) -> Vec<Figure> {
+fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize, re: f64) -> Vec<Figure> {
     let mut speed = Vec::new();
     let mut energy = Vec::new();
     let mut disorder = Vec::new();
@@ -566,7 +760,7 @@ fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize) -> Vec<Figure> {
             });
         }
     }
-    let exact = |f: fn(f64) -> f64| Series {
+    let exact = |f: &dyn Fn(f64) -> f64| Series {
         label: "exact".into(),
         points: (0..=100)
             .map(|k| k as f64 * t_max / 100.0)
@@ -574,8 +768,8 @@ fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize) -> Vec<Figure> {
             .collect(),
         style: Style::Markers,
     };
-    speed.push(exact(exact_speed));
-    energy.push(exact(exact_energy));
+    speed.push(exact(&|t| exact_speed(t, re)));
+    energy.push(exact(&|t| exact_energy(t, re)));
     let line = |name: &str, title: &str, y: &str, series: Vec<Series>, log_y: bool| {
         Figure {
         name: name.into(),

@@ -1,15 +1,15 @@
 //! Case `vortex` (Section 4.2, Fig. 11): the isentropic vortex, stationary
 //! and convected, Eulerian and Lagrangian, on lattices and a jittered cloud.
 
+use super::common::{self, Scheme};
 use crate::convergence::convergence;
+use crate::drive::{loop_parameters, Driver, Outcome};
 use crate::harness::{
     fmt_num, Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot,
     ParamKind, ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
 };
 use sphmls::diagnostics::{l2_norm, totals};
-use sphmls::{
-    AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, State, Transport,
-};
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, Simulation, State, Transport};
 use std::time::Instant;
 
 /// The isentropic vortex of the paper.
@@ -33,12 +33,16 @@ fn levels(size: Size) -> Vec<usize> {
     }
 }
 
-/// End time and CFL number of every run: the `t_end` and `cfl` overrides or
-/// the defaults.
+/// Settings of every run: the overrides or the defaults. `ale` and `area`
+/// restrict the configurations run (`None`: all of them).
 #[derive(Clone, Copy, Debug)]
 struct Settings {
     t_end: f64,
     cfl: f64,
+    scheme: Scheme,
+    /// `Some(true)`: Lagrangian configurations only; `Some(false)`: Eulerian.
+    lagrangian: Option<bool>,
+    area: Option<AreaForm>,
 }
 
 impl Settings {
@@ -46,13 +50,22 @@ impl Settings {
         Settings {
             t_end: ctx.float("t_end").unwrap_or(T_END),
             cfl: ctx.float("cfl").unwrap_or(CFL),
+            scheme: Scheme::new(ctx, SIGMA),
+            lagrangian: ctx.choice("ale").map(|a| a == "lagrangian"),
+            area: ctx.choice("area").and_then(AreaForm::from_name),
         }
     }
 
-    /// Whether the runs use the default end time and CFL number, for which the
-    /// reference errors of the gates were measured.
+    /// Whether the runs use the default end time, CFL number and scheme, for
+    /// which the reference errors of the gates were measured.
     fn is_default(&self) -> bool {
-        self.t_end == T_END && self.cfl == CFL
+        self.t_end == T_END && self.cfl == CFL && self.scheme.is_default(SIGMA)
+    }
+
+    /// Whether configuration `cfg` is among those to run.
+    fn runs(&self, cfg: &Config) -> bool {
+        self.lagrangian.is_none_or(|l| l == cfg.lagrangian)
+            && self.area.is_none_or(|a| a == cfg.area)
     }
 }
 
@@ -134,21 +147,18 @@ struct RunResult {
 fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Result<RunResult> {
     let gas = IdealGas::default();
     let domain = Domain::periodic([0.0, 0.0], [L, L])?;
+    let sigma = set.scheme.sigma;
     let cloud = if cfg.jittered {
-        Cloud::jittered(domain, [n, n], SIGMA, JITTER, SEED + n as u64)?
+        Cloud::jittered(domain, [n, n], sigma, JITTER, SEED + n as u64)?
     } else {
-        Cloud::lattice(domain, [n, n], SIGMA)?
+        Cloud::lattice(domain, [n, n], sigma)?
     };
     let states: Vec<State<2>> = cloud
         .x
         .iter()
         .map(|x| gas.conservative(&exact(&gas, x, 0.0, cfg.u_inf())))
         .collect();
-    let options = SchemeOptions {
-        area: cfg.area,
-        gas,
-        ..SchemeOptions::default()
-    };
+    let options = set.scheme.options(cfg.area);
     let transport = if cfg.lagrangian {
         Transport::Lagrangian
     } else {
@@ -157,8 +167,17 @@ fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Resul
     let mut sim = Simulation::new(cloud, states, options, transport)?;
     let n_particles = sim.cloud.len();
     let start = totals(&sim.cloud, &sim.states);
+    let stem = format!("{}-{n}", cfg.file_stem());
+    let label = format!(
+        "vortex {stem} {} t_end={} cfl={}",
+        set.scheme.describe(),
+        set.t_end,
+        set.cfl
+    );
+    let (mut driver, _) = Driver::start(ctx, "vortex", &stem, label, &mut sim, set.t_end)?;
     let clock = Instant::now();
-    if let Err(err) = sim.run_until(set.t_end, set.cfl, |_| {}) {
+    let outcome = driver.advance(&mut sim, set.t_end, set.cfl, &Vec::<f64>::new)?;
+    if let Outcome::BlewUp(err) = outcome {
         let path = ctx
             .case_dir("vortex")
             .join(format!("last-good-{}-{n}.csv", cfg.file_stem()));
@@ -178,6 +197,7 @@ fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Resul
             final_density: Vec::new(),
         });
     }
+    driver.finish(&sim, &[])?;
     debug_assert_eq!(n_particles, n * n);
     let wall = clock.elapsed().as_secs_f64();
     let end = totals(&sim.cloud, &sim.states);
@@ -233,35 +253,67 @@ impl Case for Vortex {
     }
 
     fn parameters(&self) -> Vec<ParamSpec> {
-        vec![
+        let mut p = vec![
             ParamSpec {
                 name: "n",
-                help: "run only this resolution, particles per axis (default: every resolution of the size)",
+                help: "run only this resolution, particles per axis",
                 kind: ParamKind::Int {
                     default: 32,
                     min: 8,
                     max: 1024,
                 },
+                unset: Some("every resolution of the size"),
+            },
+            common::sigma(SIGMA),
+            common::degree(),
+            common::reconstruction(),
+            ParamSpec {
+                name: "ale",
+                help: "run only the Eulerian (w = 0) or the Lagrangian (w = u) configurations",
+                kind: ParamKind::Choice {
+                    default: "eulerian",
+                    options: &["eulerian", "lagrangian"],
+                },
+                unset: Some("both"),
             },
             ParamSpec {
-                name: "cfl",
-                help: "CFL number of the time step",
-                kind: ParamKind::Float {
-                    default: CFL,
-                    min: 0.01,
-                    max: 1.0,
+                name: "area",
+                help: "run only this area-vector form (DESIGN.md 2.2b)",
+                kind: ParamKind::Choice {
+                    default: "symmetric",
+                    options: &["symmetric", "strong"],
                 },
+                unset: Some("both"),
             },
-            ParamSpec {
-                name: "t_end",
-                help: "end time of every run",
-                kind: ParamKind::Float {
-                    default: T_END,
-                    min: 1e-9,
-                    max: 1000.0,
-                },
-            },
-        ]
+            common::cfl(CFL),
+            common::t_end(T_END, None),
+        ];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        Settings::new(ctx).scheme.check_neighbours()
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let set = Settings::new(ctx);
+        let levels = ctx
+            .int("n")
+            .map_or_else(|| levels(ctx.size), |n| vec![n as usize]);
+        // Particle steps: N² particles, steps ~ t_end / (CFL dx / (|u| + c)) with
+        // |u| + c ~ 3.2 on dx = 10 / N; six Eulerian and four Lagrangian
+        // configurations. Measured cost of
+        // a particle step, in thread-seconds on the 2-core development machine:
+        // Eulerian ~1e-5, Lagrangian (geometry rebuilt every stage) ~4e-5.
+        let work: f64 = levels
+            .iter()
+            .map(|&n| {
+                let n = n as f64;
+                n * n * set.t_end * 3.2 * n / (set.cfl * L)
+            })
+            .sum();
+        Some(work * (6.0 * 1e-5 + 4.0 * 4e-5) / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
@@ -269,7 +321,7 @@ impl Case for Vortex {
             .int("n")
             .map_or_else(|| levels(ctx.size), |n| vec![n as usize]);
         let set = Settings::new(ctx);
-        let mut configs = Vec::new();
+        let mut configs: Vec<Config> = Vec::new();
         for convected in [false, true] {
             for lagrangian in [false, true] {
                 for area in [AreaForm::Symmetric, AreaForm::Strong] {
@@ -290,6 +342,7 @@ impl Case for Vortex {
                 jittered: true,
             });
         }
+        configs.retain(|cfg| set.runs(cfg));
         let mut results: Vec<(Config, Vec<RunResult>)> = Vec::new();
         for cfg in &configs {
             let runs = levels
@@ -372,8 +425,12 @@ fn build_report(
             .position(|&m| m == n)
             .filter(|_| set.is_default())
     };
+    // A configuration that `ale` or `area` left out has no errors and no gates.
     for convected in [false, true] {
         let e = errors_of(eul(convected));
+        if e.is_empty() {
+            continue;
+        }
         let name = if convected { "convected" } else { "stationary" };
         if ctx.size == Size::Quick {
             // NumPy check of the same scheme at 32²: stationary 1.5e-2, convected 2.5e-2.
@@ -394,7 +451,7 @@ fn build_report(
             ));
         }
     }
-    if let Some(k) = at(64) {
+    if let (Some(k), Some(_)) = (at(64), find(results, eul(true)).first()) {
         gates.push(Gate::new(
             "convected Eulerian L2(rho) at 64²",
             errors_of(eul(true))[k],
@@ -404,7 +461,8 @@ fn build_report(
     let mut skipped = Vec::new();
     if !set.is_default() {
         skipped.push(format!(
-            "the gates on absolute errors are skipped: their bounds hold for t = {} and CFL = {}",
+            "the gates on absolute errors are skipped: their bounds hold for t = {}, CFL = {}, sigma = {SIGMA}, \
+             a quadratic basis and conservative reconstruction",
             fmt_num(T_END),
             fmt_num(CFL)
         ));
@@ -466,6 +524,9 @@ fn build_report(
             area,
             jittered: true,
         });
+        if lattice.is_empty() || jittered.is_empty() {
+            continue;
+        }
         for (k, &n) in levels.iter().enumerate() {
             let ratio = jittered[k] / lattice[k];
             jit_rows.push(vec![
@@ -598,9 +659,12 @@ fn build_report(
             format!("Domain [0, {L}]² periodic; K = {K}, alpha = {ALPHA}, rho_inf = p_inf = 1, gamma = 1.4, centre (5, 5)."),
             "Stationary: u_inf = (0, 0); convected: u_inf = (2, 0), one period by t = 5.".into(),
             format!(
-                "Resolutions {} particles; quadratic basis, sigma = {SIGMA}, cubic-spline weight, conservative \
+                "Resolutions {} particles; basis degree {}, sigma = {}, cubic-spline weight, {} \
                  reconstruction, Rusanov flux, SSP-RK3 with CFL = {}, t = {t}.",
                 levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+                set.scheme.degree,
+                fmt_num(set.scheme.sigma),
+                set.scheme.reconstruction.name(),
                 fmt_num(set.cfl)
             ),
             "Eulerian: w = 0. Lagrangian: w = u, neighbours and MLS operators rebuilt every stage, no shifting.".into(),

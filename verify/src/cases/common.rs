@@ -1,0 +1,164 @@
+//! Parameters shared by the cases that run the scheme, and the check that
+//! sigma leaves enough neighbours for the basis degree.
+
+use anyhow::{anyhow, Result};
+use sphmls::{AreaForm, Cloud, Domain, Geometry, Reconstruction, SchemeOptions, SolverError};
+
+use crate::harness::{Context, ParamKind, ParamSpec};
+
+/// Smoothing length over spacing, eq. (8).
+pub fn sigma(default: f64) -> ParamSpec {
+    ParamSpec {
+        name: "sigma",
+        help: "smoothing length over particle spacing, h = sigma V^(1/D) (eq. 8)",
+        kind: ParamKind::Float {
+            default,
+            min: 0.1,
+            max: 4.0,
+        },
+        unset: None,
+    }
+}
+
+/// MLS basis degree.
+pub fn degree() -> ParamSpec {
+    ParamSpec {
+        name: "degree",
+        help: "MLS basis degree k",
+        kind: ParamKind::Int {
+            default: 2,
+            min: 1,
+            max: 3,
+        },
+        unset: None,
+    }
+}
+
+/// Variables the midpoint reconstruction fits.
+pub fn reconstruction() -> ParamSpec {
+    ParamSpec {
+        name: "reconstruction",
+        help: "variables reconstructed at the midpoints (eq. 16)",
+        kind: ParamKind::Choice {
+            default: "conservative",
+            options: &["conservative", "primitive"],
+        },
+        unset: None,
+    }
+}
+
+/// End time, CFL number.
+pub fn t_end(default: f64, unset: Option<&'static str>) -> ParamSpec {
+    ParamSpec {
+        name: "t_end",
+        help: "end time of every run",
+        kind: ParamKind::Float {
+            default,
+            min: 1e-9,
+            max: 1000.0,
+        },
+        unset,
+    }
+}
+
+/// CFL number of the convective time step.
+pub fn cfl(default: f64) -> ParamSpec {
+    ParamSpec {
+        name: "cfl",
+        help: "CFL number of the time step",
+        kind: ParamKind::Float {
+            default,
+            min: 0.01,
+            max: 1.0,
+        },
+        unset: None,
+    }
+}
+
+/// The scheme settings `sigma`, `degree`, `reconstruction` of `ctx`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scheme {
+    pub sigma: f64,
+    pub degree: usize,
+    pub reconstruction: Reconstruction,
+}
+
+impl Scheme {
+    /// The overrides of `ctx`, or the defaults (`sigma` as given, quadratic
+    /// basis, conservative reconstruction).
+    pub fn new(ctx: &Context, default_sigma: f64) -> Self {
+        Scheme {
+            sigma: ctx.float("sigma").unwrap_or(default_sigma),
+            degree: ctx.int("degree").map_or(2, |k| k as usize),
+            reconstruction: ctx
+                .choice("reconstruction")
+                .and_then(Reconstruction::from_name)
+                .unwrap_or_default(),
+        }
+    }
+
+    /// Whether these are the paper's settings with sigma `default_sigma`.
+    pub fn is_default(&self, default_sigma: f64) -> bool {
+        self.sigma == default_sigma
+            && self.degree == 2
+            && self.reconstruction == Reconstruction::Conservative
+    }
+
+    /// `sigma = .., degree = .., reconstruction = ..`, for labels.
+    pub fn describe(&self) -> String {
+        format!(
+            "sigma={} degree={} reconstruction={}",
+            self.sigma,
+            self.degree,
+            self.reconstruction.name()
+        )
+    }
+
+    /// Scheme options with this degree and reconstruction.
+    pub fn options(&self, area: AreaForm) -> SchemeOptions {
+        SchemeOptions {
+            degree: self.degree,
+            area,
+            reconstruction: self.reconstruction,
+            ..SchemeOptions::default()
+        }
+    }
+
+    /// Refuses a sigma too small for the degree: the MLS operators must be
+    /// buildable on a 2D lattice and on two 32² lattices jittered by a
+    /// quarter of the spacing (as the vortex case's) at this sigma. The error
+    /// names the smallest sigma, in steps of 0.05, that works on all of them.
+    /// A run can still meet a cloud this check did not (particles that moved,
+    /// another seed); the solver then stops it naming the particle.
+    pub fn check_neighbours(&self) -> Result<()> {
+        let builds = |sigma: f64| -> std::result::Result<(), SolverError> {
+            let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
+            for (n, amplitude, seed) in [(10, 0.0, 0), (32, 0.25, 1), (32, 0.25, 2)] {
+                let cloud = Cloud::jittered(domain.clone(), [n, n], sigma, amplitude, seed)?;
+                Geometry::build(&cloud, &self.options(AreaForm::Symmetric))?;
+            }
+            Ok(())
+        };
+        let why = match builds(self.sigma) {
+            Ok(()) => return Ok(()),
+            Err(SolverError::SingularMoments {
+                neighbours,
+                basis_terms,
+                ..
+            }) => format!(
+                "a particle has {neighbours} neighbour(s) with nonzero weight for {basis_terms} basis terms"
+            ),
+            Err(e) => e.to_string(),
+        };
+        let smallest = (2..=80)
+            .map(|k| k as f64 * 0.05)
+            .find(|&s| s > self.sigma && builds(s).is_ok());
+        Err(anyhow!(
+            "`sigma` = {} leaves too few neighbours for a degree-{} basis ({why}); allowed: sigma >= {} for degree {}",
+            self.sigma,
+            self.degree,
+            smallest.map_or("(none up to 4)".to_string(), |s| format!("{s:.2}")),
+            self.degree
+        ))
+    }
+}

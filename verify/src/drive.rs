@@ -1,0 +1,406 @@
+//! The time loop of one simulation of a case, with what the command line
+//! asks around it: ParaView output (`output_every`), checkpoints
+//! (`checkpoint_every`), resuming (`--resume`), a clean stop on Ctrl-C, and
+//! progress (a bar on a terminal, plain lines otherwise, per-step lines with
+//! `-v`).
+//!
+//! Each simulation of a case has a file stem that names it among the case's
+//! runs. Its files go under the case folder: `checkpoints/<stem>.ckpt` and
+//! `vtu/<stem>.pvd` with `vtu/<stem>/<stem>-<k>.vtu`. A run that reached its
+//! end leaves a final checkpoint when checkpoints are on, so a resumed case
+//! loads it instead of running again. Output and checkpoints are written
+//! after the first step that reaches their time: they never change the steps
+//! a run takes, so a resumed run takes the steps of an uninterrupted one.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context as _, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use sphmls::checkpoint::Checkpoint;
+use sphmls::diagnostics::extremes;
+use sphmls::{Simulation, SolverError};
+
+use crate::harness::{Context, ParamKind, ParamSpec, Verbosity};
+
+/// The parameters every case with a time loop accepts.
+pub fn loop_parameters() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec {
+            name: "output_every",
+            help:
+                "simulated time between ParaView (.vtu) outputs of every run, also `--output-every`",
+            kind: ParamKind::Float {
+                default: 1.0,
+                min: 1e-9,
+                max: f64::INFINITY,
+            },
+            unset: Some("no .vtu output"),
+        },
+        ParamSpec {
+            name: "checkpoint_every",
+            help: "simulated time between checkpoints of every run, also `--checkpoint-every`",
+            kind: ParamKind::Float {
+                default: 1.0,
+                min: 1e-9,
+                max: f64::INFINITY,
+            },
+            unset: Some("a checkpoint only when Ctrl-C stops a run"),
+        },
+    ]
+}
+
+/// A run stopped on request (Ctrl-C, SIGTERM) after writing its checkpoint.
+#[derive(Debug)]
+pub struct Interrupted {
+    pub checkpoint: PathBuf,
+    pub time: f64,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "interrupted at t = {:.6e}; state saved in {}",
+            self.time,
+            self.checkpoint.display()
+        )
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// How a call of [`Driver::advance`] ended, short of an error.
+#[derive(Debug)]
+pub enum Outcome {
+    /// The target time was reached.
+    Reached,
+    /// The state left the physical range; the simulation holds the last good
+    /// state, and the last checkpoint on disk is intact.
+    BlewUp(SolverError),
+}
+
+/// Time-loop bookkeeping of one simulation.
+pub struct Driver {
+    stem: String,
+    label: String,
+    t_end: f64,
+    checkpoint: PathBuf,
+    vtu_dir: PathBuf,
+    output_every: Option<f64>,
+    checkpoint_every: Option<f64>,
+    next_output: f64,
+    next_checkpoint: f64,
+    /// `(time, file relative to vtu/)` of every output so far.
+    outputs: Vec<(f64, String)>,
+    verbosity: Verbosity,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    bar: Option<ProgressBar>,
+    clock: Instant,
+    last_line: Instant,
+    first_step: usize,
+    particles: usize,
+}
+
+impl Driver {
+    /// Starts the run `stem` of `case` on `sim` (built as at its start), to
+    /// `t_end`. `label` describes the run and its settings; a checkpoint of
+    /// another label is refused. With `--resume`, a checkpoint of this run is
+    /// loaded into `sim` and its extra data returned.
+    pub fn start<const D: usize>(
+        ctx: &Context,
+        case: &str,
+        stem: &str,
+        label: String,
+        sim: &mut Simulation<D>,
+        t_end: f64,
+    ) -> Result<(Self, Option<Vec<f64>>)> {
+        let dir = ctx.case_dir(case);
+        let output_every = ctx.float("output_every");
+        let checkpoint_every = ctx.float("checkpoint_every");
+        let checkpoint = dir.join("checkpoints").join(format!("{stem}.ckpt"));
+        let mut driver = Driver {
+            stem: stem.to_string(),
+            label,
+            t_end,
+            checkpoint,
+            vtu_dir: dir.join("vtu"),
+            output_every,
+            checkpoint_every,
+            next_output: 0.0,
+            next_checkpoint: checkpoint_every.unwrap_or(f64::INFINITY),
+            outputs: Vec::new(),
+            verbosity: ctx.control.verbosity,
+            stop: ctx.control.stop.clone(),
+            bar: None,
+            clock: Instant::now(),
+            last_line: Instant::now(),
+            first_step: 0,
+            particles: sim.cloud.len(),
+        };
+        let mut extra = None;
+        if let Some(root) = &ctx.control.resume_from {
+            let path = root
+                .join(case)
+                .join("checkpoints")
+                .join(format!("{stem}.ckpt"));
+            if path.exists() {
+                let saved = Checkpoint::<D>::read(&path)?;
+                if saved.label != driver.label {
+                    bail!(
+                        "checkpoint {} belongs to `{}`, not to this run `{}`: resume with the \
+                         parameters it was written with, or run without --resume",
+                        path.display(),
+                        saved.label,
+                        driver.label
+                    );
+                }
+                let data = saved.extra.clone();
+                saved.restore_into(sim, &path)?;
+                extra = Some(driver.take_own_data(&data, &path)?);
+            }
+        }
+        driver.first_step = sim.steps;
+        driver.begin(sim);
+        if driver.output_every.is_some() && sim.time >= driver.next_output {
+            driver.output(sim)?;
+        }
+        Ok((driver, extra))
+    }
+
+    /// The driver's part of a checkpoint's extra data: next output and
+    /// checkpoint times, then the output times; returns the case's part.
+    fn own_data(&self) -> Vec<f64> {
+        let mut data = vec![
+            self.next_output,
+            self.next_checkpoint,
+            self.outputs.len() as f64,
+        ];
+        data.extend(self.outputs.iter().map(|(t, _)| *t));
+        data
+    }
+
+    fn take_own_data(&mut self, data: &[f64], path: &Path) -> Result<Vec<f64>> {
+        let bad = || {
+            anyhow::anyhow!(
+                "checkpoint {} lacks the run's output record",
+                path.display()
+            )
+        };
+        let [next_output, next_checkpoint, count] = data.get(..3).ok_or_else(bad)? else {
+            return Err(bad());
+        };
+        let count = *count as usize;
+        let times = data.get(3..3 + count).ok_or_else(bad)?;
+        self.outputs = times
+            .iter()
+            .enumerate()
+            .map(|(k, t)| (*t, self.vtu_name(k)))
+            .collect();
+        if self.output_every.is_some() {
+            self.next_output = *next_output;
+        }
+        if self.checkpoint_every.is_some() {
+            self.next_checkpoint = *next_checkpoint;
+        }
+        Ok(data[3 + count..].to_vec())
+    }
+
+    fn vtu_name(&self, k: usize) -> String {
+        format!("{0}/{0}-{k:05}.vtu", self.stem)
+    }
+
+    fn begin<const D: usize>(&mut self, sim: &Simulation<D>) {
+        let what = format!(
+            "{} ({} particles) from t = {} to {}",
+            self.stem,
+            self.particles,
+            short(sim.time),
+            short(self.t_end)
+        );
+        match self.verbosity {
+            Verbosity::Quiet => {}
+            Verbosity::Normal if std::io::stderr().is_terminal() => {
+                let style = ProgressStyle::with_template(
+                    "{prefix} [{bar:25}] {msg} [{elapsed_precise}, left {eta}]",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> ");
+                let bar = ProgressBar::new(1000).with_style(style);
+                bar.set_prefix(self.stem.clone());
+                self.bar = Some(bar);
+            }
+            _ => println!("      run {what}"),
+        }
+    }
+
+    /// Particle steps per second since the start of this process's part.
+    fn rate(&self, steps: usize) -> f64 {
+        let wall = self.clock.elapsed().as_secs_f64().max(1e-9);
+        (self.particles * (steps - self.first_step)) as f64 / wall
+    }
+
+    fn progress<const D: usize>(&mut self, sim: &Simulation<D>, dt: f64) {
+        let status = format!(
+            "t = {} / {}, step {}, {:.2e} particle-steps/s",
+            short(sim.time),
+            short(self.t_end),
+            sim.steps,
+            self.rate(sim.steps)
+        );
+        match (&self.bar, self.verbosity) {
+            (_, Verbosity::Quiet) => {}
+            (_, Verbosity::Verbose) => {
+                let e = extremes(&sim.options.gas, &sim.states);
+                println!(
+                    "      {} step {} t = {:.6e} dt = {dt:.3e} min rho = {:.4e} min p = {:.4e} max Mach = {:.3}",
+                    self.stem, sim.steps, sim.time, e.min_density, e.min_pressure, e.max_mach
+                );
+            }
+            (Some(bar), _) => {
+                bar.set_position((1000.0 * sim.time / self.t_end).min(1000.0) as u64);
+                bar.set_message(status);
+            }
+            (None, _) => {
+                if self.last_line.elapsed() > Duration::from_secs(30) {
+                    self.last_line = Instant::now();
+                    println!("      {}: {status}", self.stem);
+                }
+            }
+        }
+    }
+
+    /// Writes the next `.vtu` file and the `.pvd` index.
+    fn output<const D: usize>(&mut self, sim: &Simulation<D>) -> Result<()> {
+        let Some(every) = self.output_every else {
+            return Ok(());
+        };
+        let name = self.vtu_name(self.outputs.len());
+        let path = self.vtu_dir.join(&name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        sphmls::vtu::write_vtu(&path, sim)
+            .with_context(|| format!("writing {}", path.display()))?;
+        self.outputs.push((sim.time, name));
+        self.next_output = ((sim.time / every).floor() + 1.0) * every;
+        let pvd = self.vtu_dir.join(format!("{}.pvd", self.stem));
+        sphmls::vtu::write_pvd(&pvd, &self.outputs)
+            .with_context(|| format!("writing {}", pvd.display()))
+    }
+
+    /// Writes the checkpoint of the run now, with the case's `extra` data.
+    fn save<const D: usize>(&mut self, sim: &Simulation<D>, extra: &[f64]) -> Result<()> {
+        if let Some(every) = self.checkpoint_every {
+            self.next_checkpoint = ((sim.time / every).floor() + 1.0) * every;
+        }
+        let mut data = self.own_data();
+        data.extend_from_slice(extra);
+        if let Some(parent) = self.checkpoint.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("creating {}", parent.display()))?;
+        }
+        Checkpoint::of(sim, self.label.clone(), data).write(&self.checkpoint)?;
+        Ok(())
+    }
+
+    /// Advances `sim` to `target` (at most the run's end) with CFL number
+    /// `cfl`, writing output and checkpoints when due; `extra` gives the
+    /// case's data to save with a checkpoint. On Ctrl-C the run saves a
+    /// checkpoint and returns an [`Interrupted`] error.
+    pub fn advance<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        target: f64,
+        cfl: f64,
+        extra: &dyn Fn() -> Vec<f64>,
+    ) -> Result<Outcome> {
+        let mut failed: Option<anyhow::Error> = None;
+        let mut last_time = sim.time;
+        let stopped = |driver: &Self| driver.stop.load(Ordering::SeqCst);
+        let result = if stopped(self) {
+            Ok(false)
+        } else {
+            sim.advance_until(target, cfl, |sim| {
+                let dt = sim.time - last_time;
+                last_time = sim.time;
+                self.progress(sim, dt);
+                let mut io = Ok(());
+                if self.output_every.is_some() && sim.time >= self.next_output {
+                    io = self.output(sim);
+                }
+                if io.is_ok() && sim.time >= self.next_checkpoint {
+                    io = self.save(sim, &extra());
+                }
+                if let Err(e) = io {
+                    failed = Some(e);
+                    return std::ops::ControlFlow::Break(());
+                }
+                if stopped(self) {
+                    std::ops::ControlFlow::Break(())
+                } else {
+                    std::ops::ControlFlow::Continue(())
+                }
+            })
+        };
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        match result {
+            Ok(true) => Ok(Outcome::Reached),
+            Ok(false) => {
+                self.save(sim, &extra())?;
+                if let Some(bar) = &self.bar {
+                    bar.abandon();
+                }
+                Err(Interrupted {
+                    checkpoint: self.checkpoint.clone(),
+                    time: sim.time,
+                }
+                .into())
+            }
+            Err(e) => {
+                match (self.bar.take(), self.verbosity) {
+                    (Some(bar), _) => bar.abandon_with_message(format!("stopped: {e}")),
+                    (None, Verbosity::Quiet) => {}
+                    (None, _) => println!("      stopped {}: {e}", self.stem),
+                }
+                Ok(Outcome::BlewUp(e))
+            }
+        }
+    }
+
+    /// Ends a run that reached its end: the last output, a final checkpoint
+    /// (when checkpoints are on) that a resumed case loads instead of running
+    /// again, and the closing progress line.
+    pub fn finish<const D: usize>(mut self, sim: &Simulation<D>, extra: &[f64]) -> Result<()> {
+        if self.output_every.is_some() && self.outputs.last().map(|o| o.0) != Some(sim.time) {
+            self.output(sim)?;
+        }
+        if self.checkpoint_every.is_some() {
+            self.save(sim, extra)?;
+        }
+        let line = format!(
+            "{}: t = {} after {} steps, {:.2e} particle-steps/s",
+            self.stem,
+            short(sim.time),
+            sim.steps,
+            self.rate(sim.steps)
+        );
+        match (&self.bar, self.verbosity) {
+            (Some(bar), _) => bar.finish_and_clear(),
+            (None, Verbosity::Quiet) => {}
+            (None, _) => println!("      done {line}"),
+        }
+        Ok(())
+    }
+}
+
+/// A time in a few significant digits.
+fn short(t: f64) -> String {
+    let s = format!("{t:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
