@@ -456,13 +456,13 @@ fn output_every_writes_vtu_files_and_a_pvd_index() {
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
     let vtu = out.join("vortex/vtu");
-    let pvd = std::fs::read_to_string(vtu.join("stationary-eulerian-symmetric-16.pvd"))
+    let pvd = std::fs::read_to_string(vtu.join("convected-eulerian-symmetric-16.pvd"))
         .expect("pvd index");
     let files: Vec<&str> = pvd
         .lines()
         .filter_map(|l| l.split("file=\"").nth(1)?.split('"').next())
         .collect();
-    // t = 0, the first steps past 0.05 and 0.1 (the end).
+    // t = 0, the first step past 0.05 and t = 0.1, the end (dt is about 0.067).
     assert_eq!(files.len(), 3, "{pvd}");
     for file in &files {
         let bytes = std::fs::read(vtu.join(file)).expect("vtu file");
