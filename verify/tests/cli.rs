@@ -65,9 +65,12 @@ fn list_shows_every_case_and_its_parameters() {
         "parameters (--set NAME=VALUE):",
         "sigma   float in [0.1, 4], default 1.5: run the convergence study at this sigma only",
         "degree  integer in [1, 3], default 2: basis degree of the convergence study",
-        "n      integer in [8, 1024]",
-        "cfl    float in [0.01, 1], default 0.4",
-        "t_end  float in [1e-9, 1000], default 5",
+        "n                 integer in [8, 1024]",
+        "cfl               float in [0.01, 1], default 0.4",
+        "t_end             float in [1e-9, 1000], default 5",
+        "ale               one of eulerian, lagrangian, default eulerian",
+        "re                float in [0.001, 1e6], default 100: Reynolds number",
+        "output_every      float in [1e-9, inf), default 1",
     ] {
         assert!(stdout.contains(text), "`{text}` missing:\n{stdout}");
     }
@@ -231,7 +234,7 @@ fn sigma_too_small_fails_in_the_solver() {
 
 /// A file in a fresh temporary folder, with `text` in it.
 fn temp_file(tag: &str, name: &str, text: &[u8]) -> PathBuf {
-    let dir = fresh_out(tag);
+    let dir = fresh_out(&format!("{tag}-file"));
     std::fs::create_dir_all(&dir).expect("temp folder");
     let path = dir.join(name);
     std::fs::write(&path, text).expect("writing a temp file");
@@ -267,8 +270,8 @@ fn fails_raw(args: &[&str], code: i32, expected: &[&str]) -> String {
     lines[0].to_string()
 }
 
-/// A quick vortex run: one lattice configuration per motion at 16² to t = 0.1.
-const SMALL_VORTEX: [&str; 12] = [
+/// A small vortex run: the symmetric-area configurations at 16², five runs.
+const SMALL_VORTEX: [&str; 10] = [
     "--size",
     "quick",
     "--threads",
@@ -277,8 +280,6 @@ const SMALL_VORTEX: [&str; 12] = [
     "vortex",
     "--set",
     "n=16",
-    "--set",
-    "t_end=0.1",
     "--set",
     "area=symmetric",
 ];
@@ -342,7 +343,7 @@ fn ten_bad_inputs_each_get_one_clear_line() {
         "bad-re",
         &["run", "tgv-2d", "--set", "re=-100"],
         USAGE,
-        &["`-100`", "`re`", "[1e-3, 1e6]"],
+        &["`-100`", "`re`", "[0.001, 1e6]"],
     );
     // 8. A word not among the choices.
     fails(
@@ -358,7 +359,7 @@ fn ten_bad_inputs_each_get_one_clear_line() {
         USAGE,
         &["resume directory /nonexistent/runs does not exist"],
     );
-    let empty = fresh_out("empty-resume");
+    let empty = fresh_out("empty-resume-dir");
     std::fs::create_dir_all(&empty).unwrap();
     fails(
         "empty-resume",
@@ -390,7 +391,12 @@ fn ten_bad_inputs_each_get_one_clear_line() {
         USAGE,
         &["`n` must be integer in [8, 1024]", "float"],
     );
-    for tag in ["bad-string", "bad-toml", "bad-int", "empty-resume"] {
+    for tag in [
+        "bad-string-file",
+        "bad-toml-file",
+        "bad-int-file",
+        "empty-resume-dir",
+    ] {
         let _ = std::fs::remove_dir_all(fresh_out(tag));
     }
 }
@@ -444,7 +450,7 @@ fn show_prints_a_case_file_that_reads_back() {
     ] {
         assert!(tgv.lines().any(|l| l == key), "`{key}` missing:\n{tgv}");
     }
-    let _ = std::fs::remove_dir_all(fresh_out("show"));
+    let _ = std::fs::remove_dir_all(fresh_out("show-file"));
 }
 
 #[test]
@@ -452,7 +458,14 @@ fn output_every_writes_vtu_files_and_a_pvd_index() {
     let out = fresh_out("vtu");
     let mut args = vec!["--out", out.to_str().unwrap(), "-q"];
     args.extend(SMALL_VORTEX);
-    args.extend(["--set", "ale=eulerian", "--output-every", "0.05"]);
+    args.extend([
+        "--set",
+        "t_end=0.1",
+        "--set",
+        "ale=eulerian",
+        "--output-every",
+        "0.05",
+    ]);
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
     let vtu = out.join("vortex/vtu");
@@ -499,7 +512,7 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     let straight = fresh_out("straight");
     let mut args = vec!["--out", straight.to_str().unwrap(), "-q"];
     args.extend(SMALL_VORTEX);
-    args.extend(["--checkpoint-every", "0.04"]);
+    args.extend(["--set", "t_end=1", "--checkpoint-every", "0.04"]);
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
     let expected = final_states(&straight);
@@ -509,25 +522,28 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     let stopped = fresh_out("stopped");
     let mut args = vec!["--out", stopped.to_str().unwrap(), "-v"];
     args.extend(SMALL_VORTEX);
-    args.extend(["--checkpoint-every", "0.04"]);
+    args.extend(["--set", "t_end=1", "--checkpoint-every", "0.04"]);
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
         .args(&args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("starting verify");
+    // Read to the end: a closed pipe would fail the child's printing.
     let stdout = child.stdout.take().unwrap();
+    let mut sent = false;
     for line in BufReader::new(stdout).lines() {
         let line = line.unwrap();
-        if line.contains("convected-eulerian-symmetric-16 step 3 ") {
+        if !sent && line.contains("convected-eulerian-symmetric-16 step 2 ") {
             let status = std::process::Command::new("kill")
                 .args(["-INT", &child.id().to_string()])
                 .status()
                 .expect("kill");
             assert!(status.success());
-            break;
+            sent = true;
         }
     }
+    assert!(sent, "the run never reached the step to interrupt");
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
@@ -538,12 +554,8 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
 
     let mut args = vec!["--out", stopped.to_str().unwrap(), "-q"];
     args.extend(SMALL_VORTEX);
-    args.extend([
-        "--checkpoint-every",
-        "0.04",
-        "--resume",
-        stopped.to_str().unwrap(),
-    ]);
+    args.extend(["--set", "t_end=1", "--checkpoint-every", "0.04"]);
+    args.extend(["--resume", stopped.to_str().unwrap()]);
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
     let resumed = final_states(&stopped);
@@ -559,17 +571,14 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let mut args = vec!["--out", stopped.to_str().unwrap(), "-q"];
     args.extend(SMALL_VORTEX);
-    args.extend([
-        "--checkpoint-every",
-        "0.04",
-        "--resume",
-        stopped.to_str().unwrap(),
-    ]);
+    args.extend(["--set", "t_end=1", "--checkpoint-every", "0.04"]);
+    args.extend(["--resume", stopped.to_str().unwrap()]);
     fails_raw(&args, 1, &[name.as_str(), "truncated"]);
     // Other parameters than the checkpoint's are refused.
     let mut args = vec!["--out", straight.to_str().unwrap(), "-q"];
     args.extend(SMALL_VORTEX);
-    args.extend(["--set", "cfl=0.3", "--resume", straight.to_str().unwrap()]);
+    args.extend(["--set", "t_end=1", "--set", "cfl=0.3"]);
+    args.extend(["--resume", straight.to_str().unwrap()]);
     fails_raw(&args, 1, &["belongs to", "cfl=0.4", "not to this run"]);
     let _ = std::fs::remove_dir_all(&straight);
     let _ = std::fs::remove_dir_all(&stopped);

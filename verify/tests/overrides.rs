@@ -98,3 +98,63 @@ fn vortex_runs_one_resolution_to_the_given_time() {
     );
     assert!(text.contains("Every run reached t = 0.25"), "{text}");
 }
+
+#[test]
+fn vortex_runs_only_the_chosen_motion_area_and_scheme() {
+    let report = run_with(
+        "vortex",
+        &[
+            ("n", "16"),
+            ("t_end", "0.1"),
+            ("ale", "eulerian"),
+            ("area", "strong"),
+            ("degree", "3"),
+            ("sigma", "2"),
+            ("reconstruction", "primitive"),
+        ],
+    );
+    let errors = table(&report, "errors").expect("errors table");
+    let labels: Vec<&Cell> = errors.rows.iter().map(|r| &r[0]).collect();
+    assert_eq!(
+        labels,
+        [
+            &Cell::Text("stationary Eulerian strong".into()),
+            &Cell::Text("convected Eulerian strong".into()),
+            &Cell::Text("stationary Eulerian strong jittered".into()),
+        ]
+    );
+    let setup = report.setup.join("\n");
+    assert!(
+        setup.contains("basis degree 3, sigma = 2,") && setup.contains("primitive reconstruction"),
+        "{setup}"
+    );
+    assert!(report.gates.is_empty(), "{:?}", report.gates);
+}
+
+#[test]
+fn tgv_runs_one_variant_with_the_given_physics() {
+    let report = run_with(
+        "tgv-2d",
+        &[
+            ("n", "12"),
+            ("t_end", "0.04"),
+            ("re", "50"),
+            ("mach", "0.2"),
+            ("ale", "eulerian"),
+            ("riemann", "rusanov-low-mach"),
+        ],
+    );
+    let errors = table(&report, "errors").expect("errors table");
+    assert_eq!(errors.rows.len(), 1, "{:?}", errors.rows);
+    assert_eq!(
+        errors.rows[0][0],
+        Cell::Text("Eulerian low-Mach Rusanov".into())
+    );
+    assert_eq!(errors.rows[0][1], Cell::Int(12));
+    let setup = report.setup.join("\n");
+    assert!(
+        setup.contains("Re = rho0 U L / mu = 50 ") && setup.contains("Mach U/c0 = 0.2 "),
+        "{setup}"
+    );
+    assert!(report.gates.is_empty(), "{:?}", report.gates);
+}
