@@ -6,9 +6,12 @@
 //! every table and figure as CSV, and turns failed gates into a non-zero exit.
 //!
 //! A case may also declare typed parameters ([`ParamSpec`]) that the command
-//! line overrides with `--set NAME=VALUE`; the runner validates every override
-//! before any case runs, and the case reads them through [`Context::float`],
-//! [`Context::int`] and [`Context::choice`].
+//! line overrides with `--set NAME=VALUE` or a TOML case file (`--config`,
+//! see [`crate::config`]); the runner validates every override before any
+//! case runs, [`Case::validate`] checks their combination, and the case reads
+//! them through [`Context::float`], [`Context::int`] and [`Context::choice`].
+//! Cases with a time loop run each simulation through [`crate::drive`], which
+//! adds output, checkpoints, resume and progress.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -44,8 +47,8 @@ pub struct Context {
     pub reference_dir: Option<PathBuf>,
     /// Number of worker threads of the rayon pool the case runs in.
     pub threads: usize,
-    /// Parameter values given on the command line (`--set NAME=VALUE`), as
-    /// text. Every entry has been checked against the [`ParamSpec`] of each
+    /// Parameter values given on the command line (`--set NAME=VALUE`,
+    /// `--config FILE`, `--output-every`, `--checkpoint-every`), as text. Every entry has been checked against the [`ParamSpec`] of each
     /// case that declares the name; a case ignores names it does not declare.
     pub overrides: BTreeMap<String, String>,
     /// Progress, resume and interruption of the time loops (see [`crate::drive`]).
