@@ -12,6 +12,7 @@
 
 pub mod ale;
 pub mod boundary;
+pub mod checkpoint;
 pub mod cloud;
 pub mod diagnostics;
 pub mod error;
@@ -23,6 +24,7 @@ pub mod physics;
 pub mod scheme;
 pub mod time;
 pub mod turbulence;
+pub mod vtu;
 
 pub use ale::Transport;
 pub use boundary::{Boundary, Segment, Wall, WallKind};

@@ -2,6 +2,7 @@
 
 use crate::harness::Case;
 
+mod common;
 mod history;
 mod hit;
 mod mls_1d;
