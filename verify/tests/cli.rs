@@ -443,7 +443,7 @@ fn show_prints_a_case_file_that_reads_back() {
     for key in [
         "re = 100.0",
         "mach = 0.1",
-        "shift = 0.1",
+        "shift = 0.2",
         "# n = 50",
         "cfl = 0.4",
         "# riemann = \"rusanov\"",

@@ -23,18 +23,31 @@ fn quick_context(tag: &str) -> Context {
     }
 }
 
-/// Runs case `name` at quick size and asserts no gate failed and no error.
-fn assert_quick_gates_pass(name: &str) {
+/// Runs case `name` at quick size, asserts no gate failed and no error, and
+/// returns the names of the files the case wrote.
+fn assert_quick_gates_pass(name: &str) -> Vec<String> {
     let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
     let ctx = quick_context(name);
     let summary = run_cases(&[case.as_ref()], &ctx).expect("writing the reports");
-    let gates = std::fs::read_to_string(ctx.case_dir(name).join("summary.csv"))
+    let dir = ctx.case_dir(name);
+    let gates = std::fs::read_to_string(dir.join("summary.csv"))
         .unwrap_or_else(|e| format!("(no summary.csv: {e})"));
     println!("{gates}");
     assert!(summary.errors.is_empty(), "{name}: {:?}", summary.errors);
     assert_eq!(summary.failed_gates, 0, "{name}: gates failed:\n{gates}");
     assert!(summary.passed_gates > 0, "{name} has no gates");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("the case folder")
+        .map(|e| {
+            e.expect("a folder entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    files.sort();
     let _ = std::fs::remove_dir_all(&ctx.out_dir);
+    files
 }
 
 #[test]
@@ -55,4 +68,30 @@ fn vortex_quick_gates_pass() {
 #[test]
 fn walls_quick_gates_pass() {
     assert_quick_gates_pass("walls");
+}
+
+#[test]
+fn tgv_3d_quick_gates_pass() {
+    let files = assert_quick_gates_pass("tgv-3d");
+    for stem in [
+        "timeseries-inviscid-rusanov-16.csv",
+        "timeseries-re1600-rusanov-low-mach-16.csv",
+        "peak-dissipation.csv",
+        "fig23-dissipation-re1600.png",
+    ] {
+        assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
+    }
+}
+
+#[test]
+fn hit_quick_gates_pass() {
+    let files = assert_quick_gates_pass("hit");
+    for stem in [
+        "timeseries-rusanov-16.csv",
+        "timeseries-rusanov-low-mach-16.csv",
+        "initial-conditions.csv",
+        "fig20-spectrum.png",
+    ] {
+        assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
+    }
 }

@@ -325,6 +325,7 @@ impl Case for Hit {
                     min: 8,
                     max: 128,
                 },
+                unset: Some("every resolution of the size"),
             },
             ParamSpec {
                 name: "t_end",
@@ -334,6 +335,7 @@ impl Case for Hit {
                     min: 1e-3,
                     max: 10.0,
                 },
+                unset: Some("the size's end time (quick: a few steps, small 1, paper 4)"),
             },
             ParamSpec {
                 name: "seed",
@@ -343,6 +345,7 @@ impl Case for Hit {
                     min: 0,
                     max: i64::MAX,
                 },
+                unset: None,
             },
             ParamSpec {
                 name: "riemann",
@@ -351,6 +354,7 @@ impl Case for Hit {
                     default: "both",
                     options: &["both", "rusanov", "rusanov-low-mach"],
                 },
+                unset: None,
             },
         ]
     }

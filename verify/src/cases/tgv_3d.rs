@@ -351,6 +351,7 @@ impl Case for TaylorGreen3d {
                     min: 8,
                     max: 128,
                 },
+                unset: Some("every resolution of the size"),
             },
             ParamSpec {
                 name: "t_end",
@@ -360,6 +361,7 @@ impl Case for TaylorGreen3d {
                     min: 1e-3,
                     max: 20.0,
                 },
+                unset: Some("the size's end time (quick 0.1, small and paper 10)"),
             },
             ParamSpec {
                 name: "cfl",
@@ -369,6 +371,7 @@ impl Case for TaylorGreen3d {
                     min: 0.01,
                     max: 1.0,
                 },
+                unset: None,
             },
             ParamSpec {
                 name: "riemann",
@@ -377,6 +380,7 @@ impl Case for TaylorGreen3d {
                     default: "both",
                     options: &["both", "rusanov", "rusanov-low-mach"],
                 },
+                unset: None,
             },
         ]
     }
