@@ -37,9 +37,13 @@ pub enum CheckpointError {
     /// Not a checkpoint, another version or dimension, truncated or damaged.
     #[error("checkpoint {} is unusable: {reason}", path.display())]
     Corrupt { path: PathBuf, reason: String },
-    /// Readable, but its state does not fit the simulation it should resume.
+    /// Readable, but its state does not fit the simulation it should resume
+    /// (boxed: a `SolverError` carries a particle's state and position).
     #[error("checkpoint {} does not fit this run: {source}", path.display())]
-    Mismatch { path: PathBuf, source: SolverError },
+    Mismatch {
+        path: PathBuf,
+        source: Box<SolverError>,
+    },
 }
 
 /// A saved simulation state.
@@ -221,7 +225,7 @@ impl<const D: usize> Checkpoint<D> {
         sim.restore(self.cloud, self.states, self.time, self.steps)
             .map_err(|source| CheckpointError::Mismatch {
                 path: path.to_path_buf(),
-                source,
+                source: Box::new(source),
             })
     }
 }
