@@ -2,7 +2,9 @@
 //! sigma leaves enough neighbours for the basis degree.
 
 use anyhow::{anyhow, Result};
-use sphmls::{AreaForm, Cloud, Domain, Geometry, Reconstruction, SchemeOptions, SolverError};
+use sphmls::{
+    AreaForm, Cloud, Domain, Geometry, Reconstruction, RiemannSolver, SchemeOptions, SolverError,
+};
 
 use crate::harness::{Context, ParamKind, ParamSpec};
 
@@ -73,6 +75,38 @@ pub fn cfl(default: f64) -> ParamSpec {
         },
         unset: None,
     }
+}
+
+/// Particles per axis of a single run; unset, the size's resolutions.
+pub fn resolution(default: i64, max: i64, help: &'static str) -> ParamSpec {
+    ParamSpec {
+        name: "n",
+        help,
+        kind: ParamKind::Int {
+            default,
+            min: 8,
+            max,
+        },
+        unset: Some("every resolution of the size"),
+    }
+}
+
+/// One Riemann solver only; unset, both (DESIGN.md 2.2a).
+pub fn riemann() -> ParamSpec {
+    ParamSpec {
+        name: "riemann",
+        help: "run only this Riemann solver: faithful Rusanov or the low-Mach correction",
+        kind: ParamKind::Choice {
+            default: "rusanov",
+            options: &["rusanov", "rusanov-low-mach"],
+        },
+        unset: Some("both"),
+    }
+}
+
+/// The Riemann solver `--set riemann=...` picks, if any.
+pub fn riemann_override(ctx: &Context) -> Option<RiemannSolver> {
+    ctx.choice("riemann").and_then(RiemannSolver::from_name)
 }
 
 /// The scheme settings `sigma`, `degree`, `reconstruction` of `ctx`.

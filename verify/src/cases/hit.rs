@@ -5,6 +5,7 @@
 //! the density and temperature fluctuations of eq. (31), and the viscosity
 //! that gives Re_lambda0 = 2157 (eq. 28); faithful Rusanov and low-Mach flux.
 
+use super::common;
 use super::history::{self, Sample};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind, ParamSpec, Plot,
@@ -112,10 +113,8 @@ fn plan_for(ctx: &Context) -> Plan {
     if let Some(s) = ctx.int("seed") {
         p.seed = s as u64;
     }
-    match ctx.choice("riemann") {
-        Some("rusanov") => p.riemann = vec![RiemannSolver::Rusanov],
-        Some("rusanov-low-mach") => p.riemann = vec![RiemannSolver::RusanovLowMach],
-        _ => {}
+    if let Some(riemann) = common::riemann_override(ctx) {
+        p.riemann = vec![riemann];
     }
     p
 }
@@ -317,16 +316,11 @@ impl Case for Hit {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         vec![
-            ParamSpec {
-                name: "n",
-                help: "run only this resolution, particles per axis (64 is the opt-in paper level)",
-                kind: ParamKind::Int {
-                    default: 16,
-                    min: 8,
-                    max: 128,
-                },
-                unset: Some("every resolution of the size"),
-            },
+            common::resolution(
+                16,
+                128,
+                "run only this resolution, particles per axis (64 is the opt-in paper level)",
+            ),
             ParamSpec {
                 name: "t_end",
                 help: "end time in eddy turnovers t/tau",
@@ -347,15 +341,7 @@ impl Case for Hit {
                 },
                 unset: None,
             },
-            ParamSpec {
-                name: "riemann",
-                help: "run one Riemann solver only (default: both)",
-                kind: ParamKind::Choice {
-                    default: "both",
-                    options: &["both", "rusanov", "rusanov-low-mach"],
-                },
-                unset: None,
-            },
+            common::riemann(),
         ]
     }
 

@@ -67,7 +67,7 @@ impl Plan {
             shift: ctx.float("shift").unwrap_or(SHIFT),
             scheme: Scheme::new(ctx, SIGMA),
             lagrangian: ctx.choice("ale").map(|a| a == "lagrangian-shifting"),
-            riemann: ctx.choice("riemann").and_then(RiemannSolver::from_name),
+            riemann: common::riemann_override(ctx),
         }
     }
 
@@ -389,16 +389,7 @@ impl Case for TaylorGreen2d {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         let mut p = vec![
-            ParamSpec {
-                name: "n",
-                help: "run only this resolution, particles per axis",
-                kind: ParamKind::Int {
-                    default: 50,
-                    min: 8,
-                    max: 1024,
-                },
-                unset: Some("every resolution of the size"),
-            },
+            common::resolution(50, 1024, "run only this resolution, particles per axis"),
             common::sigma(SIGMA),
             common::degree(),
             common::reconstruction(),
@@ -441,15 +432,7 @@ impl Case for TaylorGreen2d {
                 },
                 unset: None,
             },
-            ParamSpec {
-                name: "riemann",
-                help: "run only this Riemann solver: faithful Rusanov or the low-Mach correction",
-                kind: ParamKind::Choice {
-                    default: "rusanov",
-                    options: &["rusanov", "rusanov-low-mach"],
-                },
-                unset: Some("both"),
-            },
+            common::riemann(),
             common::cfl(CFL),
             common::t_end(
                 1.0,

@@ -4,10 +4,11 @@
 //! correction (DESIGN.md 2.2a). The Re = 1600 runs are compared with the
 //! 512³ spectral DNS read from the reference directory.
 
+use super::common;
 use super::history::{self, Sample};
 use crate::harness::{
-    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
-    ParamSpec, Plot, Section, Series, Size, Style, Table,
+    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamSpec, Plot,
+    Section, Series, Size, Style, Table,
 };
 use anyhow::{bail, Context as _};
 use sphmls::physics::Viscosity;
@@ -158,10 +159,8 @@ fn plan_for(ctx: &Context) -> Plan {
     if let Some(c) = ctx.float("cfl") {
         p.cfl = c;
     }
-    match ctx.choice("riemann") {
-        Some("rusanov") => p.riemann = vec![RiemannSolver::Rusanov],
-        Some("rusanov-low-mach") => p.riemann = vec![RiemannSolver::RusanovLowMach],
-        _ => {}
+    if let Some(riemann) = common::riemann_override(ctx) {
+        p.riemann = vec![riemann];
     }
     p
 }
@@ -343,45 +342,17 @@ impl Case for TaylorGreen3d {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         vec![
-            ParamSpec {
-                name: "n",
-                help: "run only this resolution, particles per axis (64 is the opt-in paper level)",
-                kind: ParamKind::Int {
-                    default: 16,
-                    min: 8,
-                    max: 128,
-                },
-                unset: Some("every resolution of the size"),
-            },
-            ParamSpec {
-                name: "t_end",
-                help: "end time of every run",
-                kind: ParamKind::Float {
-                    default: T_END,
-                    min: 1e-3,
-                    max: 20.0,
-                },
-                unset: Some("the size's end time (quick 0.1, small and paper 10)"),
-            },
-            ParamSpec {
-                name: "cfl",
-                help: "CFL number of the time step",
-                kind: ParamKind::Float {
-                    default: CFL,
-                    min: 0.01,
-                    max: 1.0,
-                },
-                unset: None,
-            },
-            ParamSpec {
-                name: "riemann",
-                help: "run one Riemann solver only (default: both)",
-                kind: ParamKind::Choice {
-                    default: "both",
-                    options: &["both", "rusanov", "rusanov-low-mach"],
-                },
-                unset: None,
-            },
+            common::resolution(
+                16,
+                128,
+                "run only this resolution, particles per axis (64 is the opt-in paper level)",
+            ),
+            common::t_end(
+                T_END,
+                Some("the size's end time (quick 0.1, small and paper 10)"),
+            ),
+            common::cfl(CFL),
+            common::riemann(),
         ]
     }
 
