@@ -1,29 +1,47 @@
-//! A fixed number of residual evaluations on one thread, for `perf stat` and
-//! `perf record`: instruction counts do not depend on the load of a shared
-//! machine the way criterion's times do.
+//! A fixed number of residual evaluations, for `perf stat`, `perf record` and
+//! valgrind: instruction counts do not depend on the load of a shared machine
+//! the way criterion's times do.
 //!
 //! ```sh
-//! cargo build --release -p sphmls-bench --example residual_loop
-//! perf stat -e instructions,cycles target/release/examples/residual_loop 2d 200
+//! cargo build --release --workspace --examples
+//! target/release/examples/residual_loop 2d 200          # Euler, 64², 1 thread
+//! target/release/examples/residual_loop 3d-ns 5 32 2    # Navier-Stokes, 32³, 2 threads
 //! ```
+//!
+//! Arguments: case (`2d`: isentropic vortex, Euler; `3d`: Taylor-Green, Euler;
+//! `3d-ns`: Taylor-Green, Navier-Stokes at Re = 1600), repeats, lattice size
+//! (default 64 in 2D, 16 in 3D), threads (default 1), and `baseline` to turn
+//! the AVX2 path off (`sphmls::simd`).
 
+use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
 use sphmls::{Cloud, Geometry, Point, SchemeOptions, State};
 use sphmls_bench::{isentropic_vortex, lattice_2d, lattice_3d, pool, taylor_green};
 
-fn evaluate<const D: usize>(cloud: &Cloud<D>, states: &[State<D>], repeats: usize) {
-    let options = SchemeOptions::default();
-    let geometry = Geometry::build(cloud, &options).expect("geometry");
+fn evaluate<const D: usize>(
+    options: &SchemeOptions,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    repeats: usize,
+) {
+    let geometry = Geometry::build(cloud, options).expect("geometry");
     let transport: Vec<Point<D>> = vec![[0.0; D]; cloud.len()];
     let mut rates = Rates::zeros(cloud.len());
     let start = std::time::Instant::now();
     for _ in 0..repeats {
-        residual(&options, &geometry, cloud, states, &transport, &mut rates);
+        residual(options, &geometry, cloud, states, &transport, &mut rates);
     }
     let per_particle = start.elapsed().as_secs_f64() / (repeats * cloud.len()) as f64;
-    let check: f64 = rates.conserved.iter().map(|r| r.energy.abs()).sum();
+    // A fingerprint of every bit of the rates, to check that a change to the
+    // kernel leaves the results bit for bit the same.
+    let fingerprint = rates
+        .conserved
+        .iter()
+        .flat_map(|r| r.to_vec())
+        .chain(rates.volume.iter().copied())
+        .fold(0u64, |h, v| (h ^ v.to_bits()).wrapping_mul(0x100_0000_01b3));
     println!(
-        "{} particles x {repeats} evaluations: {:.3} µs per particle (checksum {check:.6e})",
+        "{} particles x {repeats} evaluations: {:.3} µs per particle (fingerprint {fingerprint:016x})",
         cloud.len(),
         1e6 * per_particle
     );
@@ -31,18 +49,39 @@ fn evaluate<const D: usize>(cloud: &Cloud<D>, states: &[State<D>], repeats: usiz
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let dim = args.get(1).map_or("2d", String::as_str);
+    let case = args.get(1).map_or("2d", String::as_str);
     let repeats: usize = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(100);
-    let gas = SchemeOptions::default().gas;
-    pool(1).install(|| match dim {
+    let size: Option<usize> = args.get(3).and_then(|n| n.parse().ok());
+    let threads: usize = args.get(4).and_then(|t| t.parse().ok()).unwrap_or(1);
+    if args.get(5).is_some_and(|a| a == "baseline") {
+        sphmls::simd::set_enabled(false);
+    }
+    eprintln!("vector path (AVX2): {}", sphmls::simd::enabled());
+    let euler = SchemeOptions::default();
+    let gas = euler.gas;
+    pool(threads).install(|| match case {
         "2d" => {
-            let cloud = lattice_2d(64);
-            evaluate(&cloud, &isentropic_vortex(&gas, &cloud.x), repeats);
+            let cloud = lattice_2d(size.unwrap_or(64));
+            evaluate(&euler, &cloud, &isentropic_vortex(&gas, &cloud.x), repeats);
         }
         "3d" => {
-            let cloud = lattice_3d(16);
-            evaluate(&cloud, &taylor_green(&gas, &cloud.x), repeats);
+            let cloud = lattice_3d(size.unwrap_or(16));
+            evaluate(&euler, &cloud, &taylor_green(&gas, &cloud.x), repeats);
         }
-        other => eprintln!("unknown dimension {other:?}: use 2d or 3d"),
+        "3d-ns" => {
+            // Re = 1600 on the unit-amplitude, unit-length Taylor-Green vortex.
+            let navier_stokes = SchemeOptions {
+                viscosity: Some(Viscosity::constant(1.0 / 1600.0, 0.71).expect("viscosity")),
+                ..euler
+            };
+            let cloud = lattice_3d(size.unwrap_or(16));
+            evaluate(
+                &navier_stokes,
+                &cloud,
+                &taylor_green(&gas, &cloud.x),
+                repeats,
+            );
+        }
+        other => eprintln!("unknown case {other:?}: use 2d, 3d or 3d-ns"),
     });
 }

@@ -22,6 +22,7 @@ pub mod mls;
 pub mod neighbours;
 pub mod physics;
 pub mod scheme;
+pub mod simd;
 pub mod time;
 pub mod turbulence;
 pub mod vtu;

@@ -6,12 +6,13 @@
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
-use crate::mls::{Basis, MlsOperators, Weight, MAX_TERMS};
+use crate::mls::{depends_on_axis, Basis, MlsOperators, Weight, MAX_TERMS};
 use crate::neighbours::Neighbours;
 use crate::physics::{
     normal_flux, viscous_normal_flux, IdealGas, Primitive, RiemannSolver, State, ThermalState,
     Viscosity,
 };
+use crate::simd;
 use rayon::prelude::*;
 
 /// How the area vector `A_ij` of a pair is formed (DESIGN.md 2.2b).
@@ -123,9 +124,14 @@ pub struct Geometry<const D: usize> {
     area_sum: Vec<Point<D>>,
     /// Each unordered pair once, with the Riemann problem both sides share.
     faces: Vec<Face<D>>,
-    /// For each pair slot: its face and which side of it this particle is.
+    /// For each pair slot: its face and which of the face's two fluxes this
+    /// particle takes (0 or 1, or [`REVERSED`]: minus flux 0).
     slot_face: Vec<(u32, u8)>,
 }
+
+/// The slot side of j on an antisymmetric face: `A_ji = -A_ij`, so j takes
+/// minus i's flux and the face computes only one.
+const REVERSED: u8 = 2;
 
 /// One unordered pair {i, j}: the midpoint Riemann problem is solved once and
 /// its flux used by both particles (pair form of DESIGN.md 2.2).
@@ -513,8 +519,8 @@ impl<const D: usize> Pairs<D> {
                 slot_face[k] = (f, 0);
                 let (normal_j, magnitude_j, antisymmetric) = match reverse {
                     Some(r) => {
-                        slot_face[r] = (f, 1);
                         let anti = (0..D).all(|d| self.area[r][d] == -self.area[k][d]);
+                        slot_face[r] = (f, if anti { REVERSED } else { 1 });
                         (self.normal[r], self.magnitude[r], anti)
                     }
                     None => ([0.0; D], 0.0, false),
@@ -664,16 +670,53 @@ pub fn residual<const D: usize>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
-    // Fixed-size fits for every basis size, so the hot loop has no dynamic bounds.
-    match geometry.operators.terms() {
-        2 => residual_fixed::<D, 2>(options, geometry, cloud, states, transport, rates),
-        3 => residual_fixed::<D, 3>(options, geometry, cloud, states, transport, rates),
-        4 => residual_fixed::<D, 4>(options, geometry, cloud, states, transport, rates),
-        6 => residual_fixed::<D, 6>(options, geometry, cloud, states, transport, rates),
-        10 => residual_fixed::<D, 10>(options, geometry, cloud, states, transport, rates),
-        _ => residual_fixed::<D, MAX_TERMS>(options, geometry, cloud, states, transport, rates),
+    // Fixed-size fits for every basis size, so the hot loop has no dynamic
+    // bounds, and a separate loop for fixed particles (w = 0, Eulerian), which
+    // skips every transport term: they are exactly zero there.
+    let moving = transport.iter().flatten().any(|&w| w != 0.0);
+    match (geometry.operators.terms(), moving) {
+        (2, false) => {
+            residual_fixed::<D, 2, false>(options, geometry, cloud, states, transport, rates)
+        }
+        (2, true) => {
+            residual_fixed::<D, 2, true>(options, geometry, cloud, states, transport, rates)
+        }
+        (3, false) => {
+            residual_fixed::<D, 3, false>(options, geometry, cloud, states, transport, rates)
+        }
+        (3, true) => {
+            residual_fixed::<D, 3, true>(options, geometry, cloud, states, transport, rates)
+        }
+        (4, false) => {
+            residual_fixed::<D, 4, false>(options, geometry, cloud, states, transport, rates)
+        }
+        (4, true) => {
+            residual_fixed::<D, 4, true>(options, geometry, cloud, states, transport, rates)
+        }
+        (6, false) => {
+            residual_fixed::<D, 6, false>(options, geometry, cloud, states, transport, rates)
+        }
+        (6, true) => {
+            residual_fixed::<D, 6, true>(options, geometry, cloud, states, transport, rates)
+        }
+        (10, false) => {
+            residual_fixed::<D, 10, false>(options, geometry, cloud, states, transport, rates)
+        }
+        (10, true) => {
+            residual_fixed::<D, 10, true>(options, geometry, cloud, states, transport, rates)
+        }
+        (_, false) => residual_fixed::<D, MAX_TERMS, false>(
+            options, geometry, cloud, states, transport, rates,
+        ),
+        (_, true) => {
+            residual_fixed::<D, MAX_TERMS, true>(options, geometry, cloud, states, transport, rates)
+        }
     }
 }
+
+/// Particles or faces per parallel task: enough that the dispatch to the
+/// vector path ([`simd::dispatch`]) costs nothing, few enough to balance.
+const CHUNK: usize = 256;
 
 /// MLS fit coefficients of every particle for the reconstructed variables.
 fn fits<const D: usize, const M: usize, T: Linear>(
@@ -681,15 +724,23 @@ fn fits<const D: usize, const M: usize, T: Linear>(
     values: &[T],
 ) -> Vec<[T; M]> {
     let mut out = vec![[T::zero(); M]; values.len()];
-    out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        *a = geometry
-            .operators
-            .coefficients_fixed(&geometry.neighbours, i, values)
-    });
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            simd::dispatch(|| {
+                for (k, a) in chunk.iter_mut().enumerate() {
+                    *a = geometry.operators.coefficients_fixed(
+                        &geometry.neighbours,
+                        c * CHUNK + k,
+                        values,
+                    );
+                }
+            })
+        });
     out
 }
 
-fn residual_fixed<const D: usize, const M: usize>(
+fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
     options: &SchemeOptions,
     geometry: &Geometry<D>,
     cloud: &Cloud<D>,
@@ -697,161 +748,314 @@ fn residual_fixed<const D: usize, const M: usize>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
-    let gas = options.gas;
-    let basis = geometry.operators.basis();
-    debug_assert!(basis.len() == M);
-    let mut parity = [1.0; M];
-    parity.copy_from_slice(&basis.parity());
-    let (conservative, primitive) = match options.reconstruction {
-        Reconstruction::Conservative => (fits::<D, M, State<D>>(geometry, states), Vec::new()),
-        Reconstruction::Primitive => {
-            let prims: Vec<Primitive<D>> = states.iter().map(|u| gas.primitive(u)).collect();
-            (Vec::new(), fits::<D, M, Primitive<D>>(geometry, &prims))
-        }
-    };
-    // The state of particle k's fit where the basis takes the values p.
-    let state_from = |k: usize, p: &[f64; M]| -> State<D> {
-        match options.reconstruction {
-            Reconstruction::Conservative => combine(p, &conservative[k]),
-            Reconstruction::Primitive => gas.conservative(&combine(p, &primitive[k])),
-        }
-    };
-    // Velocity and temperature fits for the viscous flux (eq. 17).
-    let thermal: Vec<ThermalState<D>> = match options.viscosity {
-        Some(_) => states
-            .iter()
-            .map(|u| {
-                let prim = gas.primitive(u);
-                ThermalState {
-                    u: prim.u,
-                    t: gas.temperature(&prim),
+    let kernel = Kernel::<D, M, MOVING>::new(options, geometry, cloud, states, transport);
+    // Phase 1: one Riemann problem per face, its flux for each side.
+    let faces = &geometry.faces;
+    let mut face_flux = vec![[State::zero(); 2]; faces.len()];
+    face_flux
+        .par_chunks_mut(CHUNK)
+        .zip(faces.par_chunks(CHUNK))
+        .for_each(|(out, faces)| {
+            simd::dispatch(|| {
+                for (o, face) in out.iter_mut().zip(faces) {
+                    *o = kernel.face_flux(face);
                 }
             })
-            .collect(),
-        None => Vec::new(),
-    };
-    let thermal_fits: Vec<[ThermalState<D>; M]> = match options.viscosity {
-        Some(_) => fits::<D, M, ThermalState<D>>(geometry, &thermal),
-        None => Vec::new(),
-    };
-    // The value and gradient of particle k's velocity-temperature fit where
-    // the basis takes the values p and its xi-gradient dp, for smoothing length h.
-    let thermal_from = |k: usize, p: &[f64; M], dp: &[[f64; M]; D], h: f64| {
-        let a = &thermal_fits[k];
+        });
+    // Phase 2: each particle gathers its faces in a fixed order.
+    rates
+        .conserved
+        .par_chunks_mut(CHUNK)
+        .zip(rates.volume.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, (rate, volume_rate))| {
+            simd::dispatch(|| {
+                for (k, (r, v)) in rate.iter_mut().zip(volume_rate.iter_mut()).enumerate() {
+                    (*r, *v) = kernel.gather(c * CHUNK + k, &face_flux);
+                }
+            })
+        });
+}
+
+/// What the face and gather loops of one residual evaluation read: the
+/// inputs, and the MLS fits of the reconstructed and the viscous variables.
+/// Its methods are the loop bodies, `#[inline(always)]` so that
+/// [`simd::dispatch`] compiles them whole into its vector copy.
+struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool> {
+    options: &'a SchemeOptions,
+    geometry: &'a Geometry<D>,
+    cloud: &'a Cloud<D>,
+    states: &'a [State<D>],
+    transport: &'a [Point<D>],
+    /// `(-1)^degree` of each basis term: `p(-xi) = parity * p(xi)`.
+    parity: [f64; M],
+    /// Fit coefficients of U or of (rho, u, p), whichever is reconstructed.
+    conservative: Vec<[State<D>; M]>,
+    primitive: Vec<[Primitive<D>; M]>,
+    /// Velocity and temperature of every particle and their fits (eq. 17),
+    /// empty without viscosity.
+    thermal: Vec<ThermalState<D>>,
+    thermal_fits: Vec<[ThermalState<D>; M]>,
+}
+
+/// One side of a face for the viscous flux: the velocity-temperature fit's
+/// value and x-gradient at the midpoint.
+type ThermalSide<const D: usize> = (ThermalState<D>, [ThermalState<D>; D]);
+
+impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MOVING> {
+    fn new(
+        options: &'a SchemeOptions,
+        geometry: &'a Geometry<D>,
+        cloud: &'a Cloud<D>,
+        states: &'a [State<D>],
+        transport: &'a [Point<D>],
+    ) -> Self {
+        let gas = options.gas;
+        let basis = geometry.operators.basis();
+        debug_assert!(basis.len() == M);
+        let mut parity = [1.0; M];
+        parity.copy_from_slice(&basis.parity());
+        let (conservative, primitive) = match options.reconstruction {
+            Reconstruction::Conservative => (fits(geometry, states), Vec::new()),
+            Reconstruction::Primitive => {
+                let prims: Vec<Primitive<D>> = states.iter().map(|u| gas.primitive(u)).collect();
+                (Vec::new(), fits(geometry, &prims))
+            }
+        };
+        let thermal: Vec<ThermalState<D>> = match options.viscosity {
+            Some(_) => states
+                .iter()
+                .map(|u| {
+                    let prim = gas.primitive(u);
+                    ThermalState {
+                        u: prim.u,
+                        t: gas.temperature(&prim),
+                    }
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        let thermal_fits = match options.viscosity {
+            Some(_) => fits(geometry, &thermal),
+            None => Vec::new(),
+        };
+        Self {
+            options,
+            geometry,
+            cloud,
+            states,
+            transport,
+            parity,
+            conservative,
+            primitive,
+            thermal,
+            thermal_fits,
+        }
+    }
+
+    /// The state of particle k's fit where the basis takes the values p.
+    #[inline(always)]
+    fn state_from(&self, k: usize, p: &[f64; M]) -> State<D> {
+        match self.options.reconstruction {
+            Reconstruction::Conservative => combine(p, &self.conservative[k]),
+            Reconstruction::Primitive => self
+                .options
+                .gas
+                .conservative(&combine(p, &self.primitive[k])),
+        }
+    }
+
+    /// The value and gradient of particle k's velocity-temperature fit where
+    /// the basis takes the values p and its xi-gradient dp, for smoothing length h.
+    #[inline(always)]
+    fn thermal_from(&self, k: usize, p: &[f64; M], dp: &[[f64; M]; D], h: f64) -> ThermalSide<D> {
+        let a = &self.thermal_fits[k];
         let value = combine(p, a);
         let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
-            let mut g = combine(&dp[d], a);
+            let mut g = combine_axis::<_, D, M>(d, &dp[d], a);
             let inv_h = 1.0 / h;
             g.u.iter_mut().for_each(|v| *v *= inv_h);
             g.t *= inv_h;
             g
         });
         (value, grad)
-    };
-    // Phase 1: one Riemann problem per face, its flux for each side.
-    let face_flux: Vec<[State<D>; 2]> = geometry
-        .faces
-        .par_iter()
-        .map(|face| {
-            let (i, j) = (face.i as usize, face.j as usize);
-            let s = &face.separation;
-            let (hi, hj) = (cloud.h[i], cloud.h[j]);
-            // Basis at the midpoint in i's scaled coordinates; j's are the
-            // mirror image when h_j = h_i (eq. 16).
-            let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
-            let p: [f64; M] = basis.eval_fixed(&xi);
-            let q: [f64; M] = if hj == hi {
-                std::array::from_fn(|t| parity[t] * p[t])
+    }
+
+    /// `w_ij . n` with `w_ij = (w_i + w_j)/2`, zero for fixed particles.
+    #[inline(always)]
+    fn face_speed(&self, i: usize, j: usize, n: &Point<D>) -> f64 {
+        if MOVING {
+            (0..D)
+                .map(|d| 0.5 * (self.transport[i][d] + self.transport[j][d]) * n[d])
+                .sum()
+        } else {
+            0.0
+        }
+    }
+
+    /// `F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2` (eq. 17).
+    #[inline(always)]
+    fn viscous_flux(
+        &self,
+        sides: &Option<(&Viscosity, ThermalSide<D>, ThermalSide<D>)>,
+        n: &Point<D>,
+    ) -> Option<State<D>> {
+        sides.as_ref().map(|(visc, side_i, side_j)| {
+            let gas = &self.options.gas;
+            let mut f = viscous_normal_flux(visc, gas, &side_i.0, &side_i.1, n);
+            f.axpy(
+                1.0,
+                &viscous_normal_flux(visc, gas, &side_j.0, &side_j.1, n),
+            );
+            f.scaled(0.5)
+        })
+    }
+
+    /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An
+    /// antisymmetric face leaves the second unused: j gathers minus the first
+    /// (slot side [`REVERSED`]).
+    #[inline(always)]
+    fn face_flux(&self, face: &Face<D>) -> [State<D>; 2] {
+        let (i, j) = (face.i as usize, face.j as usize);
+        let s = &face.separation;
+        let (hi, hj) = (self.cloud.h[i], self.cloud.h[j]);
+        let basis = self.geometry.operators.basis();
+        // Basis at the midpoint in i's scaled coordinates; j's are the
+        // mirror image when h_j = h_i (eq. 16).
+        let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+        let p: [f64; M] = basis.eval_fixed(&xi);
+        let q: [f64; M] = if hj == hi {
+            std::array::from_fn(|t| self.parity[t] * p[t])
+        } else {
+            let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+            basis.eval_fixed(&xj)
+        };
+        let left = self.state_from(i, &p);
+        let right = self.state_from(j, &q);
+        let viscous_sides = self.options.viscosity.as_ref().map(|visc| {
+            let dp: [[f64; M]; D] = basis.gradient_fixed(&xi);
+            let dq: [[f64; M]; D] = if hj == hi {
+                std::array::from_fn(|d| std::array::from_fn(|t| -self.parity[t] * dp[d][t]))
             } else {
                 let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                basis.eval_fixed(&xj)
+                basis.gradient_fixed(&xj)
             };
-            let left = state_from(i, &p);
-            let right = state_from(j, &q);
-            let wij: Point<D> = std::array::from_fn(|d| 0.5 * (transport[i][d] + transport[j][d]));
-            let dot = |a: &Point<D>, b: &Point<D>| (0..D).map(|d| a[d] * b[d]).sum::<f64>();
-            // F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2 (eq. 17).
-            let viscous = options.viscosity.as_ref().map(|visc| {
-                let dp: [[f64; M]; D] = basis.gradient_fixed(&xi);
-                let dq: [[f64; M]; D] = if hj == hi {
-                    std::array::from_fn(|d| std::array::from_fn(|t| -parity[t] * dp[d][t]))
-                } else {
-                    let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                    basis.gradient_fixed(&xj)
-                };
-                let side_i = thermal_from(i, &p, &dp, hi);
-                let side_j = thermal_from(j, &q, &dq, hj);
-                move |n: &Point<D>| {
-                    let mut f = viscous_normal_flux(visc, &gas, &side_i.0, &side_i.1, n);
-                    f.axpy(
-                        1.0,
-                        &viscous_normal_flux(visc, &gas, &side_j.0, &side_j.1, n),
-                    );
-                    f.scaled(0.5)
-                }
-            });
-            let side_flux = |l: &State<D>, r: &State<D>, n: &Point<D>, magnitude: f64| {
-                let mut f = options
-                    .riemann
-                    .flux(&gas, l, r, n, dot(&wij, n))
-                    .scaled(-1.0);
-                if let Some(fe) = &viscous {
-                    f.axpy(1.0, &fe(n));
-                }
-                f.scaled(magnitude)
-            };
-            let mut out = [State::zero(); 2];
-            if face.magnitude_i > 0.0 {
-                out[0] = side_flux(&left, &right, &face.normal_i, face.magnitude_i);
+            (
+                visc,
+                self.thermal_from(i, &p, &dp, hi),
+                self.thermal_from(j, &q, &dq, hj),
+            )
+        });
+        let (riemann, gas) = (self.options.riemann, &self.options.gas);
+        let mut out = [State::zero(); 2];
+        if face.magnitude_i > 0.0 {
+            let n = &face.normal_i;
+            let fe = self.viscous_flux(&viscous_sides, n);
+            let w_n = self.face_speed(i, j, n);
+            out[0] = side_flux(riemann, gas, &left, &right, n, w_n, fe, face.magnitude_i);
+        }
+        if !face.antisymmetric && face.magnitude_j > 0.0 {
+            let n = &face.normal_j;
+            let fe = self.viscous_flux(&viscous_sides, n);
+            let w_n = self.face_speed(i, j, n);
+            out[1] = side_flux(riemann, gas, &right, &left, n, w_n, fe, face.magnitude_j);
+        }
+        out
+    }
+
+    /// Particle i's rates `d(V_i U_i)/dt` and `dV_i/dt`: its faces' fluxes in
+    /// a fixed order, plus `F_H(U_i, w_i) . sum_j A_ij` and, with viscosity,
+    /// `-F_E,i . sum_j A_ij` from i's own values and its fit's gradient at x_i.
+    #[inline(always)]
+    fn gather(&self, i: usize, face_flux: &[[State<D>; 2]]) -> (State<D>, f64) {
+        let geometry = self.geometry;
+        let gas = &self.options.gas;
+        let wi = self.transport[i];
+        let mut acc = State::zero();
+        let mut dv = 0.0;
+        for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
+            let (f, side) = geometry.slot_face[k];
+            let flux = &face_flux[f as usize];
+            match side {
+                REVERSED => acc.axpy(-1.0, &flux[0]),
+                _ => acc.axpy(1.0, &flux[side as usize]),
             }
-            if face.antisymmetric {
-                out[1] = out[0].scaled(-1.0);
-            } else if face.magnitude_j > 0.0 {
-                out[1] = side_flux(&right, &left, &face.normal_j, face.magnitude_j);
-            }
-            out
-        })
-        .collect();
-    // Phase 2: each particle gathers its faces in a fixed order.
-    rates
-        .conserved
-        .par_iter_mut()
-        .zip(rates.volume.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (rate, vol_rate))| {
-            let wi = transport[i];
-            let mut acc = State::zero();
-            let mut dv = 0.0;
-            for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
-                let (f, side) = geometry.slot_face[k];
-                acc.axpy(1.0, &face_flux[f as usize][side as usize]);
-                let wj = &transport[geometry.pair_index[k] as usize];
+            if MOVING {
+                let wj = &self.transport[geometry.pair_index[k] as usize];
                 let n = &geometry.pair_normal[k];
                 let dw_n: f64 = (0..D).map(|d| (0.5 * (wi[d] + wj[d]) - wi[d]) * n[d]).sum();
                 dv += geometry.pair_magnitude[k] * dw_n;
             }
-            let sum = geometry.area_sum[i];
-            let w_sum: f64 = (0..D).map(|d| wi[d] * sum[d]).sum();
-            let own = normal_flux(&states[i], &gas.primitive(&states[i]), &sum, w_sum);
-            acc.axpy(1.0, &own);
-            if let Some(visc) = &options.viscosity {
-                // F_E,i from i's own values and its fit's gradient at x_i.
-                let a = &thermal_fits[i];
-                let inv_h = 1.0 / cloud.h[i];
-                let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
-                    let mut g = a[1 + d];
-                    g.u.iter_mut().for_each(|v| *v *= inv_h);
-                    g.t *= inv_h;
-                    g
-                });
-                acc.axpy(
-                    -1.0,
-                    &viscous_normal_flux(visc, &gas, &thermal[i], &grad, &sum),
-                );
-            }
-            *rate = acc;
-            *vol_rate = dv;
-        });
+        }
+        let sum = geometry.area_sum[i];
+        let w_sum: f64 = if MOVING {
+            (0..D).map(|d| wi[d] * sum[d]).sum()
+        } else {
+            0.0
+        };
+        let own = normal_flux(
+            &self.states[i],
+            &gas.primitive(&self.states[i]),
+            &sum,
+            w_sum,
+        );
+        acc.axpy(1.0, &own);
+        if let Some(visc) = &self.options.viscosity {
+            let a = &self.thermal_fits[i];
+            let inv_h = 1.0 / self.cloud.h[i];
+            let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
+                let mut g = a[1 + d];
+                g.u.iter_mut().for_each(|v| *v *= inv_h);
+                g.t *= inv_h;
+                g
+            });
+            acc.axpy(
+                -1.0,
+                &viscous_normal_flux(visc, gas, &self.thermal[i], &grad, &sum),
+            );
+        }
+        (acc, dv)
+    }
+}
+
+/// One side's share of a face in eq. (10): `-(G - F_E) . n |A|`, from the
+/// Riemann flux `G(U⁻, U⁺; n, w . n)` and the viscous flux `F_E . n` if any.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn side_flux<const D: usize>(
+    riemann: RiemannSolver,
+    gas: &IdealGas,
+    left: &State<D>,
+    right: &State<D>,
+    n: &Point<D>,
+    w_n: f64,
+    viscous: Option<State<D>>,
+    magnitude: f64,
+) -> State<D> {
+    let mut f = riemann.flux(gas, left, right, n, w_n).scaled(-1.0);
+    if let Some(fe) = viscous {
+        f.axpy(1.0, &fe);
+    }
+    f.scaled(magnitude)
+}
+
+/// `sum_t dp_t a_t` for `dp = ∂p/∂xi_d`, over the terms that depend on
+/// xi_d only ([`depends_on_axis`]): the same value as [`combine`] with the
+/// structural zeros left out.
+#[inline(always)]
+fn combine_axis<T: Linear, const D: usize, const M: usize>(
+    d: usize,
+    dp: &[f64; M],
+    coeffs: &[T; M],
+) -> T {
+    let depends = const { depends_on_axis(D) };
+    let mut v = T::zero();
+    for t in 0..M {
+        if depends[d][t] {
+            v.axpy(dp[t], &coeffs[t]);
+        }
+    }
+    v
 }
 
 #[inline(always)]

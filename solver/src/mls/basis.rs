@@ -146,6 +146,84 @@ fn collect_exponents<const D: usize>(
     }
 }
 
+/// Exponents of the monomials of [`cubic_terms`] in D dimensions, in its
+/// order (a basis of m terms is the first m; unused entries are zero).
+const fn cubic_exponents(dim: usize) -> [[u8; 3]; MAX_TERMS] {
+    let mut out = [[0; 3]; MAX_TERMS];
+    match dim {
+        1 => {
+            let mut k = 0;
+            while k < 4 {
+                out[k] = [k as u8, 0, 0];
+                k += 1;
+            }
+        }
+        2 => {
+            let e: [[u8; 3]; 10] = [
+                [0, 0, 0],
+                [1, 0, 0],
+                [0, 1, 0],
+                [2, 0, 0],
+                [1, 1, 0],
+                [0, 2, 0],
+                [3, 0, 0],
+                [2, 1, 0],
+                [1, 2, 0],
+                [0, 3, 0],
+            ];
+            let mut k = 0;
+            while k < 10 {
+                out[k] = e[k];
+                k += 1;
+            }
+        }
+        _ => {
+            out = [
+                [0, 0, 0],
+                [1, 0, 0],
+                [0, 1, 0],
+                [0, 0, 1],
+                [2, 0, 0],
+                [1, 1, 0],
+                [1, 0, 1],
+                [0, 2, 0],
+                [0, 1, 1],
+                [0, 0, 2],
+                [3, 0, 0],
+                [2, 1, 0],
+                [2, 0, 1],
+                [1, 2, 0],
+                [1, 1, 1],
+                [1, 0, 2],
+                [0, 3, 0],
+                [0, 2, 1],
+                [0, 1, 2],
+                [0, 0, 3],
+            ];
+        }
+    }
+    out
+}
+
+/// `depends[d][t]`: whether term t of the D-dimensional basis depends on
+/// xi_d, i.e. whether `∂p_t/∂xi_d` can be non-zero. A quadratic basis has 3
+/// such terms of 6 per axis in 2D and 4 of 10 in 3D; sums over the gradient
+/// of a fit skip the rest (their products are exact zeros).
+pub const fn depends_on_axis(dim: usize) -> [[bool; MAX_TERMS]; 3] {
+    let e = cubic_exponents(dim);
+    let mut out = [[false; MAX_TERMS]; 3];
+    let mut d = 0;
+    while d < 3 {
+        let mut t = 0;
+        while t < MAX_TERMS {
+            out[d][t] = d < dim && e[t][d] > 0;
+            t += 1;
+        }
+        d += 1;
+    }
+    out
+}
+
 /// Every monomial of degree <= 3 in D variables, in the order of
 /// [`Basis::exponents`] (degree by degree, lexicographic within a degree);
 /// a basis of m terms is the first m. Unused entries are zero.
@@ -292,6 +370,32 @@ fn cubic_gradient<const D: usize>(xi: &[f64; D]) -> [[f64; MAX_TERMS]; D] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exponent_table_matches_the_basis() {
+        fn check<const D: usize>() {
+            let table = cubic_exponents(D);
+            for degree in 1..=3 {
+                let basis = Basis::<D>::new(degree).unwrap();
+                for (t, e) in basis.exponents().iter().enumerate() {
+                    assert_eq!(&table[t][..D], &e[..], "D = {D}, degree {degree}, term {t}");
+                }
+            }
+            // A term depends on an axis exactly where its xi-derivative is not
+            // identically zero.
+            let depends = depends_on_axis(D);
+            let xi: [f64; D] = std::array::from_fn(|d| 0.3 + 0.2 * d as f64);
+            let g = cubic_gradient(&xi);
+            for d in 0..D {
+                for t in 0..MAX_TERMS {
+                    assert_eq!(depends[d][t], g[d][t] != 0.0, "D = {D}, axis {d}, term {t}");
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+    }
 
     #[test]
     fn term_counts_and_order() {

@@ -5,6 +5,6 @@ mod basis;
 mod operator;
 mod weight;
 
-pub use basis::{Basis, MAX_TERMS};
+pub use basis::{depends_on_axis, Basis, MAX_TERMS};
 pub use operator::MlsOperators;
 pub use weight::Weight;

@@ -123,7 +123,7 @@ impl<const D: usize> MlsOperators<D> {
 
     /// [`MlsOperators::coefficients`] for a basis of exactly `M` terms, into a
     /// fixed-size array (the form the residual uses).
-    #[inline]
+    #[inline(always)]
     pub fn coefficients_fixed<T: Linear, const M: usize>(
         &self,
         nb: &Neighbours<D>,

@@ -110,7 +110,7 @@ impl<const D: usize> Linear for ThermalState<D> {
 /// The normal viscous flux `F_E . n = (0, tau . n, (tau . n) . u - q . n)`
 /// (eq. 5) from the velocity u, temperature T and their gradients
 /// (`grad[d]` holds the derivative along axis d), for any normal n.
-#[inline]
+#[inline(always)]
 pub fn viscous_normal_flux<const D: usize>(
     visc: &Viscosity,
     gas: &IdealGas,
