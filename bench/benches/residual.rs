@@ -6,10 +6,14 @@
 //! (neighbours, MLS operators, areas) is built once, outside the timed loop;
 //! the timed call includes the fit coefficients `a_i = B_i U`, which the
 //! `*-coefficients` ids also time on their own. The number of directed
-//! pairs and of pairs whose area is round-off is printed at set-up.
+//! pairs and of pairs whose area is round-off is printed at set-up. The
+//! Navier-Stokes residual (Re = 1600, constant viscosity, Prandtl 0.71) is
+//! timed on the 32³ Taylor-Green lattice, and each residual also on one core
+//! with the AVX2 path off (`*-baseline`).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
+use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
 use sphmls::{Cloud, Geometry, Linear, Point, SchemeOptions, State};
 use sphmls_bench::{
@@ -20,11 +24,11 @@ use std::hint::black_box;
 fn evaluate<const D: usize, const M: usize>(
     c: &mut Criterion,
     name: &str,
+    options: &SchemeOptions,
     cloud: &Cloud<D>,
     states: &[State<D>],
 ) {
-    let options = SchemeOptions::default();
-    let geometry = Geometry::build(cloud, &options).unwrap();
+    let geometry = Geometry::build(cloud, options).unwrap();
     let transport: Vec<Point<D>> = vec![[0.0; D]; cloud.len()];
     let mut rates = Rates::zeros(cloud.len());
     // Pairs whose area vector is round-off (|A_ij| below 1e-12 of the largest):
@@ -71,7 +75,7 @@ fn evaluate<const D: usize, const M: usize>(
             pool.install(|| {
                 b.iter(|| {
                     residual(
-                        &options,
+                        options,
                         &geometry,
                         black_box(cloud),
                         black_box(states),
@@ -82,6 +86,24 @@ fn evaluate<const D: usize, const M: usize>(
             });
         });
     }
+    // The same on one core with the AVX2 path off (`sphmls::simd`).
+    let one_core = pool(1);
+    group.bench_function(BenchmarkId::new(format!("{name}-baseline"), "1-thread"), |b| {
+        one_core.install(|| {
+            sphmls::simd::set_enabled(false);
+            b.iter(|| {
+                residual(
+                    options,
+                    &geometry,
+                    black_box(cloud),
+                    black_box(states),
+                    &transport,
+                    &mut rates,
+                )
+            });
+            sphmls::simd::set_enabled(true);
+        });
+    });
     // The first phase of the residual on its own: the fit coefficients
     // a_i = B_i U of every particle, as the residual forms them (one
     // fixed-size `[State; M]` per particle, in parallel).
@@ -108,13 +130,22 @@ fn evaluate<const D: usize, const M: usize>(
 }
 
 fn residuals(c: &mut Criterion) {
-    let gas = SchemeOptions::default().gas;
+    let euler = SchemeOptions::default();
+    let gas = euler.gas;
     let cloud = lattice_2d(64);
     let states = isentropic_vortex(&gas, &cloud.x);
-    evaluate::<2, 6>(c, "2d-64x64", &cloud, &states);
+    evaluate::<2, 6>(c, "2d-64x64", &euler, &cloud, &states);
     let cloud = lattice_3d(16);
     let states = taylor_green(&gas, &cloud.x);
-    evaluate::<3, 10>(c, "3d-16x16x16", &cloud, &states);
+    evaluate::<3, 10>(c, "3d-16x16x16", &euler, &cloud, &states);
+    // The Navier-Stokes residual of tgv-3d at Re = 1600 on 32³ (issue #6).
+    let navier_stokes = SchemeOptions {
+        viscosity: Some(Viscosity::constant(1.0 / 1600.0, 0.71).unwrap()),
+        ..euler
+    };
+    let cloud = lattice_3d(32);
+    let states = taylor_green(&gas, &cloud.x);
+    evaluate::<3, 10>(c, "3d-ns-32x32x32", &navier_stokes, &cloud, &states);
 }
 
 criterion_group! {
