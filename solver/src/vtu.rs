@@ -8,6 +8,11 @@
 //! `dv/dx - du/dy`; 3D: the curl, 3 components; absent in 1D) and
 //! `neighbours` (the support size, the particle itself included). Velocity
 //! gradients are MLS derivatives at the particles, `grad u_i = sum_j g_ij u_j`.
+//!
+//! Only the fluid particles are written: the ghosts of walls
+//! ([`Simulation::with_walls`]) lie outside the fluid and carry mirrored
+//! states, so they are left out (they still enter the gradients and
+//! neighbour counts of the fluid particles near a wall).
 
 use crate::cloud::Point;
 use crate::time::Simulation;
@@ -52,7 +57,8 @@ struct Array {
     data: Data,
 }
 
-/// The velocity of every particle and its MLS gradient `[d u_a / d x_b]`.
+/// The velocity of every particle and the MLS gradient `[d u_a / d x_b]` of
+/// the fluid particles.
 fn velocity_and_gradient<const D: usize>(
     sim: &Simulation<D>,
 ) -> (Vec<Point<D>>, Vec<[Point<D>; D]>) {
@@ -62,7 +68,7 @@ fn velocity_and_gradient<const D: usize>(
         .map(|s| std::array::from_fn(|d| s.mom[d] / s.rho))
         .collect();
     let g = sim.geometry();
-    let grad = (0..sim.cloud.len())
+    let grad = (0..sim.n_fluid())
         .map(|i| {
             let mut du = [[0.0; D]; D];
             for (slot, &j) in g.neighbours.slots(i).zip(g.neighbours.of(i)) {
@@ -79,10 +85,15 @@ fn velocity_and_gradient<const D: usize>(
     (u, grad)
 }
 
-/// The arrays written for `sim`, in file order.
+/// The arrays written for the fluid particles of `sim`, in file order.
 fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
     let gas = &sim.options.gas;
-    let prim: Vec<_> = sim.states.iter().map(|u| gas.primitive(u)).collect();
+    let n = sim.n_fluid();
+    let prim: Vec<_> = sim
+        .fluid_states()
+        .iter()
+        .map(|u| gas.primitive(u))
+        .collect();
     let (u, grad) = velocity_and_gradient(sim);
     let scalar = |name, v: Vec<f64>| Array {
         name,
@@ -90,14 +101,15 @@ fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
         data: Data::F64(v),
     };
     let mut arrays = vec![
-        scalar("volume", sim.cloud.volume.clone()),
-        scalar("h", sim.cloud.h.clone()),
+        scalar("volume", sim.cloud.volume[..n].to_vec()),
+        scalar("h", sim.cloud.h[..n].to_vec()),
         scalar("density", prim.iter().map(|w| w.rho).collect()),
         Array {
             name: "velocity",
             components: 3,
             data: Data::F64(
-                u.iter()
+                u[..n]
+                    .iter()
                     .flat_map(|v| (0..3).map(move |d| if d < D { v[d] } else { 0.0 }))
                     .collect(),
             ),
@@ -136,21 +148,20 @@ fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
     arrays.push(Array {
         name: "neighbours",
         components: 1,
-        data: Data::I32((0..sim.cloud.len()).map(|i| nb.count(i) as i32).collect()),
+        data: Data::I32((0..n).map(|i| nb.count(i) as i32).collect()),
     });
     arrays
 }
 
-/// Writes the particles of `sim` to `path` as a `.vtu` file (via
+/// Writes the fluid particles of `sim` to `path` as a `.vtu` file (via
 /// `<path>.tmp` and a rename, so ParaView never opens a half-written file).
 pub fn write_vtu<const D: usize>(path: &Path, sim: &Simulation<D>) -> std::io::Result<()> {
-    let n = sim.cloud.len();
+    let n = sim.n_fluid();
     let points = Array {
         name: "Points",
         components: 3,
         data: Data::F64(
-            sim.cloud
-                .x
+            sim.cloud.x[..n]
                 .iter()
                 .flat_map(|x| (0..3).map(move |d| if d < D { x[d] } else { 0.0 }))
                 .collect(),
@@ -346,5 +357,110 @@ mod tests {
         assert!(types.iter().all(|&t| t == VTK_VERTEX));
         let (_, offsets) = read_array(&file, "offsets");
         assert_eq!(&offsets[offsets.len() - 8..], 256i64.to_le_bytes());
+    }
+
+    /// Writes `sim` to a temporary file and returns its bytes.
+    fn written<const D: usize>(sim: &Simulation<D>, tag: &str) -> Vec<u8> {
+        let path =
+            std::env::temp_dir().join(format!("sphmls-vtu-{tag}-{}.vtu", std::process::id()));
+        write_vtu(&path, sim).unwrap();
+        let file = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        file
+    }
+
+    /// In 3D a solid-body rotation about z, u = (-(y - c), x - c, 0), has
+    /// the vorticity (0, 0, 2): the curl is written with three components.
+    #[test]
+    fn three_dimensional_fields_read_back() {
+        let gas = IdealGas::default();
+        let domain = Domain::periodic([0.0; 3], [1.0; 3]).unwrap();
+        let cloud = Cloud::lattice(domain, [10, 10, 10], 1.5).unwrap();
+        let states: Vec<_> = cloud
+            .x
+            .iter()
+            .map(|x| {
+                gas.conservative(&Primitive {
+                    rho: 1.0,
+                    u: [-(x[1] - 0.5), x[0] - 0.5, 0.0],
+                    p: 2.0 + x[2],
+                })
+            })
+            .collect();
+        let sim =
+            Simulation::new(cloud, states, SchemeOptions::default(), Transport::Eulerian).unwrap();
+        let file = written(&sim, "3d");
+        let pts = f64s(read_array(&file, "Points").1);
+        let p = f64s(read_array(&file, "pressure").1);
+        let (_, w) = read_array(&file, "vorticity");
+        let w = f64s(w);
+        assert_eq!((pts.len(), w.len()), (3000, 3000));
+        for (i, x) in sim.cloud.x.iter().enumerate() {
+            assert_eq!(&pts[3 * i..3 * i + 3], x);
+            assert!((p[i] - (2.0 + x[2])).abs() < 1e-12);
+            if x[..2].iter().all(|c| (0.25..0.75).contains(c)) {
+                let wi = &w[3 * i..3 * i + 3];
+                assert!(
+                    wi[0].abs() < 1e-10 && wi[1].abs() < 1e-10 && (wi[2] - 2.0).abs() < 1e-10,
+                    "vorticity {wi:?} at {x:?}"
+                );
+            }
+        }
+    }
+
+    /// With walls only the fluid particles are written, not their ghosts.
+    #[test]
+    fn ghosts_of_walls_are_not_written() {
+        use crate::boundary::{Segment, Wall, WallKind};
+        let gas = IdealGas::default();
+        let domain = Domain::new([0.0, 0.0], [1.0, 1.0], [true, false]).unwrap();
+        let cloud = Cloud::lattice(domain, [8, 8], 1.5).unwrap();
+        let states: Vec<_> = cloud
+            .x
+            .iter()
+            .map(|_| {
+                gas.conservative(&Primitive {
+                    rho: 1.0,
+                    u: [0.5, 0.0],
+                    p: 1.0,
+                })
+            })
+            .collect();
+        let walls = vec![
+            Wall::new(
+                WallKind::Slip,
+                Segment::new([0.0, 0.0], [1.0, 0.0]).unwrap(),
+            ),
+            Wall::new(
+                WallKind::Slip,
+                Segment::new([1.0, 1.0], [0.0, 1.0]).unwrap(),
+            ),
+        ];
+        let sim = Simulation::with_walls(
+            cloud,
+            states,
+            SchemeOptions::default(),
+            Transport::Eulerian,
+            walls,
+        )
+        .unwrap();
+        assert!(sim.cloud.len() > sim.n_fluid());
+        let file = written(&sim, "walls");
+        let text = String::from_utf8_lossy(&file);
+        assert!(text.contains("NumberOfPoints=\"64\""));
+        let pts = f64s(read_array(&file, "Points").1);
+        assert_eq!(pts.len(), 3 * 64);
+        assert!(pts.chunks(3).all(|p| (0.0..=1.0).contains(&p[1])));
+        for name in [
+            "density",
+            "volume",
+            "h",
+            "pressure",
+            "temperature",
+            "vorticity",
+        ] {
+            assert_eq!(f64s(read_array(&file, name).1).len(), 64, "{name}");
+        }
+        assert_eq!(read_array(&file, "neighbours").1.len(), 4 * 64);
     }
 }
