@@ -11,8 +11,14 @@
 //! loads it instead of running again. Output and checkpoints are written
 //! after the first step that reaches their time: they never change the steps
 //! a run takes, so a resumed run takes the steps of an uninterrupted one.
+//!
+//! A run ends at a simulated time ([`End::Time`], CFL steps) or after a
+//! number of steps ([`End::Steps`], CFL or fixed steps). With walls, only the
+//! fluid particles count: the ghosts are neither in the particle count nor
+//! in the per-step diagnostics nor in the `.vtu` files.
 
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -82,11 +88,53 @@ pub enum Outcome {
     BlewUp(SolverError),
 }
 
+/// Where a run ends, for its progress line and bar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum End {
+    /// At this simulated time.
+    Time(f64),
+    /// After this many steps (counted from the start of the run).
+    Steps(usize),
+}
+
+impl End {
+    /// The share of the run done at `sim`'s time and step, in [0, 1].
+    fn fraction<const D: usize>(self, sim: &Simulation<D>) -> f64 {
+        let done = match self {
+            End::Time(t_end) => sim.time / t_end,
+            End::Steps(steps) => sim.steps as f64 / steps.max(1) as f64,
+        };
+        done.clamp(0.0, 1.0)
+    }
+
+    /// `t = .. / ..` or `step .. / ..`, for the progress line.
+    fn describe<const D: usize>(self, sim: &Simulation<D>) -> String {
+        match self {
+            End::Time(t_end) => format!(
+                "t = {} / {}, step {}",
+                short(sim.time),
+                short(t_end),
+                sim.steps
+            ),
+            End::Steps(steps) => format!("step {} / {steps}, t = {}", sim.steps, short(sim.time)),
+        }
+    }
+}
+
+/// How [`Driver::advance_steps`] sizes each step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepSize {
+    /// The CFL time step of the current state with this CFL number.
+    Cfl(f64),
+    /// A fixed time step.
+    Fixed(f64),
+}
+
 /// Time-loop bookkeeping of one simulation.
 pub struct Driver {
     stem: String,
     label: String,
-    t_end: f64,
+    end: End,
     checkpoint: PathBuf,
     vtu_dir: PathBuf,
     output_every: Option<f64>,
@@ -105,17 +153,17 @@ pub struct Driver {
 }
 
 impl Driver {
-    /// Starts the run `stem` of `case` on `sim` (built as at its start), to
-    /// `t_end`. `label` describes the run and its settings; a checkpoint of
-    /// another label is refused. With `--resume`, a checkpoint of this run is
-    /// loaded into `sim` and its extra data returned.
+    /// Starts the run `stem` of `case` on `sim` (built as at its start),
+    /// which ends at `end`. `label` describes the run and its settings; a
+    /// checkpoint of another label is refused. With `--resume`, a checkpoint
+    /// of this run is loaded into `sim` and its extra data returned.
     pub fn start<const D: usize>(
         ctx: &Context,
         case: &str,
         stem: &str,
         label: String,
         sim: &mut Simulation<D>,
-        t_end: f64,
+        end: End,
     ) -> Result<(Self, Option<Vec<f64>>)> {
         let dir = ctx.case_dir(case);
         let output_every = ctx.float("output_every");
@@ -124,7 +172,7 @@ impl Driver {
         let mut driver = Driver {
             stem: stem.to_string(),
             label,
-            t_end,
+            end,
             checkpoint,
             vtu_dir: dir.join("vtu"),
             output_every,
@@ -138,7 +186,7 @@ impl Driver {
             clock: Instant::now(),
             last_line: Instant::now(),
             first_step: 0,
-            particles: sim.cloud.len(),
+            particles: sim.n_fluid(),
         };
         let mut extra = None;
         if let Some(root) = &ctx.control.resume_from {
@@ -213,13 +261,11 @@ impl Driver {
     }
 
     fn begin<const D: usize>(&mut self, sim: &Simulation<D>) {
-        let what = format!(
-            "{} ({} particles) from t = {} to {}",
-            self.stem,
-            self.particles,
-            short(sim.time),
-            short(self.t_end)
-        );
+        let span = match self.end {
+            End::Time(t_end) => format!("from t = {} to {}", short(sim.time), short(t_end)),
+            End::Steps(steps) => format!("from step {} to {steps}", sim.steps),
+        };
+        let what = format!("{} ({} particles) {span}", self.stem, self.particles);
         match self.verbosity {
             Verbosity::Quiet => {}
             Verbosity::Normal if std::io::stderr().is_terminal() => {
@@ -244,23 +290,21 @@ impl Driver {
 
     fn progress<const D: usize>(&mut self, sim: &Simulation<D>, dt: f64) {
         let status = format!(
-            "t = {} / {}, step {}, {:.2e} particle-steps/s",
-            short(sim.time),
-            short(self.t_end),
-            sim.steps,
+            "{}, {:.2e} particle-steps/s",
+            self.end.describe(sim),
             self.rate(sim.steps)
         );
         match (&self.bar, self.verbosity) {
             (_, Verbosity::Quiet) => {}
             (_, Verbosity::Verbose) => {
-                let e = extremes(&sim.options.gas, &sim.states);
+                let e = extremes(&sim.options.gas, sim.fluid_states());
                 println!(
                     "      {} step {} t = {:.6e} dt = {dt:.3e} min rho = {:.4e} min p = {:.4e} max Mach = {:.3}",
                     self.stem, sim.steps, sim.time, e.min_density, e.min_pressure, e.max_mach
                 );
             }
             (Some(bar), _) => {
-                bar.set_position((1000.0 * sim.time / self.t_end).min(1000.0) as u64);
+                bar.set_position((1000.0 * self.end.fraction(sim)) as u64);
                 bar.set_message(status);
             }
             (None, _) => {
@@ -318,13 +362,56 @@ impl Driver {
         cfl: f64,
         extra: &dyn Fn() -> Vec<f64>,
     ) -> Result<Outcome> {
+        self.drive(sim, extra, |sim, observe| {
+            sim.advance_until(target, cfl, observe)
+        })
+    }
+
+    /// Advances `sim` until it has taken `steps` steps in all (counted from
+    /// the start of the run, so a resumed run takes only the rest), each
+    /// sized by `size`; otherwise as [`Driver::advance`].
+    pub fn advance_steps<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        steps: usize,
+        size: StepSize,
+        extra: &dyn Fn() -> Vec<f64>,
+    ) -> Result<Outcome> {
+        self.drive(sim, extra, |sim, observe| {
+            while sim.steps < steps {
+                let dt = match size {
+                    StepSize::Cfl(cfl) => sim.stable_dt(cfl),
+                    StepSize::Fixed(dt) => dt,
+                };
+                sim.step(dt)?;
+                if observe(sim).is_break() {
+                    return Ok(sim.steps >= steps);
+                }
+            }
+            Ok(true)
+        })
+    }
+
+    /// Runs `steps` on `sim` with an observer that shows progress, writes
+    /// output and checkpoints when due and asks to stop on Ctrl-C; `steps`
+    /// returns whether it reached its end, as
+    /// [`Simulation::advance_until`] does.
+    fn drive<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        extra: &dyn Fn() -> Vec<f64>,
+        steps: impl FnOnce(
+            &mut Simulation<D>,
+            &mut dyn FnMut(&Simulation<D>) -> ControlFlow<()>,
+        ) -> sphmls::Result<bool>,
+    ) -> Result<Outcome> {
         let mut failed: Option<anyhow::Error> = None;
-        let mut last_time = sim.time;
         let stopped = |driver: &Self| driver.stop.load(Ordering::SeqCst);
         let result = if stopped(self) {
             Ok(false)
         } else {
-            sim.advance_until(target, cfl, |sim| {
+            let mut last_time = sim.time;
+            let mut observe = |sim: &Simulation<D>| {
                 let dt = sim.time - last_time;
                 last_time = sim.time;
                 self.progress(sim, dt);
@@ -337,14 +424,15 @@ impl Driver {
                 }
                 if let Err(e) = io {
                     failed = Some(e);
-                    return std::ops::ControlFlow::Break(());
+                    return ControlFlow::Break(());
                 }
                 if stopped(self) {
-                    std::ops::ControlFlow::Break(())
+                    ControlFlow::Break(())
                 } else {
-                    std::ops::ControlFlow::Continue(())
+                    ControlFlow::Continue(())
                 }
-            })
+            };
+            steps(sim, &mut observe)
         };
         if let Some(e) = failed {
             return Err(e);

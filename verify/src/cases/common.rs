@@ -91,6 +91,48 @@ pub fn resolution(default: i64, max: i64, help: &'static str) -> ParamSpec {
     }
 }
 
+/// Area-vector form (DESIGN.md 2.2b); `unset` says what an unset value
+/// means where that is not the symmetric form.
+pub fn area(help: &'static str, unset: Option<&'static str>) -> ParamSpec {
+    ParamSpec {
+        name: "area",
+        help,
+        kind: ParamKind::Choice {
+            default: "symmetric",
+            options: &["symmetric", "strong"],
+        },
+        unset,
+    }
+}
+
+/// Reynolds number; a positive one keeps the viscosity positive.
+pub fn reynolds(default: f64, help: &'static str) -> ParamSpec {
+    ParamSpec {
+        name: "re",
+        help,
+        kind: ParamKind::Float {
+            default,
+            min: 1e-3,
+            max: 1e6,
+        },
+        unset: None,
+    }
+}
+
+/// Mach number of the reference speed, which sets the pressure level.
+pub fn mach(default: f64, help: &'static str) -> ParamSpec {
+    ParamSpec {
+        name: "mach",
+        help,
+        kind: ParamKind::Float {
+            default,
+            min: 1e-3,
+            max: 0.9,
+        },
+        unset: None,
+    }
+}
+
 /// One Riemann solver only; unset, both (DESIGN.md 2.2a).
 pub fn riemann() -> ParamSpec {
     ParamSpec {

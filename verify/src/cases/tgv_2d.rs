@@ -4,7 +4,7 @@
 
 use super::common::{self, Scheme};
 use crate::convergence::convergence;
-use crate::drive::{loop_parameters, Driver, Outcome};
+use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
     ParamSpec, Plot, Section, Series, Size, Style, Table,
@@ -332,7 +332,8 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         plan.scheme.describe(),
         plan.t_end
     );
-    let (mut driver, saved) = Driver::start(ctx, "tgv-2d", &stem, label, &mut sim, plan.t_end)?;
+    let (mut driver, saved) =
+        Driver::start(ctx, "tgv-2d", &stem, label, &mut sim, End::Time(plan.t_end))?;
     if let Some(data) = saved {
         (k, samples, maps) = decode(&data).ok_or_else(|| {
             anyhow::anyhow!("tgv-2d {stem}: the checkpoint's time series is damaged")
@@ -393,26 +394,8 @@ impl Case for TaylorGreen2d {
             common::sigma(SIGMA),
             common::degree(),
             common::reconstruction(),
-            ParamSpec {
-                name: "re",
-                help: "Reynolds number rho0 U L / mu",
-                kind: ParamKind::Float {
-                    default: RE,
-                    min: 1e-3,
-                    max: 1e6,
-                },
-                unset: None,
-            },
-            ParamSpec {
-                name: "mach",
-                help: "Mach number U / c0 (sets the background pressure p0)",
-                kind: ParamKind::Float {
-                    default: MACH,
-                    min: 1e-3,
-                    max: 0.9,
-                },
-                unset: None,
-            },
+            common::reynolds(RE, "Reynolds number rho0 U L / mu"),
+            common::mach(MACH, "Mach number U / c0 (sets the background pressure p0)"),
             ParamSpec {
                 name: "ale",
                 help: "run only the Eulerian or the Lagrangian+shifting variants",

@@ -3,7 +3,7 @@
 
 use super::common::{self, Scheme};
 use crate::convergence::convergence;
-use crate::drive::{loop_parameters, Driver, Outcome};
+use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
     fmt_num, Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot,
     ParamKind, ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
@@ -174,7 +174,8 @@ fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Resul
         set.t_end,
         set.cfl
     );
-    let (mut driver, _) = Driver::start(ctx, "vortex", &stem, label, &mut sim, set.t_end)?;
+    let (mut driver, _) =
+        Driver::start(ctx, "vortex", &stem, label, &mut sim, End::Time(set.t_end))?;
     let clock = Instant::now();
     let outcome = driver.advance(&mut sim, set.t_end, set.cfl, &Vec::<f64>::new)?;
     if let Outcome::BlewUp(err) = outcome {
@@ -276,15 +277,10 @@ impl Case for Vortex {
                 },
                 unset: Some("both"),
             },
-            ParamSpec {
-                name: "area",
-                help: "run only this area-vector form (DESIGN.md 2.2b)",
-                kind: ParamKind::Choice {
-                    default: "symmetric",
-                    options: &["symmetric", "strong"],
-                },
-                unset: Some("both"),
-            },
+            common::area(
+                "run only this area-vector form (DESIGN.md 2.2b)",
+                Some("both"),
+            ),
             common::cfl(CFL),
             common::t_end(T_END, None),
         ];
