@@ -1,6 +1,7 @@
 //! Time series of the periodic 3D cases (`tgv-3d`, `hit`): the flow
 //! statistics of `sphmls::turbulence` sampled during a run, the dissipation
-//! rate `-dEk/dt` from them, and their CSV file.
+//! rate `-dEk/dt` from them, their CSV file, and their form as checkpoint
+//! data (so a resumed run keeps the samples taken before it stopped).
 
 use anyhow::Context as _;
 use sphmls::diagnostics::totals;
@@ -10,7 +11,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// One sample of a run.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     pub t: f64,
     pub stats: FlowStatistics,
@@ -30,6 +31,75 @@ impl Sample {
             energy: totals.energy,
         }
     }
+}
+
+/// Numbers per sample in checkpoint data.
+const SAMPLE_LEN: usize = 14;
+
+impl Sample {
+    /// The sample as numbers: t, the [`FlowStatistics`] in declaration
+    /// order, mass, energy.
+    fn to_data(self) -> [f64; SAMPLE_LEN] {
+        let f = self.stats;
+        [
+            self.t,
+            f.kinetic_energy,
+            f.enstrophy,
+            f.viscous_dissipation,
+            f.solenoidal_dissipation,
+            f.dilatational_dissipation,
+            f.pressure_dilatation,
+            f.u_rms,
+            f.turbulent_mach,
+            f.density_rms,
+            f.temperature_rms,
+            f.max_mach,
+            self.mass,
+            self.energy,
+        ]
+    }
+
+    /// The inverse of [`Sample::to_data`].
+    fn from_data(d: &[f64; SAMPLE_LEN]) -> Self {
+        Self {
+            t: d[0],
+            stats: FlowStatistics {
+                kinetic_energy: d[1],
+                enstrophy: d[2],
+                viscous_dissipation: d[3],
+                solenoidal_dissipation: d[4],
+                dilatational_dissipation: d[5],
+                pressure_dilatation: d[6],
+                u_rms: d[7],
+                turbulent_mach: d[8],
+                density_rms: d[9],
+                temperature_rms: d[10],
+                max_mach: d[11],
+            },
+            mass: d[12],
+            energy: d[13],
+        }
+    }
+}
+
+/// The samples as checkpoint data: their count, then each sample.
+pub fn encode(samples: &[Sample]) -> Vec<f64> {
+    let mut data = vec![samples.len() as f64];
+    data.extend(samples.iter().flat_map(|s| s.to_data()));
+    data
+}
+
+/// The samples [`encode`] wrote at the front of `data`, and the data after
+/// them; `None` if `data` is too short.
+pub fn decode(data: &[f64]) -> Option<(Vec<Sample>, &[f64])> {
+    let (&count, rest) = data.split_first()?;
+    let len = (count as usize).checked_mul(SAMPLE_LEN)?;
+    let (samples, rest) = (rest.len() >= len).then(|| rest.split_at(len))?;
+    let samples = samples
+        .chunks_exact(SAMPLE_LEN)
+        .map(|c| Sample::from_data(c.try_into().expect("chunks of SAMPLE_LEN")))
+        .collect();
+    Some((samples, rest))
 }
 
 /// `-dEk/dt` at each sample: centred differences inside, one-sided at the ends.
@@ -149,5 +219,35 @@ mod tests {
         assert!((tp - 4.3).abs() < 1e-12 && (yp - 3.0).abs() < 1e-12);
         let (tp, _) = peak(&t, &t);
         assert_eq!(tp, 10.0);
+    }
+
+    #[test]
+    fn samples_read_back_from_checkpoint_data() {
+        let sample = |k: f64| Sample {
+            t: 0.5 * k,
+            stats: FlowStatistics {
+                kinetic_energy: 1.0 + k,
+                enstrophy: 2.0 + k,
+                viscous_dissipation: 3.0 + k,
+                solenoidal_dissipation: 4.0 + k,
+                dilatational_dissipation: 5.0 + k,
+                pressure_dilatation: 6.0 + k,
+                u_rms: 7.0 + k,
+                turbulent_mach: 8.0 + k,
+                density_rms: 9.0 + k,
+                temperature_rms: 10.0 + k,
+                max_mach: 11.0 + k,
+            },
+            mass: 12.0 + k,
+            energy: 13.0 + k,
+        };
+        let samples = [sample(0.0), sample(1.0), sample(2.0)];
+        let mut data = encode(&samples);
+        data.push(42.0);
+        let (back, rest) = decode(&data).unwrap();
+        assert_eq!(rest, [42.0]);
+        assert_eq!(back, samples);
+        assert!(decode(&data[..20]).is_none());
+        assert!(decode(&[]).is_none());
     }
 }

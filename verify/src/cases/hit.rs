@@ -7,11 +7,11 @@
 
 use super::common;
 use super::history::{self, Sample};
+use crate::drive::{loop_parameters, Driver, End, Outcome, StepSize};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind, ParamSpec, Plot,
     Section, Series, Size, Style, Table,
 };
-use anyhow::Context as _;
 use sphmls::physics::{Viscosity, ViscosityLaw};
 use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
 use sphmls::{
@@ -47,6 +47,9 @@ const SPECTRUM_TIME: f64 = 0.3;
 /// Samples of the time series per eddy turnover.
 const SAMPLES_PER_TAU: usize = 25;
 const SEED: u64 = 2022;
+/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// the unit of [`Hit::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 149.0;
 
 /// The gas: R = 1 / gamma, so that <c> is about 1 at <T> = 1.
 fn gas() -> IdealGas {
@@ -122,6 +125,22 @@ fn plan_for(ctx: &Context) -> Plan {
 /// Steps per eddy turnover at n³: 250 at 32³, the CFL number kept (the paper).
 fn steps_per_tau(n: usize) -> usize {
     (STEPS_PER_TAU_32 * n).div_ceil(32)
+}
+
+/// Steps of a run at n³.
+fn total_steps(plan: &Plan, n: usize) -> usize {
+    plan.quick_steps
+        .unwrap_or((plan.t_end_tau * steps_per_tau(n) as f64).round() as usize)
+}
+
+/// Particle steps of a plan: n³ particles times the steps, for each flux.
+fn work(plan: &Plan) -> f64 {
+    let per_flux: f64 = plan
+        .levels
+        .iter()
+        .map(|&n| (n as f64).powi(3) * total_steps(plan, n) as f64)
+        .sum();
+    plan.riemann.len() as f64 * per_flux
 }
 
 /// The initial cloud and state at n³: velocity, density and temperature
@@ -203,6 +222,61 @@ fn weighted_velocity(states: &[State<3>]) -> Vec<Point<3>> {
         .collect()
 }
 
+/// What a run has gathered by a step: the last step whose samples are taken,
+/// the largest CFL number, the samples and the spectrum near t/tau = 0.3
+/// once taken.
+#[derive(Clone, Debug, Default)]
+struct Gathered {
+    done: usize,
+    max_cfl: f64,
+    samples: Vec<Sample>,
+    spectrum: Option<(f64, Spectrum)>,
+}
+
+impl Gathered {
+    /// As checkpoint data: `done`, the CFL number, the samples, then the
+    /// spectrum if taken (its t/tau, shell count, wavenumbers, energies).
+    fn encode(&self) -> Vec<f64> {
+        let mut data = vec![self.done as f64, self.max_cfl];
+        data.extend(history::encode(&self.samples));
+        if let Some((t, s)) = &self.spectrum {
+            data.extend([*t, s.energy.len() as f64]);
+            data.extend(&s.wavenumber);
+            data.extend(&s.energy);
+        }
+        data
+    }
+
+    /// The inverse of [`Gathered::encode`]; `None` if the data do not have
+    /// its layout.
+    fn decode(data: &[f64]) -> Option<Self> {
+        let [done, max_cfl, rest @ ..] = data else {
+            return None;
+        };
+        let (samples, rest) = history::decode(rest)?;
+        let spectrum = match rest {
+            [] => None,
+            [t, shells, values @ ..] if values.len() == 2 * *shells as usize => {
+                let (wavenumber, energy) = values.split_at(*shells as usize);
+                Some((
+                    *t,
+                    Spectrum {
+                        wavenumber: wavenumber.to_vec(),
+                        energy: energy.to_vec(),
+                    },
+                ))
+            }
+            _ => return None,
+        };
+        Some(Self {
+            done: *done as usize,
+            max_cfl: *max_cfl,
+            samples,
+            spectrum,
+        })
+    }
+}
+
 fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let n = variant.n;
     let (cloud, states) = initial_state(n, plan.seed)?;
@@ -226,9 +300,7 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let per_tau = steps_per_tau(n);
     let dt = tau() / per_tau as f64;
-    let total = plan
-        .quick_steps
-        .unwrap_or((plan.t_end_tau * per_tau as f64).round() as usize);
+    let total = total_steps(plan, n);
     let every = if plan.quick_steps.is_some() {
         1
     } else {
@@ -236,40 +308,62 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
     };
     let spectrum_step = ((SPECTRUM_TIME * per_tau as f64).round() as usize).min(total);
     let initial_spectrum = lattice.spectrum(&weighted_velocity(&sim.states))?;
-    let mut spectrum = None;
-    let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
-    let mut max_cfl: f64 = 0.0;
+    let mut run = Gathered {
+        samples: vec![Sample::of(&sim, &velocity_gradients(&sim))],
+        ..Gathered::default()
+    };
+    let stem = variant.stem();
+    let label = format!("hit {stem} seed={} steps={total} dt={dt:e}", plan.seed);
+    let (mut driver, saved) = Driver::start(ctx, "hit", &stem, label, &mut sim, End::Steps(total))?;
+    if let Some(data) = saved {
+        run = Gathered::decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("hit {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
     let clock = Instant::now();
-    for step in 1..=total {
-        // The CFL number of the fixed step: dt / (CFL-1 step).
-        max_cfl = max_cfl.max(dt / sim.stable_dt(1.0));
-        sim.step(dt)
-            .with_context(|| format!("hit {} at step {step}", variant.label()))?;
-        if step % every == 0 || step == total {
-            samples.push(Sample::of(&sim, &velocity_gradients(&sim)));
+    while run.done < total {
+        let step = run.done + 1;
+        // A checkpoint written during the step holds the state after it, but
+        // not yet its samples: a resumed run takes only those.
+        if sim.steps < step {
+            // The CFL number of the fixed step: dt / (CFL-1 step).
+            run.max_cfl = run.max_cfl.max(dt / sim.stable_dt(1.0));
+            let extra = || run.encode();
+            let outcome = driver.advance_steps(&mut sim, step, StepSize::Fixed(dt), &extra)?;
+            if let Outcome::BlewUp(e) = outcome {
+                anyhow::bail!("hit {} at step {step}: {e}", variant.label());
+            }
+        }
+        if step.is_multiple_of(every) || step == total {
+            run.samples
+                .push(Sample::of(&sim, &velocity_gradients(&sim)));
         }
         if step == spectrum_step {
-            spectrum = Some((
+            run.spectrum = Some((
                 sim.time / tau(),
                 lattice.spectrum(&weighted_velocity(&sim.states))?,
             ));
         }
+        run.done = step;
     }
+    driver.finish(&sim, &run.encode())?;
     let wall = clock.elapsed().as_secs_f64();
     history::write_csv(
         &ctx.case_dir("hit")
             .join(format!("timeseries-{}.csv", variant.stem())),
-        &samples,
+        &run.samples,
         Some(tau()),
     )?;
     Ok(Run {
         variant,
-        samples,
-        spectrum: spectrum.unwrap_or((0.0, initial_spectrum.clone())),
+        spectrum: run
+            .spectrum
+            .unwrap_or_else(|| (0.0, initial_spectrum.clone())),
+        samples: run.samples,
         initial_spectrum,
         initial_dilatational,
         steps: total,
-        max_cfl,
+        max_cfl: run.max_cfl,
         wall,
     })
 }
@@ -315,7 +409,7 @@ impl Case for Hit {
     }
 
     fn parameters(&self) -> Vec<ParamSpec> {
-        vec![
+        let mut p = vec![
             common::resolution(
                 16,
                 128,
@@ -342,7 +436,14 @@ impl Case for Hit {
                 unset: None,
             },
             common::riemann(),
-        ]
+        ];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let scale = work(&plan_for(ctx)) / work(&plan(Size::Small));
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {

@@ -6,6 +6,7 @@
 
 use super::common;
 use super::history::{self, Sample};
+use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamSpec, Plot,
     Section, Series, Size, Style, Table,
@@ -17,7 +18,6 @@ use sphmls::{
     Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation, Transport,
 };
 use std::f64::consts::PI;
-use std::path::Path;
 use std::time::Instant;
 
 /// The 3D Taylor-Green vortex of the paper.
@@ -36,6 +36,9 @@ const P0_INVISCID: f64 = 100.0;
 const GAMMA_INVISCID: f64 = 5.0 / 3.0;
 /// Typed DNS values (peak dissipation, Ek(9), Ek(10)), with their citation.
 const DNS_VALUES: &str = include_str!("../../../reference-data/tgv3d-re1600-dns.csv");
+/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// the unit of [`TaylorGreen3d::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 427.0;
 /// The DNS time series under the reference directory.
 const DNS_FILE: &str = "tgv_re1600_spectral/spectral_Re1600_512.gdiag";
 
@@ -165,6 +168,17 @@ fn plan_for(ctx: &Context) -> Plan {
     p
 }
 
+/// Particle steps of a plan: n³ particles, t_end / dt steps with
+/// dt ~ CFL dx / (|u| + c) on dx = 2 pi / n, for two flows and each flux.
+fn work(plan: &Plan) -> f64 {
+    let per_run: f64 = plan
+        .levels
+        .iter()
+        .map(|&n| (n as f64).powi(4) * plan.t_end / plan.cfl)
+        .sum();
+    2.0 * plan.riemann.len() as f64 * per_run
+}
+
 struct Run {
     variant: Variant,
     n: usize,
@@ -200,7 +214,21 @@ impl Run {
     }
 }
 
-fn run_one(variant: Variant, n: usize, plan: &Plan, dir: &Path) -> anyhow::Result<Run> {
+/// The checkpoint data of a run: the sample counter, then the samples.
+fn encode(k: usize, samples: &[Sample]) -> Vec<f64> {
+    let mut data = vec![k as f64];
+    data.extend(history::encode(samples));
+    data
+}
+
+/// The inverse of [`encode`]; `None` if the data do not have its layout.
+fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>)> {
+    let (&k, rest) = data.split_first()?;
+    let (samples, rest) = history::decode(rest)?;
+    rest.is_empty().then_some((k as usize, samples))
+}
+
+fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let gas = variant.flow.gas();
     let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
     let cloud = Cloud::lattice(domain, [n; 3], SIGMA)?;
@@ -222,18 +250,33 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, dir: &Path) -> anyhow::Resul
     };
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
-    let clock = Instant::now();
     let mut k = 1;
+    let stem = format!("{}-{n}", variant.stem());
+    let label = format!(
+        "tgv-3d {stem} t_end={} sample={} cfl={}",
+        plan.t_end, plan.sample, plan.cfl
+    );
+    let end = End::Time(plan.t_end);
+    let (mut driver, saved) = Driver::start(ctx, "tgv-3d", &stem, label, &mut sim, end)?;
+    if let Some(data) = saved {
+        (k, samples) = decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("tgv-3d {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
+    let clock = Instant::now();
     while sim.time < plan.t_end * (1.0 - 1e-12) {
         let target = (k as f64 * plan.sample).min(plan.t_end);
-        sim.run_until(target, plan.cfl, |_| {})
-            .with_context(|| format!("tgv-3d {} at {n}³", variant.label()))?;
+        let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples))?;
+        if let Outcome::BlewUp(e) = outcome {
+            bail!("tgv-3d {} at {n}³: {e}", variant.label());
+        }
         samples.push(Sample {
             t: target,
             ..Sample::of(&sim, &velocity_gradients(&sim))
         });
         k += 1;
     }
+    driver.finish(&sim, &encode(k, &samples))?;
     let wall = clock.elapsed().as_secs_f64();
     let grads = velocity_gradients(&sim);
     let dx = 2.0 * PI / n as f64;
@@ -246,7 +289,8 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, dir: &Path) -> anyhow::Resul
         .map(|(x, g)| (x[0], x[1], q_criterion(g)))
         .collect();
     history::write_csv(
-        &dir.join(format!("timeseries-{}-{n}.csv", variant.stem())),
+        &ctx.case_dir("tgv-3d")
+            .join(format!("timeseries-{}-{n}.csv", variant.stem())),
         &samples,
         None,
     )?;
@@ -341,7 +385,7 @@ impl Case for TaylorGreen3d {
     }
 
     fn parameters(&self) -> Vec<ParamSpec> {
-        vec![
+        let mut p = vec![
             common::resolution(
                 16,
                 128,
@@ -353,17 +397,23 @@ impl Case for TaylorGreen3d {
             ),
             common::cfl(CFL),
             common::riemann(),
-        ]
+        ];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let scale = work(&plan_for(ctx)) / work(&plan(Size::Small));
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let plan = plan_for(ctx);
-        let dir = ctx.case_dir(self.name());
         let mut runs = Vec::new();
         for flow in [Flow::Inviscid, Flow::Re1600] {
             for &riemann in &plan.riemann {
                 for &n in &plan.levels {
-                    runs.push(run_one(Variant { flow, riemann }, n, &plan, &dir)?);
+                    runs.push(run_one(Variant { flow, riemann }, n, &plan, ctx)?);
                 }
             }
         }
