@@ -4,18 +4,20 @@
 //! Couette profile, and uniform flow along slip walls, all with the mirror
 //! (ghost) particles of `sphmls::boundary`.
 
+use super::common::{self, Scheme};
 use crate::convergence::convergence;
+use crate::drive::{loop_parameters, Driver, End, Outcome, StepSize};
 use crate::harness::{
-    Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, Plot, Section, Series,
-    Size, SlopeTriangle, Style, Table,
+    fmt_num, Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind,
+    ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
 };
+use anyhow::{anyhow, bail};
 use sphmls::boundary::{Segment, Wall, WallKind};
 use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
-use sphmls::time::body_force;
+use sphmls::time::{body_force, VISCOUS_NUMBER};
 use sphmls::{
-    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
-    Transport,
+    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, Simulation, State, Transport,
 };
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -24,7 +26,8 @@ use std::time::Instant;
 pub struct Walls;
 
 /// Channel height H, density, reference speed U (Couette wall speed,
-/// Poiseuille centre-line speed), Mach number U/c and Reynolds number U H / nu.
+/// Poiseuille centre-line speed), and the default Mach number U/c and
+/// Reynolds number U H / nu.
 const HEIGHT: f64 = 1.0;
 const RHO: f64 = 1.0;
 const SPEED: f64 = 1.0;
@@ -33,14 +36,18 @@ const RE: f64 = 10.0;
 const PRANDTL: f64 = 0.72;
 const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
-/// Columns of the periodic strip (the flow does not depend on x; the support
-/// 2h = 3 dx must stay below half the period).
-const COLUMNS: usize = 8;
-/// Viscous time `T = nu t / H²` of the start-up comparison: well before the
-/// steady state (the slowest mode is still exp(-pi² T) = 0.61 of its start).
+/// Default viscous time `T = nu t / H²` of the start-up comparison: well
+/// before the steady state (the slowest mode is still exp(-pi² T) = 0.61 of
+/// its start).
 const T_VISC: f64 = 0.05;
 /// Steps of the steady-Couette and slip-wall checks.
 const HOLD_STEPS: usize = 100;
+/// Particles across the channel of the steady-Couette and slip-wall checks,
+/// unless `n` is set.
+const HOLD_N: usize = 16;
+/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// the unit of [`Walls::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 7.6;
 
 fn levels(size: Size) -> Vec<usize> {
     match size {
@@ -48,6 +55,90 @@ fn levels(size: Size) -> Vec<usize> {
         Size::Small => vec![8, 16, 32],
         Size::Paper => vec![8, 16, 32, 64, 128],
     }
+}
+
+/// What the case runs: resolutions, physics, scheme and fluxes, each
+/// overridable (`verify list`).
+#[derive(Clone, Debug)]
+struct Settings {
+    levels: Vec<usize>,
+    /// Particles across of the exact-state checks.
+    hold_n: usize,
+    re: f64,
+    mach: f64,
+    /// End of the start-up runs in viscous time `nu t / H²`.
+    t_visc: f64,
+    cfl: f64,
+    scheme: Scheme,
+    area: AreaForm,
+    riemann: Vec<RiemannSolver>,
+}
+
+impl Settings {
+    fn new(ctx: &Context) -> Self {
+        let n = ctx.int("n").map(|n| n as usize);
+        Settings {
+            levels: n.map_or_else(|| levels(ctx.size), |n| vec![n]),
+            hold_n: n.unwrap_or(HOLD_N),
+            re: ctx.float("re").unwrap_or(RE),
+            mach: ctx.float("mach").unwrap_or(MACH),
+            t_visc: ctx.float("t_end").unwrap_or(T_VISC),
+            cfl: ctx.float("cfl").unwrap_or(CFL),
+            scheme: Scheme::new(ctx, SIGMA),
+            area: ctx
+                .choice("area")
+                .and_then(AreaForm::from_name)
+                .unwrap_or(AreaForm::Symmetric),
+            riemann: common::riemann_override(ctx).map_or(FLUXES.to_vec(), |r| vec![r]),
+        }
+    }
+
+    /// Kinematic viscosity `nu = U H / Re`.
+    fn nu(&self) -> f64 {
+        SPEED * HEIGHT / self.re
+    }
+
+    /// The settings in a run's checkpoint label.
+    fn describe(&self) -> String {
+        format!(
+            "re={} mach={} t_visc={} cfl={} {} area={}",
+            self.re,
+            self.mach,
+            self.t_visc,
+            self.cfl,
+            self.scheme.describe(),
+            self.area.name()
+        )
+    }
+
+    /// Particle steps of the whole case: start-up runs to `t_visc` with the
+    /// acoustic or viscous step, whichever is smaller (DESIGN.md 2.4), and
+    /// the exact-state checks, on the fluid and two ghost layers of 4h.
+    fn work(&self) -> f64 {
+        let gas = IdealGas::default();
+        let cols = columns(self.scheme.sigma) as f64;
+        let particles = |n: usize| cols * (n as f64 + 8.0 * self.scheme.sigma);
+        let start_up: f64 = self
+            .levels
+            .iter()
+            .map(|&n| {
+                let dx = HEIGHT / n as f64;
+                let acoustic = self.cfl * dx / (SPEED + SPEED / self.mach);
+                let diffusivity = self.nu() * (gas.gamma / PRANDTL).max(1.0);
+                let dt = acoustic.min(VISCOUS_NUMBER * dx * dx / diffusivity);
+                particles(n) * self.t_visc * HEIGHT * HEIGHT / self.nu() / dt
+            })
+            .sum();
+        2.0 * self.riemann.len() as f64 * start_up
+            + 3.0 * HOLD_STEPS as f64 * particles(self.hold_n)
+    }
+}
+
+/// Columns of the periodic strip: the flow does not depend on x, and the
+/// support 2h = 2 sigma dx must stay below half the period (8 at the
+/// default sigma).
+fn columns(sigma: f64) -> usize {
+    8.max((4.0 * sigma).floor() as usize + 1)
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,15 +180,16 @@ impl Flow {
     }
 }
 
-fn pressure(gas: &IdealGas) -> f64 {
-    RHO * (SPEED / MACH).powi(2) / gas.gamma
+fn pressure(gas: &IdealGas, mach: f64) -> f64 {
+    RHO * (SPEED / mach).powi(2) / gas.gamma
 }
 
-/// The strip `[0, COLUMNS dx] x [0, H]`, periodic in x, `n` particles across.
-fn strip(n: usize) -> anyhow::Result<Cloud<2>> {
+/// The strip `[0, columns dx] x [0, H]`, periodic in x, `n` particles across.
+fn strip(n: usize, sigma: f64) -> anyhow::Result<Cloud<2>> {
     let dx = HEIGHT / n as f64;
-    let dom = Domain::new([0.0, 0.0], [COLUMNS as f64 * dx, HEIGHT], [true, false])?;
-    Ok(Cloud::lattice(dom, [COLUMNS, n], SIGMA)?)
+    let cols = columns(sigma);
+    let dom = Domain::new([0.0, 0.0], [cols as f64 * dx, HEIGHT], [true, false])?;
+    Ok(Cloud::lattice(dom, [cols, n], sigma)?)
 }
 
 /// Walls at y = 0 and y = H, oriented with the fluid between them.
@@ -113,19 +205,6 @@ fn channel(
     ])
 }
 
-fn options(viscous: bool, riemann: RiemannSolver) -> anyhow::Result<SchemeOptions> {
-    Ok(SchemeOptions {
-        area: AreaForm::Symmetric,
-        riemann,
-        viscosity: if viscous {
-            Some(Viscosity::constant(RHO * SPEED * HEIGHT / RE, PRANDTL)?)
-        } else {
-            None
-        },
-        ..SchemeOptions::default()
-    })
-}
-
 /// The faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
 const FLUXES: [RiemannSolver; 2] = [RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach];
 
@@ -139,8 +218,9 @@ fn flux_label(riemann: RiemannSolver) -> &'static str {
 fn parallel_flow(
     cloud: &Cloud<2>,
     gas: &IdealGas,
+    mach: f64,
     u: impl Fn(f64) -> f64,
-) -> Vec<sphmls::State<2>> {
+) -> Vec<State<2>> {
     cloud
         .x
         .iter()
@@ -148,10 +228,61 @@ fn parallel_flow(
             gas.conservative(&Primitive {
                 rho: RHO,
                 u: [u(x[1]), 0.0],
-                p: pressure(gas),
+                p: pressure(gas, mach),
             })
         })
         .collect()
+}
+
+/// A channel of `n` particles across, initially `u(y)`, viscous or not,
+/// between the bottom and top walls that `walls` gives for the initial state
+/// of the first particle (the state of a far field).
+fn channel_sim(
+    set: &Settings,
+    n: usize,
+    riemann: RiemannSolver,
+    viscous: bool,
+    walls: impl FnOnce(State<2>) -> [WallKind<2>; 2],
+    u: impl Fn(f64) -> f64,
+) -> anyhow::Result<Simulation<2>> {
+    let gas = IdealGas::default();
+    let cloud = strip(n, set.scheme.sigma)?;
+    let states = parallel_flow(&cloud, &gas, set.mach, u);
+    let [bottom, top] = walls(states[0]);
+    let walls = channel(&cloud, bottom, top)?;
+    let mut options = set.scheme.options(set.area);
+    options.riemann = riemann;
+    if viscous {
+        options.viscosity = Some(Viscosity::constant(RHO * set.nu(), PRANDTL)?);
+    }
+    Ok(Simulation::with_walls(
+        cloud,
+        states,
+        options,
+        Transport::Eulerian,
+        walls,
+    )?)
+}
+
+/// The run `stem` of `sim` through the driver, to `end`: `advance` takes its
+/// steps. A blown-up state stops the case with its error.
+fn drive(
+    ctx: &Context,
+    set: &Settings,
+    stem: &str,
+    sim: &mut Simulation<2>,
+    end: End,
+) -> anyhow::Result<()> {
+    let label = format!("walls {stem} {}", set.describe());
+    let (mut driver, _) = Driver::start(ctx, "walls", stem, label, sim, end)?;
+    let outcome = match end {
+        End::Time(t) => driver.advance(sim, t, set.cfl, &Vec::new)?,
+        End::Steps(steps) => driver.advance_steps(sim, steps, StepSize::Cfl(set.cfl), &Vec::new)?,
+    };
+    if let Outcome::BlewUp(e) = outcome {
+        bail!("walls {stem}: {e}");
+    }
+    driver.finish(sim, &[])
 }
 
 /// The start-up runs of one flow: per Riemann solver, one run per level.
@@ -169,35 +300,41 @@ struct Run {
     profile: Vec<(f64, f64)>,
 }
 
-fn start_up(flow: Flow, riemann: RiemannSolver, n: usize) -> anyhow::Result<Run> {
-    let gas = IdealGas::default();
-    let cloud = strip(n)?;
-    let options = options(true, riemann)?;
-    let nu = RHO * SPEED * HEIGHT / RE / RHO;
+fn start_up(
+    flow: Flow,
+    riemann: RiemannSolver,
+    n: usize,
+    set: &Settings,
+    ctx: &Context,
+) -> anyhow::Result<Run> {
     let top = match flow {
         Flow::Couette => SPEED,
         Flow::Poiseuille => 0.0,
     };
-    let walls = channel(
-        &cloud,
-        WallKind::NoSlip { velocity: [0.0; 2] },
-        WallKind::NoSlip {
-            velocity: [top, 0.0],
-        },
-    )?;
-    let states = parallel_flow(&cloud, &gas, |_| 0.0);
-    let mut sim = Simulation::with_walls(cloud, states, options, Transport::Eulerian, walls)?;
+    let walls = |_| {
+        [
+            WallKind::NoSlip { velocity: [0.0; 2] },
+            WallKind::NoSlip {
+                velocity: [top, 0.0],
+            },
+        ]
+    };
+    let mut sim = channel_sim(set, n, riemann, true, walls, |_| 0.0)?;
     if flow == Flow::Poiseuille {
-        sim.source = Some(body_force([8.0 * nu * SPEED / (HEIGHT * HEIGHT), 0.0]));
+        sim.source = Some(body_force([
+            8.0 * set.nu() * SPEED / (HEIGHT * HEIGHT),
+            0.0,
+        ]));
     }
     let clock = Instant::now();
-    sim.run_until(T_VISC * HEIGHT * HEIGHT / nu, CFL, |_| {})
-        .map_err(|e| anyhow::anyhow!("walls: {} at n = {n}: {e}", flow.name()))?;
+    let stem = format!("{}-{}-{n}", flow.name().to_lowercase(), riemann.name());
+    let t_end = set.t_visc * HEIGHT * HEIGHT / set.nu();
+    drive(ctx, set, &stem, &mut sim, End::Time(t_end))?;
     let errors: Vec<f64> = sim
         .fluid_states()
         .iter()
         .zip(&sim.cloud.x)
-        .map(|(u, x)| (u.mom[0] / u.rho - flow.exact(x[1], T_VISC)) / SPEED)
+        .map(|(u, x)| (u.mom[0] / u.rho - flow.exact(x[1], set.t_visc)) / SPEED)
         .collect();
     let x0 = sim.cloud.x[0][0];
     let profile = sim
@@ -220,28 +357,21 @@ fn start_up(flow: Flow, riemann: RiemannSolver, n: usize) -> anyhow::Result<Run>
 
 /// The steady Couette profile `u = U y / H` after [`HOLD_STEPS`] steps: the
 /// largest deviation of u and of v, relative to U.
-fn steady_couette(n: usize) -> anyhow::Result<(f64, f64)> {
-    let gas = IdealGas::default();
-    let cloud = strip(n)?;
-    let walls = channel(
-        &cloud,
-        WallKind::NoSlip { velocity: [0.0; 2] },
-        WallKind::NoSlip {
-            velocity: [SPEED, 0.0],
-        },
-    )?;
-    let states = parallel_flow(&cloud, &gas, |y| SPEED * y / HEIGHT);
-    let mut sim = Simulation::with_walls(
-        cloud,
-        states,
-        options(true, RiemannSolver::Rusanov)?,
-        Transport::Eulerian,
-        walls,
-    )?;
-    for _ in 0..HOLD_STEPS {
-        let dt = sim.stable_dt(CFL);
-        sim.step(dt)?;
-    }
+fn steady_couette(set: &Settings, ctx: &Context) -> anyhow::Result<(f64, f64)> {
+    let n = set.hold_n;
+    let walls = |_| {
+        [
+            WallKind::NoSlip { velocity: [0.0; 2] },
+            WallKind::NoSlip {
+                velocity: [SPEED, 0.0],
+            },
+        ]
+    };
+    let mut sim = channel_sim(set, n, RiemannSolver::Rusanov, true, walls, |y| {
+        SPEED * y / HEIGHT
+    })?;
+    let stem = format!("steady-couette-{n}");
+    drive(ctx, set, &stem, &mut sim, End::Steps(HOLD_STEPS))?;
     let mut du: f64 = 0.0;
     let mut dv: f64 = 0.0;
     for (u, x) in sim.fluid_states().iter().zip(&sim.cloud.x) {
@@ -253,29 +383,22 @@ fn steady_couette(n: usize) -> anyhow::Result<(f64, f64)> {
 
 /// Uniform inviscid flow `u = (U, 0)` between slip walls (bottom) and a slip
 /// wall or far field (top): the largest relative change of any component.
-fn uniform_slip(n: usize, far_field: bool) -> anyhow::Result<f64> {
-    let gas = IdealGas::default();
-    let cloud = strip(n)?;
-    let states = parallel_flow(&cloud, &gas, |_| SPEED);
-    let top = if far_field {
-        WallKind::FarField { state: states[0] }
-    } else {
-        WallKind::Slip
+fn uniform_slip(set: &Settings, far_field: bool, ctx: &Context) -> anyhow::Result<f64> {
+    let n = set.hold_n;
+    let walls = |state| {
+        let top = if far_field {
+            WallKind::FarField { state }
+        } else {
+            WallKind::Slip
+        };
+        [WallKind::Slip, top]
     };
-    let walls = channel(&cloud, WallKind::Slip, top)?;
-    let mut sim = Simulation::with_walls(
-        cloud,
-        states.clone(),
-        options(false, RiemannSolver::Rusanov)?,
-        Transport::Eulerian,
-        walls,
-    )?;
-    for _ in 0..HOLD_STEPS {
-        let dt = sim.stable_dt(CFL);
-        sim.step(dt)?;
-    }
+    let mut sim = channel_sim(set, n, RiemannSolver::Rusanov, false, walls, |_| SPEED)?;
+    let start = sim.fluid_states().to_vec();
+    let stem = format!("slip-{}{n}", if far_field { "far-field-" } else { "" });
+    drive(ctx, set, &stem, &mut sim, End::Steps(HOLD_STEPS))?;
     let mut worst: f64 = 0.0;
-    for (u, e) in sim.fluid_states().iter().zip(&states) {
+    for (u, e) in sim.fluid_states().iter().zip(&start) {
         let scale = [RHO, SPEED, SPEED, e.energy];
         for ((a, b), s) in u.to_vec().into_iter().zip(e.to_vec()).zip(scale) {
             worst = worst.max((a - b).abs() / s);
@@ -306,34 +429,101 @@ impl Case for Walls {
         )
     }
 
+    fn parameters(&self) -> Vec<ParamSpec> {
+        let mut p = vec![
+            common::resolution(
+                HOLD_N as i64,
+                1024,
+                "run only this resolution, particles across the channel (also of the exact-state checks)",
+            ),
+            common::sigma(SIGMA),
+            common::degree(),
+            common::reconstruction(),
+            common::area("area-vector form (DESIGN.md 2.2b)", None),
+            common::reynolds(RE, "Reynolds number U H / nu"),
+            common::mach(MACH, "Mach number U / c (sets the pressure)"),
+            ParamSpec {
+                name: "t_end",
+                help: "end of the start-up runs in viscous time nu t / H² (t = 0.5 at Re = 10)",
+                kind: ParamKind::Float {
+                    default: T_VISC,
+                    min: 1e-6,
+                    max: 100.0,
+                },
+                unset: None,
+            },
+            common::cfl(CFL),
+            common::riemann(),
+        ];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        let set = Settings::new(ctx);
+        set.scheme.check_neighbours()?;
+        // The ghosts must complete every support: try the coarsest channel.
+        let n = set
+            .levels
+            .iter()
+            .copied()
+            .chain([set.hold_n])
+            .min()
+            .unwrap_or(HOLD_N);
+        let walls = |_| [WallKind::Slip, WallKind::Slip];
+        channel_sim(&set, n, RiemannSolver::Rusanov, false, walls, |_| SPEED)
+            .map(|_| ())
+            .map_err(|e| {
+                anyhow!(
+                    "`sigma` = {} does not fit the walls at n = {n} across ({e:#}); allowed: a sigma whose supports the ghost layers complete",
+                    set.scheme.sigma
+                )
+            })
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let small = Settings::new(&Context {
+            overrides: Default::default(),
+            size: Size::Small,
+            ..ctx.clone()
+        });
+        let scale = Settings::new(ctx).work() / small.work();
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
-        let levels = levels(ctx.size);
+        let set = Settings::new(ctx);
         let mut runs = Vec::new();
         for flow in [Flow::Couette, Flow::Poiseuille] {
             let mut variants = Vec::new();
-            for riemann in FLUXES {
-                let r = levels
+            for &riemann in &set.riemann {
+                let r = set
+                    .levels
                     .iter()
-                    .map(|&n| start_up(flow, riemann, n))
+                    .map(|&n| start_up(flow, riemann, n, &set, ctx))
                     .collect::<anyhow::Result<Vec<_>>>()?;
                 variants.push((riemann, r));
             }
             runs.push((flow, variants));
         }
-        let hold_n = 16;
-        let steady = steady_couette(hold_n)?;
-        let slip = [uniform_slip(hold_n, false)?, uniform_slip(hold_n, true)?];
-        Ok(build_report(&levels, &runs, steady, slip, hold_n))
+        let steady = steady_couette(&set, ctx)?;
+        let slip = [
+            uniform_slip(&set, false, ctx)?,
+            uniform_slip(&set, true, ctx)?,
+        ];
+        Ok(build_report(&set, &runs, steady, slip))
     }
 }
 
 fn build_report(
-    levels: &[usize],
+    set: &Settings,
     runs: &[(Flow, FlowRuns)],
     steady: (f64, f64),
     slip: [f64; 2],
-    hold_n: usize,
 ) -> CaseReport {
+    let levels = &set.levels;
+    let hold_n = set.hold_n;
+    let t_visc = fmt_num(set.t_visc);
     let mut gates = Vec::new();
     let mut sections = Vec::new();
     let h: Vec<f64> = levels.iter().map(|&n| HEIGHT / n as f64).collect();
@@ -346,11 +536,13 @@ fn build_report(
             let max: Vec<f64> = rs.iter().map(|r| r.max).collect();
             let c = convergence(&h, &l2, levels.len());
             let cm = convergence(&h, &max, levels.len());
-            gates.push(Gate::new(
-                format!("{label}: fitted order of the L2 velocity error"),
-                c.fitted,
-                Criterion::AtLeast(1.8),
-            ));
+            if levels.len() >= 2 {
+                gates.push(Gate::new(
+                    format!("{label}: fitted order of the L2 velocity error"),
+                    c.fitted,
+                    Criterion::AtLeast(1.8),
+                ));
+            }
             if levels.len() > 2 {
                 gates.push(Gate::new(
                     format!("{label}: order of the L2 velocity error, finest pair"),
@@ -378,7 +570,7 @@ fn build_report(
             tables.push(Table {
             name: format!("{}-{}-errors", flow.name().to_lowercase(), riemann.name()),
             caption: format!(
-                "{label}: velocity error relative to U at nu t/H² = {T_VISC} against the start-up series, \
+                "{label}: velocity error relative to U at nu t/H² = {t_visc} against the start-up series, \
                  with its order per refinement (fitted over all levels: L2 {:.2}, max {:.2}); ghosts, steps and wall seconds.",
                 c.fitted,
                 cm.fitted
@@ -399,15 +591,15 @@ fn build_report(
                 style: Style::DashedLine,
             });
         }
-        // The profiles of the faithful flux.
-        let rs = &variants[0].1;
+        // The profiles of the first flux (the faithful one unless `riemann` is set).
+        let (shown, rs) = &variants[0];
         let finest = rs.last().expect("at least one level");
         let exact = Series {
             label: "analytic".into(),
             points: (0..=200)
                 .map(|k| {
                     let y = HEIGHT * k as f64 / 200.0;
-                    (flow.exact(y, T_VISC), y)
+                    (flow.exact(y, set.t_visc), y)
                 })
                 .collect(),
             style: Style::Line,
@@ -448,12 +640,13 @@ fn build_report(
             figures: vec![Figure {
                 name: format!("{}-profile", flow.name().to_lowercase()),
                 caption: format!(
-                    "{}: u across the channel at nu t/H² = {T_VISC} (one column of particles, faithful Rusanov) against \
+                    "{}: u across the channel at nu t/H² = {t_visc} (one column of particles, {}) against \
                      the start-up series, and the steady profile (dashed).",
-                    flow.name()
+                    flow.name(),
+                    flux_label(*shown)
                 ),
                 plot: Plot::Lines(LinePlot {
-                    title: format!("{} profile, nu t/H² = {T_VISC}", flow.name()),
+                    title: format!("{} profile, nu t/H² = {t_visc}", flow.name()),
                     x_label: "u / U".into(),
                     y_label: "y / H".into(),
                     log_x: false,
@@ -473,7 +666,12 @@ fn build_report(
              dissipation, which converges faster than the second-order viscous discretisation; the low-Mach rows \
              show the latter more directly."
                 .into(),
-        ],
+        ]
+        .into_iter()
+        .chain((levels.len() < 2).then(|| {
+            "A single resolution ran (`n` is set), so no order is measured or gated.".to_string()
+        }))
+        .collect(),
         tables: Vec::new(),
         figures: vec![Figure {
             name: "convergence".into(),
@@ -528,17 +726,30 @@ fn build_report(
     CaseReport {
         setup: vec![
             format!(
-                "Channel of height H = {HEIGHT} between walls at y = 0 and y = H, periodic in x over {COLUMNS} columns \
+                "Channel of height H = {HEIGHT} between walls at y = 0 and y = H, periodic in x over {} columns \
                  (the flow does not depend on x); cell-centred lattices of n = {} particles across.",
+                columns(set.scheme.sigma),
                 levels.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
             ),
             format!(
-                "rho = {RHO}, U = {SPEED}, Mach U/c = {MACH}, Re = U H / nu = {RE}, Pr = {PRANDTL}, gamma = 1.4, constant viscosity."
+                "rho = {RHO}, U = {SPEED}, Mach U/c = {}, Re = U H / nu = {}, Pr = {PRANDTL}, gamma = 1.4, constant viscosity.",
+                fmt_num(set.mach),
+                fmt_num(set.re)
             ),
             format!(
-                "Eulerian, quadratic basis, cubic spline, sigma = {SIGMA}, symmetric area, conservative reconstruction, \
-                 SSP-RK3 with CFL = {CFL} and the viscous limit; the start-up flows with the faithful Rusanov flux and with \
-                 the low-Mach correction (DESIGN.md 2.2a), the exact-state checks with the faithful one."
+                "Eulerian, basis degree {}, cubic spline, sigma = {}, {} area, {} reconstruction, \
+                 SSP-RK3 with CFL = {} and the viscous limit; the start-up flows with the {} flux, \
+                 the exact-state checks with the faithful one.",
+                set.scheme.degree,
+                fmt_num(set.scheme.sigma),
+                set.area.name(),
+                set.scheme.reconstruction.name(),
+                fmt_num(set.cfl),
+                set.riemann
+                    .iter()
+                    .map(|r| flux_label(*r))
+                    .collect::<Vec<_>>()
+                    .join(" and ")
             ),
             "Walls: mirror (ghost) particles of every fluid particle within 4h of a wall (two supports), \
              same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m with rho, p, T even; slip: normal velocity reversed; \
@@ -548,8 +759,10 @@ fn build_report(
         choices: vec![
             "Mirror particles for walls (DESIGN.md 3 [choice]; the paper gives no wall formula).".into(),
             format!(
-                "The compressible runs are compared with the incompressible analytic solutions: at Mach {MACH} the \
-                 compressibility and the viscous heating of the adiabatic walls perturb them by O(M²)."
+                "The compressible runs are compared with the incompressible analytic solutions: at Mach {} the \
+                 compressibility and the viscous heating of the adiabatic walls perturb them by O(M²); the \
+                 low-Mach correction is the Thornber one of DESIGN.md 2.2a.",
+                fmt_num(set.mach)
             ),
             "On jittered clouds the viscous scheme grows a slow mode even without walls (periodic shear wave, \
              +-0.2 dx, both area forms): this case stays on lattices; the cylinder's polar cloud is smooth, not jittered."
