@@ -24,7 +24,7 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
 
-    /// How much work each case does: quick for tests, small for routine runs, paper for the paper's resolutions.
+    /// How much work each case does: quick for tests, small for routine runs, paper for the paper's resolutions. Paper first prints a rough time estimate per case: its small-size wall time measured on a 2-core machine, scaled by particles x steps and by the thread count.
     #[arg(long, global = true, value_enum, default_value_t = Size::Small)]
     size: Size,
 
@@ -125,6 +125,7 @@ impl From<anyhow::Error> for Failure {
 }
 
 fn main() -> ExitCode {
+    default_sigpipe();
     let result = match Cli::try_parse() {
         Ok(cli) => run(cli),
         // Help and version go to stdout; a bare `verify` shows the help.
@@ -143,6 +144,21 @@ fn main() -> ExitCode {
             eprintln!("error: {}", message.join(" "));
             ExitCode::from(failure.code)
         }
+    }
+}
+
+/// Lets SIGPIPE end the process, as it ends `cat` or `ls`, when stdout is a
+/// pipe whose reader has gone (`verify list | head -1`). The Rust runtime
+/// ignores SIGPIPE, so such a write fails with `BrokenPipe` and `println!`
+/// panics; with the default action the process ends quietly at the first
+/// write nobody reads, wherever it is. A run ended this way keeps its last
+/// checkpoint whole (they are renamed into place).
+fn default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: installs the default action, no handler code, before any other
+    // thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 
