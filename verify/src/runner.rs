@@ -95,15 +95,26 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
     let (commit, date) = commit_and_date();
     let start = Instant::now();
     let mut summary = RunSummary::default();
+    let mut rows = Vec::new();
     for &case in cases {
         let outcome = run_case(case, ctx, &commit, &date);
         summary.passed_gates += outcome.passed;
         summary.failed_gates += outcome.failed;
+        rows.push((
+            case.name(),
+            outcome.wall,
+            outcome.passed,
+            outcome.failed,
+            outcome.error.is_some(),
+        ));
         summary.errors.extend(outcome.error);
         if ctx.control.stop.load(Ordering::SeqCst) {
             summary.interrupted = true;
             break;
         }
+    }
+    if cases.len() > 1 {
+        print!("{}", summary_table(&rows, start.elapsed().as_secs_f64()));
     }
     println!(
         "total: {} case(s) in {}: {} gate(s) passed, {} failed, {} case error(s)",
@@ -117,8 +128,35 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
     Ok(summary)
 }
 
+/// The table printed after several cases: per case its wall time, gates
+/// passed and failed and whether it stopped with an error, then the total
+/// wall time. `rows` are `(case, wall seconds, passed, failed, error)`.
+fn summary_table(rows: &[(&str, f64, usize, usize, bool)], total: f64) -> String {
+    let width = rows.iter().map(|r| r.0.len()).max().unwrap_or(0).max(5);
+    let mut out = format!(
+        "\nsummary:\n  {:<width$}  {:>12}  {:>6}  {:>6}\n",
+        "case", "wall time", "passed", "failed"
+    );
+    for &(name, wall, passed, failed, error) in rows {
+        out.push_str(&format!(
+            "  {name:<width$}  {:>12}  {passed:>6}  {failed:>6}{}\n",
+            fmt_duration(wall),
+            if error { "  ERROR" } else { "" }
+        ));
+    }
+    let (passed, failed) = rows.iter().fold((0, 0), |(p, f), r| (p + r.2, f + r.3));
+    out.push_str(&format!(
+        "  {:<width$}  {:>12}  {passed:>6}  {failed:>6}\n",
+        "total",
+        fmt_duration(total)
+    ));
+    out
+}
+
 /// What one case contributed to the [`RunSummary`].
 struct CaseOutcome {
+    /// Wall time of the case, seconds.
+    wall: f64,
     passed: usize,
     failed: usize,
     /// `<case>: <message>` if the case failed.
@@ -187,6 +225,7 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
         gates.len() - passed
     );
     CaseOutcome {
+        wall,
         passed,
         failed: gates.len() - passed,
         error: error.map(|e| format!("{name}: {}", one_line_error(&e))),
@@ -597,6 +636,21 @@ mod tests {
             "{index}"
         );
         let _ = fs::remove_dir_all(&out);
+    }
+
+    #[test]
+    fn summary_table_lists_each_case_and_the_total() {
+        let table = summary_table(
+            &[("mls-1d", 8.0, 12, 0, false), ("vortex", 75.0, 3, 1, true)],
+            83.5,
+        );
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines[1], "summary:");
+        assert_eq!(lines[2], "  case       wall time  passed  failed");
+        assert_eq!(lines[3], "  mls-1d        8.00 s      12       0");
+        assert_eq!(lines[4], "  vortex    1 min 15 s       3       1  ERROR");
+        assert_eq!(lines[5], "  total     1 min 24 s      15       1");
+        assert_eq!(lines.len(), 6);
     }
 
     #[test]

@@ -40,6 +40,10 @@ fn threshold_seeds(size: Size) -> u64 {
 
 const SWEEP_N: usize = 128;
 
+/// Wall time of the small size with 2 threads (commit 85e49d4, reports/):
+/// the unit of [`Mls1d::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 8.0;
+
 /// The parameters of the convergence study of mls-1d and mls-2d.
 pub(super) fn study_parameters() -> Vec<ParamSpec> {
     vec![
@@ -153,6 +157,12 @@ impl Case for Mls1d {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         study_parameters()
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        // The smallest-sigma search over random clouds takes most of the time.
+        let scale = threshold_seeds(ctx.size) as f64 / threshold_seeds(Size::Small) as f64;
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {

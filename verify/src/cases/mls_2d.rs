@@ -10,6 +10,16 @@ use crate::harness::{Case, CaseReport, Cell, Context, ParamSpec, Section, Size, 
 /// The 2D MLS accuracy test of the paper.
 pub struct Mls2d;
 
+/// Wall time of the small size with 2 threads (commit 85e49d4, reports/):
+/// the unit of [`Mls2d::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 93.0;
+
+/// Particles of the convergence study, over its levels and configurations.
+fn work(levels: &[usize], degrees: &[usize], sigmas: &[f64]) -> f64 {
+    let particles: f64 = levels.iter().map(|&n| (n * n) as f64).sum();
+    particles * (degrees.len() * sigmas.len()) as f64
+}
+
 fn levels(size: Size) -> Vec<usize> {
     match size {
         Size::Quick => vec![32, 64, 128],
@@ -86,6 +96,13 @@ impl Case for Mls2d {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         study_parameters()
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let (degrees, sigmas) = study_configs(ctx);
+        let scale = work(&levels(ctx.size), &degrees, &sigmas)
+            / work(&levels(Size::Small), &[2, 3], &[1.5, 2.0]);
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
