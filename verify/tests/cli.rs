@@ -583,3 +583,427 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     let _ = std::fs::remove_dir_all(&straight);
     let _ = std::fs::remove_dir_all(&stopped);
 }
+
+// ---- walls, tgv-3d and hit through the same time loop (issue 7) ----
+
+/// The raw bytes of the array `name` of a `.vtu` file (binary appended,
+/// UInt64 headers), found from its `offset` attribute; with its type.
+fn vtu_array<'a>(file: &'a [u8], name: &str) -> (&'a str, &'a [u8]) {
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let at = file
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .expect("appended section");
+    let header = std::str::from_utf8(&file[..at]).expect("XML header is text");
+    let start = at + file[at..].iter().position(|&b| b == b'_').expect("`_`") + 1;
+    let tag = header
+        .lines()
+        .find(|l| l.contains(&format!("Name=\"{name}\"")))
+        .unwrap_or_else(|| panic!("no array {name}"));
+    let attr = |key: &str| {
+        let from = tag.find(&format!("{key}=\"")).expect(key) + key.len() + 2;
+        &tag[from..from + tag[from..].find('"').unwrap()]
+    };
+    let offset: usize = attr("offset").parse().unwrap();
+    let len = u64::from_le_bytes(file[start + offset..start + offset + 8].try_into().unwrap());
+    let data = &file[start + offset + 8..start + offset + 8 + len as usize];
+    (attr("type"), data)
+}
+
+/// The Float64 array `name` of a `.vtu` file.
+fn vtu_f64(file: &[u8], name: &str) -> Vec<f64> {
+    let (ty, data) = vtu_array(file, name);
+    assert_eq!(ty, "Float64", "{name}");
+    data.chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}
+
+/// Runs `verify --out OUT -q ARGS --output-every EVERY` and returns the
+/// `.vtu` files of run `stem`, in time order, as listed by its `.pvd`.
+fn vtu_outputs(out: &std::path::Path, args: &[&str], every: &str, stem: &str) -> Vec<Vec<u8>> {
+    let mut all = vec!["--out", out.to_str().unwrap(), "-q", "--threads", "1"];
+    all.extend(args);
+    all.extend(["--output-every", every]);
+    let output = verify_raw(&all);
+    assert!(output.status.success(), "{output:?}");
+    let case = args[args.iter().position(|a| *a == "run").unwrap() + 1];
+    let vtu = out.join(case).join("vtu");
+    let pvd = std::fs::read_to_string(vtu.join(format!("{stem}.pvd"))).expect("pvd index");
+    pvd.lines()
+        .filter_map(|l| l.split("file=\"").nth(1)?.split('"').next())
+        .map(|file| std::fs::read(vtu.join(file)).expect("vtu file"))
+        .collect()
+}
+
+/// The walls write only their fluid particles, whose state at t = 0 is the
+/// start-up state: at rest, rho = 1, p = 1 / (gamma M²).
+#[test]
+fn walls_output_every_writes_fluid_particles_that_read_back() {
+    let out = fresh_out("walls-vtu");
+    let args = [
+        "--size",
+        "quick",
+        "run",
+        "walls",
+        "--set",
+        "n=8",
+        "--set",
+        "riemann=rusanov",
+    ];
+    let files = vtu_outputs(&out, &args, "0.25", "couette-rusanov-8");
+    // t = 0, the first steps past 0.25 and t = 0.5, the end.
+    assert_eq!(files.len(), 3);
+    let first = &files[0];
+    let points = vtu_f64(first, "Points");
+    assert_eq!(points.len(), 3 * 8 * 8, "8 columns of 8 fluid particles");
+    assert!(points.chunks(3).all(|p| (0.0..=1.0).contains(&p[1])));
+    assert!(vtu_f64(first, "density").iter().all(|&r| r == 1.0));
+    assert!(vtu_f64(first, "velocity").iter().all(|&u| u == 0.0));
+    let p = 1.0 / (1.4 * 0.1 * 0.1);
+    assert!(vtu_f64(first, "pressure")
+        .iter()
+        .all(|&v| (v - p).abs() < 1e-9 * p));
+    // At the end the top wall has dragged the fluid along: u grows with y.
+    let last = &files[2];
+    let (y, u): (Vec<f64>, Vec<f64>) = vtu_f64(last, "Points")
+        .chunks(3)
+        .zip(vtu_f64(last, "velocity").chunks(3))
+        .map(|(x, v)| (x[1], v[0]))
+        .unzip();
+    let top = (0..y.len()).max_by(|&a, &b| y[a].total_cmp(&y[b])).unwrap();
+    let bottom = (0..y.len()).min_by(|&a, &b| y[a].total_cmp(&y[b])).unwrap();
+    assert!(u[top] > 0.5 && u[bottom] < 0.1, "{} {}", u[top], u[bottom]);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The 3D Taylor-Green vortex writes 3D points, 3-component velocity and
+/// vorticity; at t = 0 the velocity is that of eq. (32).
+#[test]
+fn tgv_3d_output_every_writes_3d_fields_that_read_back() {
+    let out = fresh_out("tgv-3d-vtu");
+    let args = [
+        "--size",
+        "quick",
+        "run",
+        "tgv-3d",
+        "--set",
+        "n=8",
+        "--set",
+        "riemann=rusanov",
+        "--set",
+        "t_end=0.05",
+    ];
+    let files = vtu_outputs(&out, &args, "0.05", "inviscid-rusanov-8");
+    assert_eq!(files.len(), 2, "t = 0 and t = 0.05");
+    let first = &files[0];
+    let points = vtu_f64(first, "Points");
+    let velocity = vtu_f64(first, "velocity");
+    assert_eq!((points.len(), velocity.len()), (3 * 512, 3 * 512));
+    for (x, u) in points.chunks(3).zip(velocity.chunks(3)) {
+        let exact = [
+            x[0].sin() * x[1].cos() * x[2].cos(),
+            -x[0].cos() * x[1].sin() * x[2].cos(),
+            0.0,
+        ];
+        for d in 0..3 {
+            assert!((u[d] - exact[d]).abs() < 1e-12, "{u:?} at {x:?}");
+        }
+    }
+    assert!(vtu_f64(first, "density").iter().all(|&r| r == 1.0));
+    let vorticity = vtu_f64(first, "vorticity");
+    assert_eq!(vorticity.len(), 3 * 512);
+    assert!(vorticity.iter().any(|w| w.abs() > 0.5));
+    let text = String::from_utf8_lossy(&files[1]);
+    let time: f64 = text
+        .split("Name=\"TimeValue\"")
+        .nth(1)
+        .and_then(|t| t.split('>').nth(1)?.split('<').next()?.parse().ok())
+        .expect("a TimeValue");
+    assert!((time - 0.05).abs() < 1e-12, "{time}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Decaying turbulence, run in fixed steps, writes its particles too.
+#[test]
+fn hit_output_every_writes_files_that_read_back() {
+    let out = fresh_out("hit-vtu");
+    let args = ["--size", "quick", "run", "hit", "--set", "riemann=rusanov"];
+    let files = vtu_outputs(&out, &args, "1e-9", "rusanov-16");
+    assert_eq!(files.len(), 5, "t = 0 and each of the four steps");
+    for file in &files {
+        let rho = vtu_f64(file, "density");
+        assert_eq!(rho.len(), 4096);
+        let mean = rho.iter().sum::<f64>() / 4096.0;
+        assert!(
+            (mean - 1.0).abs() < 0.05 && rho.iter().all(|&r| r > 0.0),
+            "{mean}"
+        );
+        assert_eq!(vtu_f64(file, "vorticity").len(), 3 * 4096);
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The final checkpoint of every run of `case` under `out`, by file name.
+fn case_checkpoints(out: &std::path::Path, case: &str) -> Vec<(String, Vec<u8>)> {
+    let dir = out.join(case).join("checkpoints");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ckpt"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            (name, std::fs::read(p).unwrap())
+        })
+        .collect()
+}
+
+/// Runs `case` with `args` straight, then again stopped by SIGINT once `-v`
+/// prints the line of step `step` of run `stem`, then resumed: the resumed
+/// runs end in the bytes of the straight ones.
+fn interrupt_and_resume(tag: &str, case: &str, args: &[&str], stem: &str, step: usize) {
+    use std::io::{BufRead, BufReader};
+    let with = |out: &std::path::Path, extra: &[&str]| {
+        let mut all: Vec<String> = vec!["--out".into(), out.to_str().unwrap().into()];
+        all.extend(["--threads", "1", "run", case].map(String::from));
+        all.extend(args.iter().map(|a| a.to_string()));
+        all.extend(extra.iter().map(|a| a.to_string()));
+        all
+    };
+    let straight = fresh_out(&format!("{tag}-straight"));
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(with(&straight, &["-q"]))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let expected = case_checkpoints(&straight, case);
+    assert!(!expected.is_empty());
+
+    let stopped = fresh_out(&format!("{tag}-stopped"));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(with(&stopped, &["-v"]))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("starting verify");
+    let mut sent = false;
+    let marker = format!(" {stem} step {step} ");
+    for line in BufReader::new(child.stdout.take().unwrap()).lines() {
+        if !sent && line.unwrap().contains(&marker) {
+            let status = std::process::Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .status()
+                .expect("kill");
+            assert!(status.success());
+            sent = true;
+        }
+    }
+    assert!(sent, "the run never printed `{marker}`");
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let partial = case_checkpoints(&stopped, case);
+    assert!(
+        !partial.is_empty() && partial != expected,
+        "{tag}: not interrupted"
+    );
+
+    let resume = ["-q", "--resume", stopped.to_str().unwrap()];
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(with(&stopped, &resume))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let resumed = case_checkpoints(&stopped, case);
+    assert_eq!(resumed.len(), expected.len(), "{tag}");
+    for ((name, a), (other, b)) in expected.iter().zip(&resumed) {
+        assert_eq!(name, other);
+        assert!(
+            a == b,
+            "{tag} {name}: the resumed run ends in another state"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&stopped);
+}
+
+#[test]
+fn walls_resume_after_ctrl_c_is_bit_for_bit() {
+    let args = [
+        "--size",
+        "quick",
+        "--set",
+        "n=8",
+        "--set",
+        "riemann=rusanov",
+        "--checkpoint-every",
+        "0.1",
+    ];
+    // Stopped in the Poiseuille start-up, the second of five runs.
+    interrupt_and_resume("walls-resume", "walls", &args, "poiseuille-rusanov-8", 50);
+}
+
+#[test]
+fn tgv_3d_resume_after_ctrl_c_is_bit_for_bit() {
+    let args = [
+        "--size",
+        "quick",
+        "--set",
+        "n=8",
+        "--set",
+        "riemann=rusanov",
+        "--checkpoint-every",
+        "0.03",
+    ];
+    // Stopped in the Re = 1600 run, the second of two.
+    interrupt_and_resume("tgv-3d-resume", "tgv-3d", &args, "re1600-rusanov-8", 2);
+}
+
+#[test]
+fn hit_resume_after_ctrl_c_is_bit_for_bit() {
+    // t/tau = 0.1 is 13 fixed steps at 16³; samples at every fifth.
+    let args = [
+        "--size",
+        "quick",
+        "--set",
+        "riemann=rusanov",
+        "--set",
+        "t_end=0.1",
+        "--checkpoint-every",
+        "0.2",
+    ];
+    interrupt_and_resume("hit-resume", "hit", &args, "rusanov-16", 6);
+}
+
+#[test]
+fn walls_parameters_are_shown_and_checked() {
+    let shown = verify_raw(&["show", "walls", "--set", "re=20"]);
+    assert!(shown.status.success(), "{shown:?}");
+    let shown = String::from_utf8_lossy(&shown.stdout).to_string();
+    for line in [
+        "# n = 16",
+        "sigma = 1.5",
+        "degree = 2",
+        "reconstruction = \"conservative\"",
+        "area = \"symmetric\"",
+        "re = 20.0",
+        "mach = 0.1",
+        "t_end = 0.05",
+        "cfl = 0.4",
+        "# riemann = \"rusanov\"",
+        "# output_every = 1.0",
+    ] {
+        assert!(
+            shown.lines().any(|l| l == line),
+            "`{line}` missing:\n{shown}"
+        );
+    }
+    fails(
+        "walls-re",
+        &["run", "walls", "--set", "re=-10"],
+        USAGE,
+        &["`-10`", "`re`", "of walls", "[0.001, 1e6]"],
+    );
+    fails(
+        "walls-mach",
+        &["run", "walls", "--set", "mach=1.5"],
+        USAGE,
+        &["`1.5`", "`mach`", "[0.001, 0.9]"],
+    );
+    fails(
+        "walls-n",
+        &["run", "walls", "--set", "n=4"],
+        USAGE,
+        &["`4`", "`n`", "[8, 1024]"],
+    );
+    fails(
+        "walls-sigma",
+        &["run", "walls", "--set", "sigma=0.6"],
+        USAGE,
+        &[
+            "walls",
+            "`sigma` = 0.6",
+            "too few neighbours",
+            "allowed: sigma >=",
+        ],
+    );
+    fails(
+        "walls-area",
+        &["run", "walls", "--set", "area=round"],
+        USAGE,
+        &["`round`", "`area`", "one of symmetric, strong"],
+    );
+}
+
+/// `verify list | head -1`: the reader goes away before verify writes; it
+/// ends quietly (no panic, nothing on stderr).
+#[test]
+fn printing_into_a_closed_pipe_ends_quietly() {
+    for args in [&["list"][..], &["show", "tgv-3d"][..]] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("starting verify");
+        // Close the read end of stdout before verify has parsed its arguments.
+        drop(child.stdout.take());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.is_empty(), "verify {args:?}: {stderr}");
+        #[cfg(unix)]
+        {
+            use std::os::unix::process::ExitStatusExt;
+            let by_sigpipe = output.status.signal() == Some(13);
+            assert!(
+                output.status.success() || by_sigpipe,
+                "verify {args:?}: {:?}",
+                output.status
+            );
+        }
+    }
+}
+
+/// `--size paper` says up front how long each case will roughly take; the
+/// run itself is killed once that line is read.
+#[test]
+fn paper_size_prints_an_estimate_for_every_case() {
+    use std::io::{BufRead, BufReader};
+    let out = fresh_out("paper-estimate");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args([
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "paper",
+            "--threads",
+            "2",
+            "all",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("starting verify");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(first.starts_with("note: --size paper"), "{first}");
+    assert!(first.contains("with 2 thread(s)"), "{first}");
+    for case in [
+        "mls-1d", "mls-2d", "vortex", "tgv-2d", "walls", "tgv-3d", "hit",
+    ] {
+        assert!(
+            first.contains(&format!("{case} ~")),
+            "{case} missing: {first}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
