@@ -88,22 +88,25 @@ fn evaluate<const D: usize, const M: usize>(
     }
     // The same on one core with the AVX2 path off (`sphmls::simd`).
     let one_core = pool(1);
-    group.bench_function(BenchmarkId::new(format!("{name}-baseline"), "1-thread"), |b| {
-        one_core.install(|| {
-            sphmls::simd::set_enabled(false);
-            b.iter(|| {
-                residual(
-                    options,
-                    &geometry,
-                    black_box(cloud),
-                    black_box(states),
-                    &transport,
-                    &mut rates,
-                )
+    group.bench_function(
+        BenchmarkId::new(format!("{name}-baseline"), "1-thread"),
+        |b| {
+            one_core.install(|| {
+                sphmls::simd::set_enabled(false);
+                b.iter(|| {
+                    residual(
+                        options,
+                        &geometry,
+                        black_box(cloud),
+                        black_box(states),
+                        &transport,
+                        &mut rates,
+                    )
+                });
+                sphmls::simd::set_enabled(true);
             });
-            sphmls::simd::set_enabled(true);
-        });
-    });
+        },
+    );
     // The first phase of the residual on its own: the fit coefficients
     // a_i = B_i U of every particle, as the residual forms them (one
     // fixed-size `[State; M]` per particle, in parallel).

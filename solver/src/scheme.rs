@@ -727,17 +727,33 @@ fn fits<const D: usize, const M: usize, T: Linear>(
     out.par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, chunk)| {
-            simd::dispatch(|| {
-                for (k, a) in chunk.iter_mut().enumerate() {
-                    *a = geometry.operators.coefficients_fixed(
-                        &geometry.neighbours,
-                        c * CHUNK + k,
-                        values,
-                    );
-                }
+            simd::dispatch(FitChunk {
+                geometry,
+                values,
+                first: c * CHUNK,
+                out: chunk,
             })
         });
     out
+}
+
+/// The fits of particles `first..first + out.len()`.
+struct FitChunk<'a, const D: usize, const M: usize, T> {
+    geometry: &'a Geometry<D>,
+    values: &'a [T],
+    first: usize,
+    out: &'a mut [[T; M]],
+}
+
+impl<const D: usize, const M: usize, T: Linear> simd::Work for FitChunk<'_, D, M, T> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let (operators, neighbours) = (&self.geometry.operators, &self.geometry.neighbours);
+        for (k, a) in self.out.iter_mut().enumerate() {
+            *a = operators.coefficients_fixed(neighbours, self.first + k, self.values);
+        }
+    }
 }
 
 fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
@@ -756,10 +772,10 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
         .par_chunks_mut(CHUNK)
         .zip(faces.par_chunks(CHUNK))
         .for_each(|(out, faces)| {
-            simd::dispatch(|| {
-                for (o, face) in out.iter_mut().zip(faces) {
-                    *o = kernel.face_flux(face);
-                }
+            simd::dispatch(FaceChunk {
+                kernel: &kernel,
+                faces,
+                out,
             })
         });
     // Phase 2: each particle gathers its faces in a fixed order.
@@ -768,13 +784,60 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
         .par_chunks_mut(CHUNK)
         .zip(rates.volume.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(c, (rate, volume_rate))| {
-            simd::dispatch(|| {
-                for (k, (r, v)) in rate.iter_mut().zip(volume_rate.iter_mut()).enumerate() {
-                    (*r, *v) = kernel.gather(c * CHUNK + k, &face_flux);
-                }
+        .for_each(|(c, (conserved, volume))| {
+            simd::dispatch(GatherChunk {
+                kernel: &kernel,
+                face_flux: &face_flux,
+                first: c * CHUNK,
+                conserved,
+                volume,
             })
         });
+}
+
+/// The fluxes of a run of faces.
+struct FaceChunk<'a, const D: usize, const M: usize, const MOVING: bool> {
+    kernel: &'a Kernel<'a, D, M, MOVING>,
+    faces: &'a [Face<D>],
+    out: &'a mut [[State<D>; 2]],
+}
+
+impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
+    for FaceChunk<'_, D, M, MOVING>
+{
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        for (o, face) in self.out.iter_mut().zip(self.faces) {
+            *o = self.kernel.face_flux(face);
+        }
+    }
+}
+
+/// The rates of particles `first..first + conserved.len()`.
+struct GatherChunk<'a, const D: usize, const M: usize, const MOVING: bool> {
+    kernel: &'a Kernel<'a, D, M, MOVING>,
+    face_flux: &'a [[State<D>; 2]],
+    first: usize,
+    conserved: &'a mut [State<D>],
+    volume: &'a mut [f64],
+}
+
+impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
+    for GatherChunk<'_, D, M, MOVING>
+{
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        for (k, (r, v)) in self
+            .conserved
+            .iter_mut()
+            .zip(self.volume.iter_mut())
+            .enumerate()
+        {
+            (*r, *v) = self.kernel.gather(self.first + k, self.face_flux);
+        }
+    }
 }
 
 /// What the face and gather loops of one residual evaluation read: the

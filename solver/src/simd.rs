@@ -32,21 +32,28 @@ fn detected() -> bool {
     false
 }
 
-/// Runs `work` compiled for AVX2 where [`enabled`], else as it is. `work`
-/// should be a closure whose body calls `#[inline(always)]` code only, so that
-/// all of it is compiled into the AVX2 copy.
+/// A piece of work for [`dispatch`]: its `run` is `#[inline(always)]` and
+/// calls `#[inline(always)]` code only, so that all of it is compiled into
+/// the AVX2 copy. (A closure cannot be forced inline, and the compiler keeps
+/// a large one out of line, compiled for the baseline.)
+pub(crate) trait Work {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `work` compiled for AVX2 where [`enabled`], else as it is.
 #[inline(always)]
-pub(crate) fn dispatch<R>(work: impl FnOnce() -> R) -> R {
+pub(crate) fn dispatch<W: Work>(work: W) -> W::Output {
     #[cfg(target_arch = "x86_64")]
     if enabled() {
         // SAFETY: `enabled` has checked that the CPU supports AVX2.
         return unsafe { with_avx2(work) };
     }
-    work()
+    work.run()
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn with_avx2<R>(work: impl FnOnce() -> R) -> R {
-    work()
+unsafe fn with_avx2<W: Work>(work: W) -> W::Output {
+    work.run()
 }
