@@ -3,7 +3,7 @@
 //! this whole module is a **[choice]**).
 //!
 //! Every fluid particle within two supports (`4 h`) of a wall gets one ghost
-//! at its mirror image, with the same volume and smoothing length. The ghosts
+//! at its mirror image, with the same volume (on a curved wall scaled as below). The ghosts
 //! are appended to the cloud after the fluid particles (indices `n_fluid..`):
 //! the interior scheme then runs unchanged, the ghosts being neighbours of the
 //! fluid particles that are never updated. Before every Runge-Kutta stage a
@@ -11,10 +11,17 @@
 //! its wall ([`WallKind`]). Two supports of ghosts make every fluid support
 //! full, and the fit of every ghost a fluid particle sees full too.
 //!
-//! A boundary is a list of [`Wall`]s, each a [`WallKind`] on a [`Surface`].
-//! The surfaces here are oriented straight [`Segment`]s in 2D; a curved wall or
-//! a 3D surface is another [`Surface`] (on a curved wall the image of a ghost
-//! is not a particle, and its state would come from the MLS fit there, DESIGN.md 3).
+//! A boundary is a list of [`Wall`]s, each a [`WallKind`] on a [`Surface`]:
+//! oriented straight [`Segment`]s and [`Circle`]s in 2D; a 3D surface is
+//! another [`Surface`]. A ghost lies at `2 x_b - x_i`, `x_b` the nearest wall
+//! point of its partner i, and its volume is the partner's times the ratio of
+//! the area elements at the two distances from the wall (one on a plane, on a
+//! circle `(R - d)/(R + d)` for a body, so that the ghosts of a polar cloud
+//! are the polar cloud continued into the body). On a circle the reflection
+//! through the nearest point is an involution, so the image of a ghost is its
+//! partner itself and the ghost state needs no MLS fit at the image point
+//! (DESIGN.md 3 asks for one where the image is not a particle, as for ghosts
+//! placed independently of the fluid particles).
 //! Walls do not move: walls are for Eulerian simulations (w = 0).
 
 use crate::cloud::{Cloud, Point};
@@ -94,13 +101,33 @@ pub struct Projection<const D: usize> {
     pub point: Point<D>,
     /// The unit outward normal there: from the fluid into the wall.
     pub normal: Point<D>,
+    /// The curvature of the surface there, positive where it bulges into the
+    /// fluid (a body seen from outside: `1/R` on a circle of radius R, and
+    /// `-1/R` for the fluid inside one), zero on a plane. A ghost deeper than
+    /// [`MAX_CURVED_DEPTH`] times the radius of curvature is not made.
+    pub curvature: f64,
 }
 
-/// The geometry of a wall: the nearest point and the outward normal.
+/// Deepest ghost behind a wall of positive curvature kappa, as a fraction of
+/// the radius of curvature `1/kappa`: the mirror images of a polar cloud
+/// crowd towards the centre of a body (their spacing along the wall shrinks as
+/// `(R - d)/(R + d)`), and deeper ghosts would have supports too thin for a
+/// quadratic fit while no fluid support reaches them (a fluid support that
+/// does is reported by [`Boundary::check_supports`]).
+pub const MAX_CURVED_DEPTH: f64 = 0.75;
+
+/// The geometry of a wall: the nearest point, the outward normal, the curvature.
 pub trait Surface<const D: usize>: Send + Sync + std::fmt::Debug {
     /// The projection of x onto the surface, or `None` where x does not face
-    /// it (beyond the ends of a segment).
+    /// it (beyond the ends of a segment, the centre of a circle).
     fn project(&self, x: &Point<D>) -> Option<Projection<D>>;
+
+    /// The signed distance of x from the surface along the outward normal:
+    /// negative on the fluid side. `None` where x does not face the surface.
+    fn signed_distance(&self, x: &Point<D>) -> Option<f64> {
+        self.project(x)
+            .map(|p| (0..D).map(|d| (x[d] - p.point[d]) * p.normal[d]).sum())
+    }
 }
 
 /// An oriented straight segment from `a` to `b`: the fluid lies on its left,
@@ -139,6 +166,65 @@ impl Surface<2> for Segment {
         Some(Projection {
             point: [self.a[0] + s * t[0], self.a[1] + s * t[1]],
             normal: [t[1] / len, -t[0] / len],
+            curvature: 0.0,
+        })
+    }
+}
+
+/// Which side of a [`Circle`] the fluid is on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// A body: the fluid surrounds the circle.
+    Outside,
+    /// An outer boundary: the fluid fills the circle.
+    Inside,
+}
+
+/// A circle of centre `centre` and radius `radius`, the fluid on `side`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    pub centre: Point<2>,
+    pub radius: f64,
+    pub side: Side,
+}
+
+impl Circle {
+    /// A circle of positive finite radius.
+    pub fn new(centre: Point<2>, radius: f64, side: Side) -> Result<Self> {
+        if !(radius > 0.0 && radius.is_finite()) || !centre.iter().all(|c| c.is_finite()) {
+            return Err(SolverError::invalid(
+                "circle",
+                format!("centre {centre:?}, radius {radius}"),
+                "a circular wall needs a finite centre and a positive finite radius",
+            ));
+        }
+        Ok(Self {
+            centre,
+            radius,
+            side,
+        })
+    }
+}
+
+impl Surface<2> for Circle {
+    fn project(&self, x: &Point<2>) -> Option<Projection<2>> {
+        let r = [x[0] - self.centre[0], x[1] - self.centre[1]];
+        let len = (r[0] * r[0] + r[1] * r[1]).sqrt();
+        if !(len > 1e-12 * self.radius) {
+            return None;
+        }
+        let e = [r[0] / len, r[1] / len];
+        let (normal, curvature) = match self.side {
+            Side::Outside => ([-e[0], -e[1]], 1.0 / self.radius),
+            Side::Inside => (e, -1.0 / self.radius),
+        };
+        Some(Projection {
+            point: [
+                self.centre[0] + self.radius * e[0],
+                self.centre[1] + self.radius * e[1],
+            ],
+            normal,
+            curvature,
         })
     }
 }
@@ -222,7 +308,7 @@ impl<const D: usize> Boundary<D> {
                     .map(|d| (xi[d] - foot.point[d]) * foot.normal[d])
                     .sum();
                 let band = GHOST_DEPTH * cloud.h[i];
-                if signed.abs() >= band {
+                if signed.abs() >= band || foot.curvature * signed.abs() >= MAX_CURVED_DEPTH {
                     continue;
                 }
                 if signed >= 0.0 {
@@ -272,7 +358,7 @@ impl<const D: usize> Boundary<D> {
                     normal: foot.normal,
                 });
                 x.push(image);
-                volume.push(cloud.volume[i]);
+                volume.push(cloud.volume[i] * volume_ratio::<D>(foot.curvature, signed.abs()));
             }
         }
         let full = Cloud::new(domain, x, volume, cloud.sigma)?;
@@ -326,13 +412,23 @@ impl<const D: usize> Boundary<D> {
     /// `{-1, 0, 1}^D \ 0` (normalised) the reach `max_j (x_j - x_i) . e / h_i`
     /// is at least [`MIN_REACH`]. A shorter reach means a boundary without a
     /// wall, a gap at a corner of two walls, or a fluid region too thin for
-    /// two supports of ghosts.
+    /// two supports of ghosts. Far-field ghosts are exempt: they all hold the
+    /// one free-stream state, which any fit reproduces exactly (partition of
+    /// unity), so their supports may be one-sided, as they are outside a
+    /// stretched polar cloud, whose ghosts grow with the distance from the wall.
     pub fn check_supports(&self, cloud: &Cloud<D>, nb: &Neighbours<D>) -> Result<()> {
         let mut seen = vec![false; cloud.len()];
         for i in 0..self.n_fluid {
             seen[i] = true;
             for &j in nb.of(i) {
-                seen[j as usize] = true;
+                let j = j as usize;
+                let far_field = j.checked_sub(self.n_fluid).is_some_and(|k| {
+                    matches!(
+                        self.walls[self.ghosts[k].wall].kind,
+                        WallKind::FarField { .. }
+                    )
+                });
+                seen[j] |= !far_field;
             }
         }
         let directions = stencil_directions::<D>();
@@ -358,6 +454,13 @@ impl<const D: usize> Boundary<D> {
         }
         Ok(())
     }
+}
+
+/// The volume of a ghost over that of its partner at distance d from a wall
+/// of curvature kappa: the ratio of the area elements at the two distances,
+/// `((1 - kappa d) / (1 + kappa d))^(D - 1)` (exact on a circle and a sphere).
+fn volume_ratio<const D: usize>(kappa: f64, d: f64) -> f64 {
+    ((1.0 - kappa * d) / (1.0 + kappa * d)).powi(D as i32 - 1)
 }
 
 /// The unit vectors along `{-1, 0, 1}^D \ 0`: 2, 8 or 26 directions.

@@ -1,5 +1,6 @@
 //! The particle cloud: positions, volumes and smoothing lengths (eq. 8), its
-//! box, and generators for uniform lattices and seeded jittered clouds.
+//! box, and generators for uniform lattices, seeded jittered clouds and polar
+//! (O-type) clouds around a circular body.
 
 use crate::error::{Result, SolverError};
 use rand::{Rng, SeedableRng};
@@ -191,9 +192,133 @@ impl<const D: usize> Cloud<D> {
     }
 }
 
+/// An O-type (polar) cloud around a circle of radius `radius` centred at the
+/// origin, out to `outer_radius` (the body of Sections 4.4-4.5): `n_theta`
+/// particles on each ring at the angles `2 pi k / n_theta` (k = 0 on the
+/// positive x axis, so the rear and front stagnation points of a flow along x
+/// carry particles), and rings between the radii `r_m = radius q^m`,
+/// `m = 0..=n_rings`, growing geometrically by `q`. A particle sits at the
+/// geometric mean `sqrt(r_m r_(m+1))` of its ring and has the area of its
+/// annular sector, `V = (r_(m+1)² - r_m²) pi / n_theta`, so the volumes tile
+/// the annulus exactly and `h = sigma V^(1/2)` (eq. 8) follows the local
+/// spacing as on a lattice. `aspect` is the ratio of the radial to the
+/// circumferential spacing, `ln q / dtheta`: 1 gives square cells everywhere
+/// (the conformal log-polar cloud), which the isotropic MLS supports prefer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolarCloud {
+    pub n_theta: usize,
+    pub n_rings: usize,
+    pub radius: f64,
+    /// Growth factor q of the ring radii.
+    pub growth: f64,
+}
+
+impl PolarCloud {
+    /// The cloud with `n_theta` particles around, the outer radius, and the
+    /// rings as near the given `aspect` as a whole number of rings between
+    /// `radius` and `outer_radius` allows (q is then set so the last ring
+    /// ends exactly at `outer_radius`).
+    pub fn new(n_theta: usize, radius: f64, outer_radius: f64, aspect: f64) -> Result<Self> {
+        if n_theta < 8 {
+            return Err(SolverError::invalid(
+                "n_theta",
+                n_theta,
+                "a polar cloud needs at least 8 particles around",
+            ));
+        }
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(SolverError::invalid("radius", radius, "must be positive"));
+        }
+        if !(outer_radius > radius && outer_radius.is_finite()) {
+            return Err(SolverError::invalid(
+                "outer_radius",
+                outer_radius,
+                format!("must be finite and exceed the body radius {radius}"),
+            ));
+        }
+        if !(aspect > 0.0 && aspect.is_finite()) {
+            return Err(SolverError::invalid("aspect", aspect, "must be positive"));
+        }
+        let dtheta = 2.0 * std::f64::consts::PI / n_theta as f64;
+        let span = (outer_radius / radius).ln();
+        let n_rings = ((span / (aspect * dtheta)).round() as usize).max(1);
+        Ok(Self {
+            n_theta,
+            n_rings,
+            radius,
+            growth: (span / n_rings as f64).exp(),
+        })
+    }
+
+    /// Radius of the outermost ring face.
+    pub fn outer_radius(&self) -> f64 {
+        self.radius * self.growth.powi(self.n_rings as i32)
+    }
+
+    /// Number of particles, `n_theta n_rings`.
+    pub fn len(&self) -> usize {
+        self.n_theta * self.n_rings
+    }
+
+    /// True when the cloud has no particles (never, for a valid cloud).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The cloud, ring by ring from the body outwards, in a bounded box just
+    /// holding the outer ring.
+    pub fn build(&self, sigma: f64) -> Result<Cloud<2>> {
+        let dtheta = 2.0 * std::f64::consts::PI / self.n_theta as f64;
+        let mut x = Vec::with_capacity(self.len());
+        let mut volume = Vec::with_capacity(self.len());
+        for m in 0..self.n_rings {
+            let (r0, r1) = (
+                self.radius * self.growth.powi(m as i32),
+                self.radius * self.growth.powi(m as i32 + 1),
+            );
+            let r = (r0 * r1).sqrt();
+            let v = 0.5 * (r1 * r1 - r0 * r0) * dtheta;
+            for k in 0..self.n_theta {
+                let theta = k as f64 * dtheta;
+                x.push([r * theta.cos(), r * theta.sin()]);
+                volume.push(v);
+            }
+        }
+        let outer = self.outer_radius();
+        let domain = Domain::new([-outer, -outer], [outer, outer], [false, false])?;
+        Cloud::new(domain, x, volume, sigma)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn polar_cloud_tiles_the_annulus_with_square_cells() {
+        let polar =
+            PolarCloud::new(120, 0.5, 0.5 * (1.5 * std::f64::consts::PI).exp(), 1.0).unwrap();
+        // The paper's count: 120 around, 10800 in all (Section 4.4).
+        assert_eq!((polar.n_rings, polar.len()), (90, 10800));
+        let c = polar.build(1.5).unwrap();
+        assert_eq!(c.len(), 10800);
+        let total: f64 = c.volume.iter().sum();
+        let annulus = std::f64::consts::PI * (polar.outer_radius().powi(2) - 0.25);
+        assert!(
+            (total / annulus - 1.0).abs() < 1e-12,
+            "{total} vs {annulus}"
+        );
+        // First ring: radial spacing over arc spacing is 1 (square cells).
+        let dtheta = 2.0 * std::f64::consts::PI / 120.0;
+        let (r0, r1) = (c.x[0][0], c.x[120][0]);
+        assert!(((r1 - r0) / (r0 * dtheta) - 1.0).abs() < 0.03);
+        assert!(
+            c.x[60][0] < 0.0 && c.x[60][1].abs() < 1e-15,
+            "a particle at theta = pi"
+        );
+        assert!(PolarCloud::new(120, 0.5, 0.4, 1.0).is_err());
+        assert!(PolarCloud::new(4, 0.5, 5.0, 1.0).is_err());
+    }
 
     #[test]
     fn lattice_is_cell_centred_with_equal_volumes() {

@@ -16,6 +16,7 @@ pub mod checkpoint;
 pub mod cloud;
 pub mod diagnostics;
 pub mod error;
+pub mod forces;
 pub mod io;
 pub mod linear;
 pub mod mls;
@@ -27,8 +28,8 @@ pub mod turbulence;
 pub mod vtu;
 
 pub use ale::Transport;
-pub use boundary::{Boundary, Segment, Wall, WallKind};
-pub use cloud::{Cloud, Domain, Point};
+pub use boundary::{Boundary, Circle, Segment, Side, Wall, WallKind};
+pub use cloud::{Cloud, Domain, Point, PolarCloud};
 pub use error::{Result, SolverError};
 pub use linear::Linear;
 pub use mls::{Basis, MlsOperators, Weight};

@@ -150,8 +150,18 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The convective time step `CFL min_i dx_i / (|u_i - w_i| + c_i)`,
-    /// `dx_i = V_i^(1/D)` (DESIGN.md 2.4).
+    /// `dx_i = V_i^(1/D)` (DESIGN.md 2.4), and the viscous limit.
     pub fn stable_dt(&self, cfl: f64) -> f64 {
+        self.stable_dts(cfl)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The stable step of each fluid particle, `CFL dx_i / (|u_i - w_i| + c_i)`
+    /// and `VISCOUS_NUMBER dx_i² / max(nu_i, gamma nu_i / Pr)`, whichever is
+    /// smaller: their minimum is [`Simulation::stable_dt`], the steps
+    /// themselves those of [`Simulation::step_local`].
+    pub fn stable_dts(&self, cfl: f64) -> Vec<f64> {
         let gas = &self.options.gas;
         let w = self.transport.velocities(
             &self.cloud,
@@ -159,25 +169,28 @@ impl<const D: usize> Simulation<D> {
             &self.states,
             self.time,
         );
-        let mut dt = f64::INFINITY;
-        for (i, u) in self.fluid_states().iter().enumerate() {
-            let prim = gas.primitive(u);
-            let rel: f64 = (0..D)
-                .map(|d| (prim.u[d] - w[i][d]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let speed = rel + gas.sound_speed(&prim);
-            let dx = self.cloud.spacing(i);
-            dt = dt.min(cfl * dx / speed);
-            if let Some(visc) = &self.options.viscosity {
-                let mu = visc.mu(gas.temperature(&prim));
-                let diffusivity = (mu / prim.rho) * (gas.gamma / visc.prandtl).max(1.0);
-                if diffusivity > 0.0 {
-                    dt = dt.min(VISCOUS_NUMBER * dx * dx / diffusivity);
+        self.fluid_states()
+            .iter()
+            .enumerate()
+            .map(|(i, u)| {
+                let prim = gas.primitive(u);
+                let rel: f64 = (0..D)
+                    .map(|d| (prim.u[d] - w[i][d]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                let speed = rel + gas.sound_speed(&prim);
+                let dx = self.cloud.spacing(i);
+                let mut dt = cfl * dx / speed;
+                if let Some(visc) = &self.options.viscosity {
+                    let mu = visc.mu(gas.temperature(&prim));
+                    let diffusivity = (mu / prim.rho) * (gas.gamma / visc.prandtl).max(1.0);
+                    if diffusivity > 0.0 {
+                        dt = dt.min(VISCOUS_NUMBER * dx * dx / diffusivity);
+                    }
                 }
-            }
-        }
-        dt
+                dt
+            })
+            .collect()
     }
 
     /// The rates of eq. (10) at the current state, with the transport velocities.
@@ -216,6 +229,36 @@ impl<const D: usize> Simulation<D> {
     /// Advances one SSP-RK3 step of size dt. On error the simulation keeps
     /// the state it had before the step.
     pub fn step(&mut self, dt: f64) -> Result<()> {
+        self.advance(dt, None)
+    }
+
+    /// One SSP-RK3 step with local time stepping, for steady problems only
+    /// (DESIGN.md 2.4): every fluid particle advances with its own stable
+    /// step of [`Simulation::stable_dts`], so the far field, where the cloud
+    /// is coarse, converges as fast as the fine cloud near a body. The states
+    /// between steps are not a solution at any one time (the clock advances
+    /// by the smallest step); a steady state, where the rates vanish, is the
+    /// same as with a global step. Eulerian only. Returns the smallest step.
+    pub fn step_local(&mut self, cfl: f64) -> Result<f64> {
+        if !(cfl > 0.0 && cfl.is_finite()) {
+            return Err(SolverError::invalid("cfl", cfl, "must be positive"));
+        }
+        if self.transport.moves() {
+            return Err(SolverError::invalid(
+                "transport",
+                self.transport.name(),
+                "local time stepping needs fixed (Eulerian) particles",
+            ));
+        }
+        let dts = self.stable_dts(cfl);
+        let dt = dts.iter().copied().fold(f64::INFINITY, f64::min);
+        self.advance(dt, Some(&dts))?;
+        Ok(dt)
+    }
+
+    /// The step of [`Simulation::step`]; with `local`, fluid particle i
+    /// advances by `local[i]` instead of dt.
+    fn advance(&mut self, dt: f64, local: Option<&[f64]>) -> Result<()> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SolverError::invalid(
                 "dt",
@@ -257,6 +300,7 @@ impl<const D: usize> Simulation<D> {
             residual(&self.options, geometry, &cloud, &states, &w, &mut rates);
             self.add_source(&cloud, &states, time, &mut rates);
             for i in 0..n_fluid {
+                let dt = local.map_or(dt, |l| l[i]);
                 let v_prev = cloud.volume[i];
                 let mut q = states[i].scaled(v_prev);
                 q.axpy(dt, &rates.conserved[i]);
