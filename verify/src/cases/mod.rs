@@ -3,6 +3,7 @@
 use crate::harness::Case;
 
 mod common;
+mod cylinder;
 mod history;
 mod hit;
 mod mls_1d;
@@ -15,12 +16,16 @@ mod walls;
 
 /// Every registered case, in the order `verify all` runs and `verify list` shows them.
 pub fn all() -> Vec<Box<dyn Case>> {
+    let [c40, c100, c185] = cylinder::cases();
     vec![
         Box::new(mls_1d::Mls1d),
         Box::new(mls_2d::Mls2d),
         Box::new(vortex::Vortex),
         Box::new(tgv_2d::TaylorGreen2d),
         Box::new(walls::Walls),
+        Box::new(c40),
+        Box::new(c100),
+        Box::new(c185),
         Box::new(tgv_3d::TaylorGreen3d),
         Box::new(hit::Hit),
     ]

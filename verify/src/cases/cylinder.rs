@@ -1,0 +1,1048 @@
+//! Cases `cylinder-40`, `cylinder-100` and `cylinder-185` (Sections 4.4-4.5,
+//! Figs. 14-18, Tables 1-2): compressible viscous flow past a circular
+//! cylinder of radius R = 0.5 on a polar (O-type) cloud, Eulerian, no-slip
+//! adiabatic wall by mirror particles and a free-stream far field on the
+//! outer circle (`sphmls::boundary`), forces from `sphmls::forces`.
+//! Re = 40 is run to a steady state with local time stepping; Re = 100 and
+//! 185 from a perturbed start until the wake sheds.
+
+use super::common;
+use crate::harness::{
+    Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
+    ParamSpec, Plot, Section, Series, Size, Style, Table,
+};
+use anyhow::{anyhow, Context as _};
+use sphmls::boundary::{Circle, Side, Wall, WallKind};
+use sphmls::forces::{circle_points, BodyForce, WallSampler};
+use sphmls::physics::{ThermalState, Viscosity};
+use sphmls::{
+    AreaForm, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    State, Transport,
+};
+use std::f64::consts::PI;
+use std::path::Path;
+use std::time::Instant;
+
+/// Body radius (Section 4.4), free-stream density and speed, Prandtl number.
+const RADIUS: f64 = 0.5;
+const RHO: f64 = 1.0;
+const SPEED: f64 = 1.0;
+const PRANDTL: f64 = 0.72;
+const SIGMA: f64 = 1.5;
+const CFL: f64 = 0.4;
+/// Outer radius of the cloud **[choice]**: the paper gives 120 points around
+/// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
+/// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.
+fn paper_outer_radius() -> f64 {
+    RADIUS * (1.5 * PI).exp()
+}
+
+/// One of the three cylinder cases.
+pub struct Cylinder {
+    re: f64,
+}
+
+/// The three registered cases.
+pub fn cases() -> [Cylinder; 3] {
+    [
+        Cylinder { re: 40.0 },
+        Cylinder { re: 100.0 },
+        Cylinder { re: 185.0 },
+    ]
+}
+
+impl Cylinder {
+    fn steady(&self) -> bool {
+        self.re < 47.0
+    }
+}
+
+/// What a run does, from the size and the overrides.
+#[derive(Clone, Debug)]
+struct Plan {
+    n_theta: usize,
+    outer_radius: f64,
+    mach: f64,
+    /// Steady: the most local time steps; unsteady: unused.
+    steps: usize,
+    /// Unsteady: end time in convective units D/U.
+    t_end: f64,
+    area: AreaForm,
+    riemann: Vec<RiemannSolver>,
+}
+
+impl Plan {
+    fn new(case: &Cylinder, ctx: &Context) -> Self {
+        let (n_theta, outer_radius, mach, steps, t_end) = match (ctx.size, case.steady()) {
+            (Size::Quick, true) => (40, 8.0, 0.2, 300, 0.0),
+            (Size::Quick, false) => (40, 8.0, 0.3, 0, 2.0),
+            (Size::Small, true) => (60, paper_outer_radius(), 0.2, 4000, 0.0),
+            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 40.0),
+            (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
+            (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 200.0),
+        };
+        let riemann = match common::riemann_override(ctx) {
+            Some(r) => vec![r],
+            None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+        };
+        Plan {
+            n_theta: ctx.int("n_theta").map_or(n_theta, |n| n as usize),
+            outer_radius: ctx.float("outer_radius").unwrap_or(outer_radius),
+            mach: ctx.float("mach").unwrap_or(mach),
+            steps: ctx.int("steps").map_or(steps, |n| n as usize),
+            t_end: ctx.float("t_end").unwrap_or(t_end),
+            area: ctx
+                .choice("area")
+                .and_then(AreaForm::from_name)
+                .unwrap_or(AreaForm::Strong),
+            riemann,
+        }
+    }
+
+    fn polar(&self) -> anyhow::Result<PolarCloud> {
+        Ok(PolarCloud::new(
+            self.n_theta,
+            RADIUS,
+            self.outer_radius,
+            1.0,
+        )?)
+    }
+}
+
+/// The free stream: rho = 1, u = (U, 0), c = U / Mach.
+fn free_stream(gas: &IdealGas, mach: f64) -> State<2> {
+    gas.conservative(&Primitive {
+        rho: RHO,
+        u: [SPEED, 0.0],
+        p: RHO * (SPEED / mach).powi(2) / gas.gamma,
+    })
+}
+
+/// Half of `rho U² D`, the scale of C_D, C_L; `rho U² / 2` that of C_p.
+fn dynamic_pressure() -> f64 {
+    0.5 * RHO * SPEED * SPEED
+}
+
+/// The set-up of one run: the simulation and its wall sampler.
+fn set_up(
+    re: f64,
+    plan: &Plan,
+    riemann: RiemannSolver,
+    perturb: bool,
+) -> anyhow::Result<(Simulation<2>, WallSampler<2>, PolarCloud)> {
+    let gas = IdealGas::default();
+    let polar = plan.polar()?;
+    let cloud = polar.build(SIGMA)?;
+    let inf = free_stream(&gas, plan.mach);
+    let options = SchemeOptions {
+        area: plan.area,
+        riemann,
+        viscosity: Some(Viscosity::constant(
+            RHO * SPEED * 2.0 * RADIUS / re,
+            PRANDTL,
+        )?),
+        ..SchemeOptions::default()
+    };
+    let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
+    let walls = vec![
+        Wall::new(WallKind::NoSlip { velocity: [0.0; 2] }, body),
+        Wall::new(
+            WallKind::FarField { state: inf },
+            Circle::new([0.0, 0.0], polar.outer_radius(), Side::Inside)?,
+        ),
+    ];
+    // The impulsive start: free stream everywhere, the no-slip ghosts make
+    // the wall. The unsteady runs add a transverse bump behind the body
+    // (even in y, so it breaks the symmetry of the wake).
+    let p_inf = gas.pressure(&inf);
+    let states: Vec<State<2>> = cloud
+        .x
+        .iter()
+        .map(|x| {
+            let bump = if perturb {
+                0.3 * SPEED * (-((x[0] - 1.5).powi(2) + x[1] * x[1]) / 0.5).exp()
+            } else {
+                0.0
+            };
+            gas.conservative(&Primitive {
+                rho: RHO,
+                u: [SPEED, bump],
+                p: p_inf,
+            })
+        })
+        .collect();
+    let sim = Simulation::with_walls(cloud, states, options, Transport::Eulerian, walls)
+        .context("cylinder set-up")?;
+    let sampler = WallSampler::new(&sim, circle_points(&body, plan.n_theta)?)?;
+    Ok((sim, sampler, polar))
+}
+
+/// Drag and lift coefficients, pressure and viscous parts.
+#[derive(Clone, Copy, Debug, Default)]
+struct Coefficients {
+    cd_pressure: f64,
+    cd_viscous: f64,
+    cl: f64,
+}
+
+impl Coefficients {
+    fn of(f: &BodyForce<2>) -> Self {
+        let scale = dynamic_pressure() * 2.0 * RADIUS;
+        let t = f.total();
+        Coefficients {
+            cd_pressure: f.pressure[0] / scale,
+            cd_viscous: f.viscous[0] / scale,
+            cl: t[1] / scale,
+        }
+    }
+    fn cd(&self) -> f64 {
+        self.cd_pressure + self.cd_viscous
+    }
+}
+
+/// `C_p(theta)` on the wall, theta from the rear stagnation point (the
+/// positive x axis), for theta in [0, pi].
+fn pressure_coefficient(f: &BodyForce<2>, p_inf: f64) -> Vec<(f64, f64)> {
+    f.samples
+        .iter()
+        .filter_map(|s| {
+            let theta = s.point.x[1].atan2(s.point.x[0]);
+            (theta >= -1e-12).then(|| (theta.abs(), (s.p - p_inf) / dynamic_pressure()))
+        })
+        .collect()
+}
+
+/// The largest mirror asymmetry of the fluid about y = 0 (the polar cloud is
+/// symmetric: particle k of a ring mirrors particle n - k), relative to the
+/// free stream: density, u, and v (odd).
+fn asymmetry(sim: &Simulation<2>, n_theta: usize, gas: &IdealGas) -> f64 {
+    let fluid = sim.fluid_states();
+    let mut worst: f64 = 0.0;
+    for (i, u) in fluid.iter().enumerate() {
+        let (ring, k) = (i / n_theta, i % n_theta);
+        let j = ring * n_theta + (n_theta - k) % n_theta;
+        let (a, b) = (gas.primitive(u), gas.primitive(&fluid[j]));
+        worst = worst
+            .max((a.rho - b.rho).abs() / RHO)
+            .max((a.u[0] - b.u[0]).abs() / SPEED)
+            .max((a.u[1] + b.u[1]).abs() / SPEED);
+    }
+    worst
+}
+
+/// A finished run of one Riemann solver.
+struct Run {
+    riemann: RiemannSolver,
+    /// (convective time or step, coefficients).
+    history: Vec<(f64, Coefficients)>,
+    /// Steady: (step, residual relative to the first step).
+    residual: Vec<(f64, f64)>,
+    final_coefficients: Coefficients,
+    cp: Vec<(f64, f64)>,
+    asymmetry: f64,
+    steps: usize,
+    wall: f64,
+    /// (x, y, |u|/U) and (x, y, vorticity D/U) of the fluid particles.
+    speed: Vec<(f64, f64, f64)>,
+    vorticity: Vec<(f64, f64, f64)>,
+    particles: usize,
+    ghosts: usize,
+}
+
+/// The vorticity `dv/dx - du/dy` of every fluid particle from its MLS fit.
+fn vorticity(sim: &Simulation<2>) -> Vec<f64> {
+    let gas = sim.options.gas;
+    let g = sim.geometry();
+    let values: Vec<ThermalState<2>> = sim
+        .states
+        .iter()
+        .map(|u| {
+            let w = gas.primitive(u);
+            ThermalState { u: w.u, t: 0.0 }
+        })
+        .collect();
+    let m = g.operators.terms();
+    let mut a = vec![ThermalState::zero(); m];
+    (0..sim.n_fluid())
+        .map(|i| {
+            g.operators.coefficients(&g.neighbours, i, &values, &mut a);
+            (a[1].u[1] - a[2].u[0]) / sim.cloud.h[i]
+        })
+        .collect()
+}
+
+fn run_one(case: &Cylinder, plan: &Plan, riemann: RiemannSolver) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let (mut sim, sampler, _) = set_up(case.re, plan, riemann, !case.steady())?;
+    let p_inf = gas.pressure(&free_stream(&gas, plan.mach));
+    let clock = Instant::now();
+    let mut history = Vec::new();
+    let mut residual = Vec::new();
+    let label = format!("{} Re = {} {}", plan.n_theta, case.re, riemann.name());
+    if case.steady() {
+        let mut first = None;
+        for step in 0..plan.steps {
+            let before: Vec<f64> = sim.fluid_states().iter().map(|u| u.rho).collect();
+            let dts = sim.stable_dts(CFL);
+            sim.step_local(CFL)
+                .map_err(|e| anyhow!("{label}: step {step}: {e}"))?;
+            let r = (sim
+                .fluid_states()
+                .iter()
+                .zip(&before)
+                .zip(&dts)
+                .map(|((u, b), dt)| ((u.rho - b) / dt).powi(2))
+                .sum::<f64>()
+                / before.len() as f64)
+                .sqrt();
+            let r0 = *first.get_or_insert(r);
+            residual.push(((step + 1) as f64, r / r0));
+            if step % 10 == 0 || step + 1 == plan.steps {
+                history.push(((step + 1) as f64, Coefficients::of(&sampler.sample(&sim))));
+            }
+            if r / r0 < STEADY_TOLERANCE {
+                history.push(((step + 1) as f64, Coefficients::of(&sampler.sample(&sim))));
+                break;
+            }
+        }
+    } else {
+        let unit = 2.0 * RADIUS / SPEED;
+        let t_end = plan.t_end * unit;
+        sim.advance_until(t_end, CFL, |s| {
+            history.push((s.time / unit, Coefficients::of(&sampler.sample(s))));
+            std::ops::ControlFlow::Continue(())
+        })
+        .map_err(|e| anyhow!("{label}: {e}"))?;
+    }
+    let wall = clock.elapsed().as_secs_f64();
+    let f = sampler.sample(&sim);
+    let omega = vorticity(&sim);
+    let speed = sim
+        .fluid_states()
+        .iter()
+        .zip(&sim.cloud.x)
+        .map(|(u, x)| {
+            let w = gas.primitive(u);
+            (x[0], x[1], w.u[0].hypot(w.u[1]) / SPEED)
+        })
+        .collect();
+    let vort = sim
+        .cloud
+        .x
+        .iter()
+        .zip(&omega)
+        .map(|(x, w)| (x[0], x[1], w * 2.0 * RADIUS / SPEED))
+        .collect();
+    Ok(Run {
+        riemann,
+        history,
+        residual,
+        final_coefficients: Coefficients::of(&f),
+        cp: pressure_coefficient(&f, p_inf),
+        asymmetry: asymmetry(&sim, plan.n_theta, &gas),
+        steps: sim.steps,
+        wall,
+        speed,
+        vorticity: vort,
+        particles: sim.n_fluid(),
+        ghosts: sim.boundary().map_or(0, |b| b.ghosts().len()),
+    })
+}
+
+/// Relative density residual at which the steady runs stop early.
+const STEADY_TOLERANCE: f64 = 1e-6;
+
+/// Mean C_D, C_L amplitude and rms, and the Strouhal number from the lift
+/// signal over whole periods: between the first and the last upward zero
+/// crossing of C_L - mean in the second half of the run. `None` with fewer
+/// than two crossings (no shedding yet).
+struct Shedding {
+    mean_cd: f64,
+    cl_amplitude: f64,
+    cl_rms: f64,
+    strouhal: f64,
+    periods: usize,
+    window: (f64, f64),
+}
+
+fn shedding(history: &[(f64, Coefficients)]) -> Option<Shedding> {
+    let t_last = history.last()?.0;
+    let tail: Vec<&(f64, Coefficients)> =
+        history.iter().filter(|(t, _)| *t >= 0.5 * t_last).collect();
+    let mean_cl = tail.iter().map(|(_, c)| c.cl).sum::<f64>() / tail.len().max(1) as f64;
+    let mut ups = Vec::new();
+    for w in tail.windows(2) {
+        let (a, b) = (w[0].1.cl - mean_cl, w[1].1.cl - mean_cl);
+        if a < 0.0 && b >= 0.0 {
+            ups.push(w[0].0 + (w[1].0 - w[0].0) * (-a) / (b - a));
+        }
+    }
+    if ups.len() < 2 {
+        return None;
+    }
+    let (t0, t1) = (ups[0], *ups.last()?);
+    let periods = ups.len() - 1;
+    let window: Vec<&Coefficients> = tail
+        .iter()
+        .filter(|(t, _)| *t >= t0 && *t <= t1)
+        .map(|(_, c)| c)
+        .collect();
+    let n = window.len() as f64;
+    let (lo, hi) = window
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
+            (l.min(c.cl), h.max(c.cl))
+        });
+    Some(Shedding {
+        mean_cd: window.iter().map(|c| c.cd()).sum::<f64>() / n,
+        cl_amplitude: 0.5 * (hi - lo),
+        cl_rms: (window.iter().map(|c| c.cl * c.cl).sum::<f64>() / n).sqrt(),
+        // St = f D / U with t in units of D / U.
+        strouhal: periods as f64 / (t1 - t0),
+        periods,
+        window: (t0, t1),
+    })
+}
+
+/// Rows of a reference CSV of `reference-data/` (comment lines skipped).
+fn reference_rows(file: &str) -> anyhow::Result<Vec<Vec<String>>> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../reference-data")
+        .join(file);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("reading the reference table {}", path.display()))?;
+    Ok(text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.trim().to_string()).collect())
+        .collect())
+}
+
+fn cell(v: &str) -> Cell {
+    match v.parse::<f64>() {
+        Ok(x) => Cell::Fixed(x, 4),
+        Err(_) => Cell::Text(if v.is_empty() { "-".into() } else { v.into() }),
+    }
+}
+
+/// The digitised C_p(theta) curves of the reference directory, theta in
+/// radians from the rear stagnation point: (label, points). Missing files
+/// are skipped (reported by the caller).
+fn digitised_cp(ctx: &Context, re: f64) -> Vec<(String, Vec<(f64, f64)>)> {
+    let Some(dir) = &ctx.reference_dir else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    let read = |p: &Path| std::fs::read_to_string(p).ok();
+    // Li et al. 2016 (PetIBM): degrees from the front stagnation point.
+    let li = dir.join(format!(
+        "cylinder_petibm/li_et_al_2016_cylinder2dRe{}_cp.csv",
+        re as i64
+    ));
+    if let Some(text) = read(&li) {
+        let pts = parse_pairs(&text)
+            .into_iter()
+            .map(|(deg, cp)| (PI - deg.to_radians(), cp))
+            .collect();
+        out.push(("Li et al. 2016 (digitised)".to_string(), pts));
+    }
+    if re == 40.0 {
+        // Kou et al. 2022 (mesoflow): theta / pi from the front, judged by
+        // C_p = 1.13 at the first point.
+        if let Some(text) = read(&dir.join("cylinder_mesoflow/cpcyl40.dat")) {
+            let pts = parse_pairs(&text)
+                .into_iter()
+                .map(|(s, cp)| (PI * (1.0 - s), cp))
+                .collect();
+            out.push(("Kou et al. 2022 (digitised)".to_string(), pts));
+        }
+    }
+    out
+}
+
+fn parse_pairs(text: &str) -> Vec<(f64, f64)> {
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .filter_map(|l| {
+            let mut it = l
+                .split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|s| !s.is_empty())
+                .map(|s| s.parse::<f64>());
+            match (it.next(), it.next()) {
+                (Some(Ok(a)), Some(Ok(b))) => Some((a, b)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+fn label(r: RiemannSolver) -> &'static str {
+    match r {
+        RiemannSolver::Rusanov => "faithful Rusanov",
+        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
+    }
+}
+
+impl Case for Cylinder {
+    fn name(&self) -> &'static str {
+        match self.re as i64 {
+            40 => "cylinder-40",
+            100 => "cylinder-100",
+            _ => "cylinder-185",
+        }
+    }
+
+    fn title(&self) -> &'static str {
+        match self.re as i64 {
+            40 => "Steady flow past a cylinder at Re = 40",
+            100 => "Vortex shedding behind a cylinder at Re = 100",
+            _ => "Vortex shedding behind a cylinder at Re = 185",
+        }
+    }
+
+    fn paper_section(&self) -> &'static str {
+        if self.steady() {
+            "Section 4.4, Figs. 14-16, Table 1"
+        } else {
+            "Section 4.5, Figs. 17-18, Table 2"
+        }
+    }
+
+    fn describe_size(&self, size: Size) -> String {
+        let (n, m, work) = match (size, self.steady()) {
+            (Size::Quick, true) => (40, 0.2, "300 local steps".to_string()),
+            (Size::Quick, false) => (40, 0.3, "t U/D = 2".to_string()),
+            (Size::Small, true) => (60, 0.2, "up to 4000 local steps".to_string()),
+            (Size::Small, false) => (60, 0.3, "t U/D = 40".to_string()),
+            (Size::Paper, true) => (120, 0.1, "up to 60000 local steps".to_string()),
+            (Size::Paper, false) => (120, 0.1, "t U/D = 200".to_string()),
+        };
+        format!("polar cloud of {n} points around, Mach {m}, {work}, both Riemann solvers")
+    }
+
+    fn parameters(&self) -> Vec<ParamSpec> {
+        let mut p = vec![
+            ParamSpec {
+                name: "n_theta",
+                help: "points around the cylinder (the paper: 120)",
+                kind: ParamKind::Int {
+                    default: 60,
+                    min: 40,
+                    max: 1000,
+                },
+                unset: Some("the size's: 40, 60, 120"),
+            },
+            ParamSpec {
+                name: "outer_radius",
+                help: "radius of the far-field circle",
+                kind: ParamKind::Float {
+                    default: paper_outer_radius(),
+                    min: 2.0,
+                    max: 1000.0,
+                },
+                unset: Some("8 at quick, R e^(3 pi/2) = 55.7 otherwise"),
+            },
+            ParamSpec {
+                name: "mach",
+                help: "free-stream Mach number",
+                kind: ParamKind::Float {
+                    default: 0.1,
+                    min: 0.01,
+                    max: 0.6,
+                },
+                unset: Some("the size's"),
+            },
+            ParamSpec {
+                name: "area",
+                help: "area form of DESIGN.md 2.2b",
+                kind: ParamKind::Choice {
+                    default: "strong",
+                    options: &["symmetric", "strong"],
+                },
+                unset: None,
+            },
+            common::riemann(),
+        ];
+        if self.steady() {
+            p.push(ParamSpec {
+                name: "steps",
+                help: "most local time steps towards the steady state",
+                kind: ParamKind::Int {
+                    default: 4000,
+                    min: 1,
+                    max: 10_000_000,
+                },
+                unset: Some("the size's"),
+            });
+        } else {
+            p.push(common::t_end(40.0, Some("the size's, in units D/U")));
+        }
+        p
+    }
+
+    fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
+        let plan = Plan::new(self, ctx);
+        let runs = plan
+            .riemann
+            .iter()
+            .map(|&r| run_one(self, &plan, r))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let (sim, _, polar) = set_up(self.re, &plan, plan.riemann[0], false)?;
+        let cloud_points: Vec<(f64, f64, f64)> = sim
+            .cloud
+            .x
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let role = if i < sim.n_fluid() { 1.0 } else { 0.0 };
+                (x[0], x[1], role)
+            })
+            .collect();
+        report(self, ctx, &plan, &polar, &runs, cloud_points)
+    }
+}
+
+fn report(
+    case: &Cylinder,
+    ctx: &Context,
+    plan: &Plan,
+    polar: &PolarCloud,
+    runs: &[Run],
+    cloud_points: Vec<(f64, f64, f64)>,
+) -> anyhow::Result<CaseReport> {
+    let mut sections = Vec::new();
+    let mut gates = Vec::new();
+    let first = &runs[0];
+    sections.push(Section {
+        heading: "The cloud (Fig. 14)".into(),
+        paragraphs: vec![format!(
+            "{} fluid particles: {} around, {} rings from R = {RADIUS} to {:.2} growing by q = {:.4} \
+             (square cells); {} ghosts (body and far field).",
+            first.particles,
+            polar.n_theta,
+            polar.n_rings,
+            polar.outer_radius(),
+            polar.growth,
+            first.ghosts
+        )],
+        tables: Vec::new(),
+        figures: vec![Figure {
+            name: "fig14-cloud".into(),
+            caption: "Particles near the body: fluid (1) and the mirror ghosts inside the body (0)."
+                .into(),
+            plot: Plot::Field(FieldPlot {
+                title: format!("polar cloud, {} around", polar.n_theta),
+                value_label: "fluid (1) / ghost (0)".into(),
+                points: cloud_points
+                    .into_iter()
+                    .filter(|p| p.0.abs() < 1.5 && p.1.abs() < 1.5)
+                    .collect(),
+                bounds: (-1.5, 1.5, -1.5, 1.5),
+            }),
+        }],
+    });
+    for r in runs {
+        gates.push(Gate::new(
+            format!(
+                "{}: drag coefficient is finite and positive",
+                label(r.riemann)
+            ),
+            r.final_coefficients.cd(),
+            Criterion::AtLeast(0.0),
+        ));
+    }
+    if case.steady() {
+        steady_report(ctx, plan, runs, &mut sections, &mut gates)?;
+    } else {
+        shedding_report(case, plan, runs, &mut sections, &mut gates)?;
+    }
+    let walls: Vec<String> = runs
+        .iter()
+        .map(|r| format!("{}: {} steps in {:.1} s", label(r.riemann), r.steps, r.wall))
+        .collect();
+    Ok(CaseReport {
+        setup: vec![
+            format!(
+                "Cylinder of radius R = {RADIUS} (D = 1) at the origin, free stream rho = {RHO}, u = ({SPEED}, 0), \
+                 Mach {}, Re = rho U D / mu = {}, Pr = {PRANDTL}, gamma = 1.4, constant viscosity.",
+                plan.mach, case.re
+            ),
+            format!(
+                "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; quadratic MLS, \
+                 cubic spline, sigma = {SIGMA}, {} area, conservative reconstruction, SSP-RK3 at CFL {CFL} with the \
+                 viscous limit.",
+                polar.n_theta,
+                polar.n_rings,
+                polar.len(),
+                polar.outer_radius(),
+                plan.area.name()
+            ),
+            if case.steady() {
+                format!(
+                    "Impulsive start from the free stream, local time stepping (each particle at its own stable step) \
+                     for at most {} steps, stopping when the density residual falls below {STEADY_TOLERANCE:.0e} of \
+                     its first value.",
+                    plan.steps
+                )
+            } else {
+                format!(
+                    "Impulsive start from the free stream plus a transverse bump v = 0.3 U exp(-|x - (1.5, 0)|²/0.5) \
+                     behind the body to trigger shedding; global time step to t U/D = {}.",
+                    plan.t_end
+                )
+            },
+            format!("Wall times: {}.", walls.join("; ")),
+        ],
+        choices: vec![
+            "No-slip adiabatic wall and far field by mirror particles (DESIGN.md 3 [choice]): ghosts at the radial \
+             reflection of every fluid particle within 4h of the wall, volumes scaled by the area element \
+             (R - d)/(R + d), state u_g = -u_m with rho, p, T even; far-field ghosts (reflections through the outer \
+             circle) hold the free stream (the paper: \"free-stream variables are fixed at the outer boundary\")."
+                .into(),
+            "Cloud [choice]: the paper's 120 x 90 = 10800 particles with square cells, outer radius R e^(3 pi/2) = 55.7; \
+             the paper's Fig. 14 is not available to us."
+                .into(),
+            "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles, p and \
+             grad u from the MLS fit of the nearest fluid particle evaluated on the wall (sphmls::forces)."
+                .into(),
+            format!(
+                "Area form {} (DESIGN.md 2.2b): see the stability section.",
+                plan.area.name()
+            ),
+        ],
+        sections,
+        gates,
+    })
+}
+
+fn steady_report(
+    ctx: &Context,
+    plan: &Plan,
+    runs: &[Run],
+    sections: &mut Vec<Section>,
+    gates: &mut Vec<Gate>,
+) -> anyhow::Result<()> {
+    let table1 = reference_rows("ramirez2022-cylinder-re40.csv")?;
+    let mut rows: Vec<Vec<Cell>> = runs
+        .iter()
+        .map(|r| {
+            let cp = |theta: f64| {
+                r.cp.iter()
+                    .min_by(|a, b| (a.0 - theta).abs().total_cmp(&(b.0 - theta).abs()))
+                    .map_or(f64::NAN, |p| p.1)
+            };
+            vec![
+                Cell::Text(format!(
+                    "this run, {} around, Mach {}, {}",
+                    plan.n_theta,
+                    plan.mach,
+                    label(r.riemann)
+                )),
+                Cell::Fixed(r.final_coefficients.cd(), 4),
+                Cell::Fixed(cp(0.0), 4),
+                Cell::Fixed(cp(PI), 4),
+            ]
+        })
+        .collect();
+    for row in &table1 {
+        rows.push(row.iter().map(|v| cell(v)).collect());
+    }
+    let parts: Vec<String> = runs
+        .iter()
+        .map(|r| {
+            format!(
+                "{}: C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L = {:.2e}, residual {:.1e} after {} steps",
+                label(r.riemann),
+                r.final_coefficients.cd(),
+                r.final_coefficients.cd_pressure,
+                r.final_coefficients.cd_viscous,
+                r.final_coefficients.cl,
+                r.residual.last().map_or(f64::NAN, |p| p.1),
+                r.steps
+            )
+        })
+        .collect();
+    let mut cp_series: Vec<Series> = runs
+        .iter()
+        .map(|r| Series {
+            label: format!("SPH-MLS {}", label(r.riemann)),
+            points: r.cp.clone(),
+            style: Style::LineMarkers,
+        })
+        .collect();
+    cp_series.push(Series {
+        label: "paper, Table 1".into(),
+        points: vec![(0.0, -0.505), (PI, 1.195)],
+        style: Style::Markers,
+    });
+    let digitised = digitised_cp(ctx, 40.0);
+    let note = if digitised.is_empty() {
+        "The digitised curves of the reference directory were not found: their comparison is skipped."
+    } else {
+        "Digitised curves from the reference directory, read at run time."
+    };
+    for (l, pts) in digitised {
+        cp_series.push(Series {
+            label: l,
+            points: pts,
+            style: Style::DashedLine,
+        });
+    }
+    sections.push(Section {
+        heading: "Table 1 and C_p (Fig. 16)".into(),
+        paragraphs: vec![parts.join(". ") + ".", note.into()],
+        tables: vec![Table {
+            name: "table1".into(),
+            caption: "C_D, C_p(0) (base) and C_p(pi) (front) beside the paper's Table 1.".into(),
+            columns: ["method", "C_D", "C_p(0)", "C_p(pi)"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        }],
+        figures: vec![
+            Figure {
+                name: "fig16-cp".into(),
+                caption: "Wall pressure coefficient against theta from the rear stagnation point.".into(),
+                plot: Plot::Lines(LinePlot {
+                    title: "C_p at Re = 40".into(),
+                    x_label: "theta (rad, 0 = base)".into(),
+                    y_label: "C_p".into(),
+                    log_x: false,
+                    log_y: false,
+                    series: cp_series,
+                    slope_triangles: Vec::new(),
+                }),
+            },
+            Figure {
+                name: "residual".into(),
+                caption: "Density residual (RMS of d rho/dt over the fluid, relative to the first step) of the \
+                          local time steps."
+                    .into(),
+                plot: Plot::Lines(LinePlot {
+                    title: "steady-state residual".into(),
+                    x_label: "step".into(),
+                    y_label: "residual".into(),
+                    log_x: false,
+                    log_y: true,
+                    series: runs
+                        .iter()
+                        .map(|r| Series {
+                            label: label(r.riemann).into(),
+                            points: r.residual.clone(),
+                            style: Style::Line,
+                        })
+                        .collect(),
+                    slope_triangles: Vec::new(),
+                }),
+            },
+            Figure {
+                name: "drag-history".into(),
+                caption: "C_D during the local time steps.".into(),
+                plot: Plot::Lines(LinePlot {
+                    title: "C_D".into(),
+                    x_label: "step".into(),
+                    y_label: "C_D".into(),
+                    log_x: false,
+                    log_y: false,
+                    series: runs
+                        .iter()
+                        .map(|r| Series {
+                            label: label(r.riemann).into(),
+                            points: r.history.iter().map(|(t, c)| (*t, c.cd())).collect(),
+                            style: Style::Line,
+                        })
+                        .collect(),
+                    slope_triangles: Vec::new(),
+                }),
+            },
+            speed_figure(&runs[0]),
+        ],
+    });
+    for r in runs {
+        gates.push(Gate::new(
+            format!("{}: mirror asymmetry about y = 0", label(r.riemann)),
+            r.asymmetry,
+            Criterion::AtMost(1e-8),
+        ));
+        if plan.n_theta >= 120 && plan.mach <= 0.1 {
+            gates.push(Gate::new(
+                format!("{}: C_D against the paper's 1.570", label(r.riemann)),
+                r.final_coefficients.cd(),
+                Criterion::WithinRelative {
+                    expected: 1.570,
+                    relative: 0.03,
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn speed_figure(r: &Run) -> Figure {
+    Figure {
+        name: "fig15-speed".into(),
+        caption: format!("Speed |u|/U near the body ({}).", label(r.riemann)),
+        plot: Plot::Field(FieldPlot {
+            title: "|u| / U".into(),
+            value_label: "|u|/U".into(),
+            points: r
+                .speed
+                .iter()
+                .copied()
+                .filter(|p| p.0 > -2.0 && p.0 < 5.0 && p.1.abs() < 2.5)
+                .collect(),
+            bounds: (-2.0, 5.0, -2.5, 2.5),
+        }),
+    }
+}
+
+fn shedding_report(
+    case: &Cylinder,
+    plan: &Plan,
+    runs: &[Run],
+    sections: &mut Vec<Section>,
+    gates: &mut Vec<Gate>,
+) -> anyhow::Result<()> {
+    let table2 = reference_rows("ramirez2022-cylinder-shedding.csv")?;
+    let col = if case.re == 100.0 { 1 } else { 4 };
+    let mut rows = Vec::new();
+    let mut parts = Vec::new();
+    for r in runs {
+        let s = shedding(&r.history);
+        let cells = match &s {
+            Some(s) => {
+                parts.push(format!(
+                    "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4}, C_L +-{:.4} (rms {:.4}), St = {:.4}",
+                    label(r.riemann),
+                    s.periods,
+                    s.window.0,
+                    s.window.1,
+                    s.mean_cd,
+                    s.cl_amplitude,
+                    s.cl_rms,
+                    s.strouhal
+                ));
+                vec![
+                    Cell::Fixed(s.mean_cd, 4),
+                    Cell::Fixed(s.cl_amplitude, 4),
+                    Cell::Fixed(s.cl_rms, 4),
+                    Cell::Fixed(s.strouhal, 4),
+                ]
+            }
+            None => {
+                parts.push(format!(
+                    "{}: no shedding period by t U/D = {} (final C_D = {:.4}, C_L = {:.2e})",
+                    label(r.riemann),
+                    plan.t_end,
+                    r.final_coefficients.cd(),
+                    r.final_coefficients.cl
+                ));
+                vec![Cell::Text("-".into()); 4]
+            }
+        };
+        let mut row = vec![Cell::Text(format!(
+            "this run, {} around, Mach {}, {}",
+            plan.n_theta,
+            plan.mach,
+            label(r.riemann)
+        ))];
+        row.extend(cells);
+        rows.push(row);
+        if let (Some(s), true) = (&s, plan.n_theta >= 120 && plan.mach <= 0.1) {
+            let (cd, st) = if case.re == 100.0 {
+                (1.3587, 0.1653)
+            } else {
+                (1.3398, 0.1937)
+            };
+            gates.push(Gate::new(
+                format!("{}: mean C_D", label(r.riemann)),
+                s.mean_cd,
+                Criterion::WithinRelative {
+                    expected: cd,
+                    relative: 0.03,
+                },
+            ));
+            gates.push(Gate::new(
+                format!("{}: Strouhal number", label(r.riemann)),
+                s.strouhal,
+                Criterion::WithinRelative {
+                    expected: st,
+                    relative: 0.03,
+                },
+            ));
+        }
+    }
+    for row in &table2 {
+        let v = |k: usize| row.get(k).map_or(Cell::Text("-".into()), |s| cell(s));
+        // Re = 100 gives the amplitude, Re = 185 the rms.
+        let (amp, rms) = if col == 1 {
+            (v(2), Cell::Text("-".into()))
+        } else {
+            (Cell::Text("-".into()), v(col + 1))
+        };
+        rows.push(vec![v(0), v(col), amp, rms, v(col + 2)]);
+    }
+    let history = |f: fn(&Coefficients) -> f64, name: &str| -> Figure {
+        Figure {
+            name: format!("fig17-{}", name.to_lowercase().replace('_', "")),
+            caption: format!("{name} against t U/D."),
+            plot: Plot::Lines(LinePlot {
+                title: format!("{name}, Re = {}", case.re),
+                x_label: "t U / D".into(),
+                y_label: name.into(),
+                log_x: false,
+                log_y: false,
+                series: runs
+                    .iter()
+                    .map(|r| Series {
+                        label: label(r.riemann).into(),
+                        points: r.history.iter().map(|(t, c)| (*t, f(c))).collect(),
+                        style: Style::Line,
+                    })
+                    .collect(),
+                slope_triangles: Vec::new(),
+            }),
+        }
+    };
+    let r0 = &runs[0];
+    sections.push(Section {
+        heading: "Table 2, forces and wake (Figs. 17-18)".into(),
+        paragraphs: vec![parts.join(". ") + "."],
+        tables: vec![Table {
+            name: "table2".into(),
+            caption: format!(
+                "Mean C_D, C_L amplitude and rms, Strouhal number at Re = {} beside the paper's Table 2.",
+                case.re
+            ),
+            columns: ["method", "mean C_D", "C_L amplitude", "C_L rms", "St"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        }],
+        figures: vec![
+            history(Coefficients::cd, "C_D"),
+            history(|c| c.cl, "C_L"),
+            Figure {
+                name: "fig18-vorticity".into(),
+                caption: format!(
+                    "Vorticity omega D/U at the end of the run ({}).",
+                    label(r0.riemann)
+                ),
+                plot: Plot::Field(FieldPlot {
+                    title: format!("vorticity, Re = {}", case.re),
+                    value_label: "omega D/U".into(),
+                    points: r0
+                        .vorticity
+                        .iter()
+                        .copied()
+                        .filter(|p| p.0 > -2.0 && p.0 < 10.0 && p.1.abs() < 3.0)
+                        .map(|(x, y, w)| (x, y, w.clamp(-5.0, 5.0)))
+                        .collect(),
+                    bounds: (-2.0, 10.0, -3.0, 3.0),
+                }),
+            },
+        ],
+    });
+    Ok(())
+}
