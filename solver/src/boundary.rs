@@ -191,7 +191,7 @@ pub struct Circle {
 impl Circle {
     /// A circle of positive finite radius.
     pub fn new(centre: Point<2>, radius: f64, side: Side) -> Result<Self> {
-        if !(radius > 0.0 && radius.is_finite()) || !centre.iter().all(|c| c.is_finite()) {
+        if !(radius > 0.0 && radius.is_finite() && centre.iter().all(|c| c.is_finite())) {
             return Err(SolverError::invalid(
                 "circle",
                 format!("centre {centre:?}, radius {radius}"),

@@ -66,11 +66,8 @@ fn ghosts_continue_the_polar_cloud_into_the_body() {
         let ratio = sim.cloud.volume[nf + k] / sim.cloud.volume[g.partner];
         assert!((ratio - rg / rm).abs() < 1e-14);
         assert!(rg > (1.0 - sphmls::boundary::MAX_CURVED_DEPTH) * R);
-        for d in 0..2 {
-            assert!(
-                (g.normal[d] + xm[d] / rm).abs() < 1e-14,
-                "normal into the body"
-            );
+        for (n, x) in g.normal.iter().zip(&xm) {
+            assert!((n + x / rm).abs() < 1e-14, "normal into the body");
         }
     }
     // The outer ghosts lie outside the far-field circle.
@@ -146,8 +143,8 @@ fn curved_wall_ghosts_continue_odd_and_even_fields_exactly() {
             let exact = field(&sim.cloud.x[nf + k], slip);
             let partner = gas.primitive(&sim.states[gh.partner]);
             assert!((w.rho - partner.rho).abs() < 1e-15 && (w.p - partner.p).abs() < 1e-13);
-            for d in 0..2 {
-                worst = worst.max((w.u[d] - exact[d]).abs());
+            for (u, e) in w.u.iter().zip(&exact) {
+                worst = worst.max((u - e).abs());
             }
         }
         assert!(
@@ -273,10 +270,22 @@ fn gas_at_rest_stays_at_rest_around_the_cylinder() {
     };
     let mut sim = cylinder(48, no_slip(), options);
     let start = sim.fluid_states().to_vec();
-    for _ in 0..20 {
+    for _ in 0..10 {
         let dt = sim.stable_dt(0.4);
         sim.step(dt).unwrap();
     }
+    // Local time stepping: each particle at its own step, the clock by the smallest.
+    let dts = sim.stable_dts(0.4);
+    assert!(
+        dts.iter().any(|&d| d > 10.0 * sim.stable_dt(0.4)),
+        "the cloud is graded"
+    );
+    for _ in 0..10 {
+        let (t0, dt) = (sim.time, sim.stable_dt(0.4));
+        assert_eq!(sim.step_local(0.4).unwrap(), dt);
+        assert!((sim.time - t0 - dt).abs() < 1e-15);
+    }
+    assert!(sim.step_local(-1.0).is_err());
     let worst = sim
         .fluid_states()
         .iter()

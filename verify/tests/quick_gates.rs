@@ -70,6 +70,20 @@ fn walls_quick_gates_pass() {
     assert_quick_gates_pass("walls");
 }
 
+/// The quick cylinder stays finite and mirror-symmetric about the wake axis.
+#[test]
+fn cylinder_40_quick_gates_pass() {
+    let files = assert_quick_gates_pass("cylinder-40");
+    for stem in [
+        "table1.csv",
+        "fig14-cloud.png",
+        "fig16-cp.png",
+        "residual.png",
+    ] {
+        assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
+    }
+}
+
 #[test]
 fn tgv_3d_quick_gates_pass() {
     let files = assert_quick_gates_pass("tgv-3d");

@@ -76,8 +76,8 @@ impl Plan {
         let (n_theta, outer_radius, mach, steps, t_end) = match (ctx.size, case.steady()) {
             (Size::Quick, true) => (40, 8.0, 0.2, 300, 0.0),
             (Size::Quick, false) => (40, 8.0, 0.3, 0, 2.0),
-            (Size::Small, true) => (60, paper_outer_radius(), 0.2, 4000, 0.0),
-            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 40.0),
+            (Size::Small, true) => (60, paper_outer_radius(), 0.2, 1500, 0.0),
+            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 5.0),
             (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
             (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 200.0),
         };
@@ -448,12 +448,12 @@ fn digitised_cp(ctx: &Context, re: f64) -> Vec<(String, Vec<(f64, f64)>)> {
         out.push(("Li et al. 2016 (digitised)".to_string(), pts));
     }
     if re == 40.0 {
-        // Kou et al. 2022 (mesoflow): theta / pi from the front, judged by
-        // C_p = 1.13 at the first point.
+        // Kou et al. 2022 (mesoflow): radians from the front stagnation point
+        // (C_p = 1.13 at the first point, the last near pi).
         if let Some(text) = read(&dir.join("cylinder_mesoflow/cpcyl40.dat")) {
             let pts = parse_pairs(&text)
                 .into_iter()
-                .map(|(s, cp)| (PI * (1.0 - s), cp))
+                .map(|(s, cp)| (PI - s, cp))
                 .collect();
             out.push(("Kou et al. 2022 (digitised)".to_string(), pts));
         }
@@ -513,8 +513,8 @@ impl Case for Cylinder {
         let (n, m, work) = match (size, self.steady()) {
             (Size::Quick, true) => (40, 0.2, "300 local steps".to_string()),
             (Size::Quick, false) => (40, 0.3, "t U/D = 2".to_string()),
-            (Size::Small, true) => (60, 0.2, "up to 4000 local steps".to_string()),
-            (Size::Small, false) => (60, 0.3, "t U/D = 40".to_string()),
+            (Size::Small, true) => (60, 0.2, "up to 1500 local steps".to_string()),
+            (Size::Small, false) => (60, 0.3, "t U/D = 5 (start-up only)".to_string()),
             (Size::Paper, true) => (120, 0.1, "up to 60000 local steps".to_string()),
             (Size::Paper, false) => (120, 0.1, "t U/D = 200".to_string()),
         };
@@ -569,14 +569,14 @@ impl Case for Cylinder {
                 name: "steps",
                 help: "most local time steps towards the steady state",
                 kind: ParamKind::Int {
-                    default: 4000,
+                    default: 1500,
                     min: 1,
                     max: 10_000_000,
                 },
                 unset: Some("the size's"),
             });
         } else {
-            p.push(common::t_end(40.0, Some("the size's, in units D/U")));
+            p.push(common::t_end(5.0, Some("the size's, in units D/U")));
         }
         p
     }
@@ -707,7 +707,11 @@ fn report(
              grad u from the MLS fit of the nearest fluid particle evaluated on the wall (sphmls::forces)."
                 .into(),
             format!(
-                "Area form {} (DESIGN.md 2.2b): see the stability section.",
+                "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
+                 the strong area, consistent on any cloud, is the default here and stays stable over the \
+                 small-size runs with viscosity; the paper's symmetric area (`--set area=symmetric`) also ran \
+                 600 local steps at the small size without growth, but was not run to a steady state. No \
+                 face-gradient damping was needed.",
                 plan.area.name()
             ),
         ],
