@@ -711,7 +711,9 @@ fn report(
                  the strong area, consistent on any cloud, is the default here and stays stable over the \
                  small-size runs with viscosity; the paper's symmetric area (`--set area=symmetric`) also ran \
                  600 local steps at the small size without growth, but was not run to a steady state. No \
-                 face-gradient damping was needed.",
+                 face-gradient damping was added. Long unsteady runs are not yet shown to be stable: at 40 around, \
+                 Re = 100, Mach 0.3, low-Mach flux, the strong area, the first ring went non-physical at \
+                 t U/D = 48 (a side run).",
                 plan.area.name()
             ),
         ],
