@@ -355,7 +355,8 @@ const STEADY_TOLERANCE: f64 = 1e-6;
 /// Mean C_D, C_L amplitude and rms, and the Strouhal number from the lift
 /// signal over whole periods: between the first and the last upward zero
 /// crossing of C_L - mean in the second half of the run. `None` with fewer
-/// than two crossings (no shedding yet).
+/// than two crossings or a lift amplitude below [`MIN_SHEDDING_AMPLITUDE`]
+/// (no shedding yet).
 struct Shedding {
     mean_cd: f64,
     cl_amplitude: f64,
@@ -364,6 +365,10 @@ struct Shedding {
     periods: usize,
     window: (f64, f64),
 }
+
+/// Lift amplitude below which the zero crossings of C_L are the ripples of a
+/// decaying perturbation, not shedding (the paper's amplitudes are 0.3-0.45).
+const MIN_SHEDDING_AMPLITUDE: f64 = 0.01;
 
 fn shedding(history: &[(f64, Coefficients)]) -> Option<Shedding> {
     let t_last = history.last()?.0;
@@ -393,6 +398,9 @@ fn shedding(history: &[(f64, Coefficients)]) -> Option<Shedding> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
             (l.min(c.cl), h.max(c.cl))
         });
+    if 0.5 * (hi - lo) < MIN_SHEDDING_AMPLITUDE {
+        return None;
+    }
     Some(Shedding {
         mean_cd: window.iter().map(|c| c.cd()).sum::<f64>() / n,
         cl_amplitude: 0.5 * (hi - lo),
