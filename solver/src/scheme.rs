@@ -14,6 +14,7 @@ use crate::physics::{
 };
 use crate::simd;
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// How the area vector `A_ij` of a pair is formed (DESIGN.md 2.2b).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -723,17 +724,29 @@ fn fits<const D: usize, const M: usize, T: Linear>(
     geometry: &Geometry<D>,
     values: &[T],
 ) -> Vec<[T; M]> {
-    let mut out = vec![[T::zero(); M]; values.len()];
-    out.par_chunks_mut(CHUNK)
+    par_fill(values.len(), |first, out| {
+        simd::dispatch(FitChunk {
+            geometry,
+            values,
+            first,
+            out,
+        })
+    })
+}
+
+/// A vector of `len` values written chunk by chunk in parallel by `fill(first,
+/// chunk)`, which must write every element of its chunk: neither zeroing nor
+/// the first touch of a large buffer (136 MB of face fluxes at 32³) is left
+/// to one thread.
+fn par_fill<T: Send>(len: usize, fill: impl Fn(usize, &mut [MaybeUninit<T>]) + Sync) -> Vec<T> {
+    let mut out = Vec::with_capacity(len);
+    out.spare_capacity_mut()[..len]
+        .par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each(|(c, chunk)| {
-            simd::dispatch(FitChunk {
-                geometry,
-                values,
-                first: c * CHUNK,
-                out: chunk,
-            })
-        });
+        .for_each(|(c, chunk)| fill(c * CHUNK, chunk));
+    // SAFETY: the capacity is at least `len`, and `fill` has written each of
+    // the first `len` elements (every `Work` below writes its whole chunk).
+    unsafe { out.set_len(len) };
     out
 }
 
@@ -742,7 +755,7 @@ struct FitChunk<'a, const D: usize, const M: usize, T> {
     geometry: &'a Geometry<D>,
     values: &'a [T],
     first: usize,
-    out: &'a mut [[T; M]],
+    out: &'a mut [MaybeUninit<[T; M]>],
 }
 
 impl<const D: usize, const M: usize, T: Linear> simd::Work for FitChunk<'_, D, M, T> {
@@ -751,7 +764,7 @@ impl<const D: usize, const M: usize, T: Linear> simd::Work for FitChunk<'_, D, M
     fn run(self) {
         let (operators, neighbours) = (&self.geometry.operators, &self.geometry.neighbours);
         for (k, a) in self.out.iter_mut().enumerate() {
-            *a = operators.coefficients_fixed(neighbours, self.first + k, self.values);
+            a.write(operators.coefficients_fixed(neighbours, self.first + k, self.values));
         }
     }
 }
@@ -767,17 +780,13 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
     let kernel = Kernel::<D, M, MOVING>::new(options, geometry, cloud, states, transport);
     // Phase 1: one Riemann problem per face, its flux for each side.
     let faces = &geometry.faces;
-    let mut face_flux = vec![[State::zero(); 2]; faces.len()];
-    face_flux
-        .par_chunks_mut(CHUNK)
-        .zip(faces.par_chunks(CHUNK))
-        .for_each(|(out, faces)| {
-            simd::dispatch(FaceChunk {
-                kernel: &kernel,
-                faces,
-                out,
-            })
-        });
+    let face_flux = par_fill(faces.len(), |first, out| {
+        simd::dispatch(FaceChunk {
+            kernel: &kernel,
+            faces: &faces[first..first + out.len()],
+            out,
+        })
+    });
     // Phase 2: each particle gathers its faces in a fixed order.
     rates
         .conserved
@@ -799,7 +808,7 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
 struct FaceChunk<'a, const D: usize, const M: usize, const MOVING: bool> {
     kernel: &'a Kernel<'a, D, M, MOVING>,
     faces: &'a [Face<D>],
-    out: &'a mut [[State<D>; 2]],
+    out: &'a mut [MaybeUninit<[State<D>; 2]>],
 }
 
 impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
@@ -809,7 +818,7 @@ impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
     #[inline(always)]
     fn run(self) {
         for (o, face) in self.out.iter_mut().zip(self.faces) {
-            *o = self.kernel.face_flux(face);
+            o.write(self.kernel.face_flux(face));
         }
     }
 }
@@ -887,7 +896,7 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         };
         let thermal: Vec<ThermalState<D>> = match options.viscosity {
             Some(_) => states
-                .iter()
+                .par_iter()
                 .map(|u| {
                     let prim = gas.primitive(u);
                     ThermalState {
