@@ -657,8 +657,9 @@ impl<const D: usize> Rates<D> {
     }
 }
 
-/// Evaluates eq. (10) without viscous and source terms:
-/// `d(V_i U_i)/dt = - sum_j [G_ij - F_H(U_i, w_i)] . A_ij` and
+/// Evaluates eq. (10) without source terms:
+/// `d(V_i U_i)/dt = - sum_j [G_ij - F_H(U_i, w_i)] . A_ij`, less the viscous
+/// flux `sum_j [F_E,ij - F_E,i] . A_ij` (eq. 17) when `options.viscosity` is set, and
 /// `dV_i/dt = sum_j (w_ij - w_i) . A_ij`, with `w_ij = (w_i + w_j)/2`.
 /// Pair form: each face's Riemann flux is computed once, then every particle
 /// gathers its faces in a fixed order, so the result does not depend on the
@@ -671,47 +672,31 @@ pub fn residual<const D: usize>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
-    // Fixed-size fits for every basis size, so the hot loop has no dynamic
-    // bounds, and a separate loop for fixed particles (w = 0, Eulerian), which
-    // skips every transport term: they are exactly zero there.
-    let moving = transport.iter().flatten().any(|&w| w != 0.0);
-    match (geometry.operators.terms(), moving) {
-        (2, false) => {
-            residual_fixed::<D, 2, false>(options, geometry, cloud, states, transport, rates)
-        }
-        (2, true) => {
-            residual_fixed::<D, 2, true>(options, geometry, cloud, states, transport, rates)
-        }
-        (3, false) => {
-            residual_fixed::<D, 3, false>(options, geometry, cloud, states, transport, rates)
-        }
-        (3, true) => {
-            residual_fixed::<D, 3, true>(options, geometry, cloud, states, transport, rates)
-        }
-        (4, false) => {
-            residual_fixed::<D, 4, false>(options, geometry, cloud, states, transport, rates)
-        }
-        (4, true) => {
-            residual_fixed::<D, 4, true>(options, geometry, cloud, states, transport, rates)
-        }
-        (6, false) => {
-            residual_fixed::<D, 6, false>(options, geometry, cloud, states, transport, rates)
-        }
-        (6, true) => {
-            residual_fixed::<D, 6, true>(options, geometry, cloud, states, transport, rates)
-        }
-        (10, false) => {
-            residual_fixed::<D, 10, false>(options, geometry, cloud, states, transport, rates)
-        }
-        (10, true) => {
-            residual_fixed::<D, 10, true>(options, geometry, cloud, states, transport, rates)
-        }
-        (_, false) => residual_fixed::<D, MAX_TERMS, false>(
-            options, geometry, cloud, states, transport, rates,
-        ),
-        (_, true) => {
-            residual_fixed::<D, MAX_TERMS, true>(options, geometry, cloud, states, transport, rates)
-        }
+    // Fixed-size fits for every basis size, so the hot loop has no dynamic bounds.
+    match geometry.operators.terms() {
+        2 => residual_sized::<D, 2>(options, geometry, cloud, states, transport, rates),
+        3 => residual_sized::<D, 3>(options, geometry, cloud, states, transport, rates),
+        4 => residual_sized::<D, 4>(options, geometry, cloud, states, transport, rates),
+        6 => residual_sized::<D, 6>(options, geometry, cloud, states, transport, rates),
+        10 => residual_sized::<D, 10>(options, geometry, cloud, states, transport, rates),
+        _ => residual_sized::<D, MAX_TERMS>(options, geometry, cloud, states, transport, rates),
+    }
+}
+
+/// [`residual`] for a basis of M terms: a separate loop for fixed particles
+/// (w = 0, Eulerian), which skips every transport term, exactly zero there.
+fn residual_sized<const D: usize, const M: usize>(
+    options: &SchemeOptions,
+    geometry: &Geometry<D>,
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    transport: &[Point<D>],
+    rates: &mut Rates<D>,
+) {
+    if transport.iter().flatten().any(|&w| w != 0.0) {
+        residual_fixed::<D, M, true>(options, geometry, cloud, states, transport, rates)
+    } else {
+        residual_fixed::<D, M, false>(options, geometry, cloud, states, transport, rates)
     }
 }
 
