@@ -255,34 +255,40 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> 
     std::fs::rename(&tmp, path)
 }
 
+/// Reads back the array `name` of a `.vtu` file as this module writes it
+/// (raw binary appended data, a UInt64 byte count before each array): its
+/// `type` attribute and its bytes, or `None` when the file has no such array
+/// or is cut short. For tests and post-processing scripts.
+pub fn read_array<'a>(file: &'a [u8], name: &str) -> Option<(&'a str, &'a [u8])> {
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let at = file.windows(marker.len()).position(|w| w == marker)?;
+    let header = std::str::from_utf8(&file[..at]).ok()?;
+    let start = at + file[at..].iter().position(|&b| b == b'_')? + 1;
+    let tag = header
+        .lines()
+        .find(|l| l.contains(&format!("Name=\"{name}\"")))?;
+    let attr = |key: &str| -> Option<&'a str> {
+        let from = tag.find(&format!("{key}=\""))? + key.len() + 2;
+        Some(&tag[from..from + tag[from..].find('"')?])
+    };
+    let offset: usize = attr("offset")?.parse().ok()?;
+    let len_bytes: [u8; 8] = file
+        .get(start + offset..start + offset + 8)?
+        .try_into()
+        .ok()?;
+    let len = usize::try_from(u64::from_le_bytes(len_bytes)).ok()?;
+    let data = file.get(start + offset + 8..start + offset + 8 + len)?;
+    Some((attr("type")?, data))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::{Cloud, Domain, IdealGas, Primitive, SchemeOptions, Transport};
 
-    /// The raw bytes of the array called `name`, found from its `offset`
-    /// attribute and the UInt64 length header in the appended block.
-    fn read_array<'a>(file: &'a [u8], name: &str) -> (&'a str, &'a [u8]) {
-        let marker = b"<AppendedData encoding=\"raw\">";
-        let at = file
-            .windows(marker.len())
-            .position(|w| w == marker)
-            .expect("appended section");
-        let header = std::str::from_utf8(&file[..at]).expect("XML header is text");
-        let start = at + file[at..].iter().position(|&b| b == b'_').expect("`_`") + 1;
-        let tag = header
-            .lines()
-            .find(|l| l.contains(&format!("Name=\"{name}\"")))
-            .unwrap_or_else(|| panic!("no array {name}"));
-        let attr = |key: &str| {
-            let from = tag.find(&format!("{key}=\"")).expect(key) + key.len() + 2;
-            &tag[from..from + tag[from..].find('"').unwrap()]
-        };
-        let offset: usize = attr("offset").parse().unwrap();
-        let len_bytes: [u8; 8] = file[start + offset..start + offset + 8].try_into().unwrap();
-        let len = u64::from_le_bytes(len_bytes) as usize;
-        let data = &file[start + offset + 8..start + offset + 8 + len];
-        (attr("type"), data)
+    /// [`read_array`], which must find the array.
+    fn read<'a>(file: &'a [u8], name: &str) -> (&'a str, &'a [u8]) {
+        read_array(file, name).unwrap_or_else(|| panic!("no array {name}"))
     }
 
     fn f64s(bytes: &[u8]) -> Vec<f64> {
@@ -319,16 +325,16 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         assert!(file.ends_with(b"</VTKFile>\n"));
 
-        let (ty, pts) = read_array(&file, "Points");
+        let (ty, pts) = read(&file, "Points");
         assert_eq!(ty, "Float64");
         let pts = f64s(pts);
         assert_eq!(pts.len(), 3 * 256);
-        let (_, rho) = read_array(&file, "density");
+        let (_, rho) = read(&file, "density");
         let rho = f64s(rho);
-        let (_, p) = read_array(&file, "pressure");
-        let (_, vel) = read_array(&file, "velocity");
+        let (_, p) = read(&file, "pressure");
+        let (_, vel) = read(&file, "velocity");
         let vel = f64s(vel);
-        let (_, w) = read_array(&file, "vorticity");
+        let (_, w) = read(&file, "vorticity");
         let w = f64s(w);
         for i in 0..256 {
             let x = sim.cloud.x[i];
@@ -344,7 +350,7 @@ mod tests {
             }
         }
         assert!(f64s(p).iter().all(|&v| (v - 2.0).abs() < 1e-12));
-        let (ty, nb) = read_array(&file, "neighbours");
+        let (ty, nb) = read(&file, "neighbours");
         assert_eq!(ty, "Int32");
         let counts: Vec<i32> = nb
             .chunks_exact(4)
@@ -352,10 +358,10 @@ mod tests {
             .collect();
         assert_eq!(counts[0] as usize, sim.geometry().neighbours.count(0));
         assert!(counts.iter().all(|&c| c > 6));
-        let (ty, types) = read_array(&file, "types");
+        let (ty, types) = read(&file, "types");
         assert_eq!((ty, types.len()), ("UInt8", 256));
         assert!(types.iter().all(|&t| t == VTK_VERTEX));
-        let (_, offsets) = read_array(&file, "offsets");
+        let (_, offsets) = read(&file, "offsets");
         assert_eq!(&offsets[offsets.len() - 8..], 256i64.to_le_bytes());
     }
 
@@ -390,9 +396,9 @@ mod tests {
         let sim =
             Simulation::new(cloud, states, SchemeOptions::default(), Transport::Eulerian).unwrap();
         let file = written(&sim, "3d");
-        let pts = f64s(read_array(&file, "Points").1);
-        let p = f64s(read_array(&file, "pressure").1);
-        let (_, w) = read_array(&file, "vorticity");
+        let pts = f64s(read(&file, "Points").1);
+        let p = f64s(read(&file, "pressure").1);
+        let (_, w) = read(&file, "vorticity");
         let w = f64s(w);
         assert_eq!((pts.len(), w.len()), (3000, 3000));
         for (i, x) in sim.cloud.x.iter().enumerate() {
@@ -448,7 +454,7 @@ mod tests {
         let file = written(&sim, "walls");
         let text = String::from_utf8_lossy(&file);
         assert!(text.contains("NumberOfPoints=\"64\""));
-        let pts = f64s(read_array(&file, "Points").1);
+        let pts = f64s(read(&file, "Points").1);
         assert_eq!(pts.len(), 3 * 64);
         assert!(pts.chunks(3).all(|p| (0.0..=1.0).contains(&p[1])));
         for name in [
@@ -459,8 +465,8 @@ mod tests {
             "temperature",
             "vorticity",
         ] {
-            assert_eq!(f64s(read_array(&file, name).1).len(), 64, "{name}");
+            assert_eq!(f64s(read(&file, name).1).len(), 64, "{name}");
         }
-        assert_eq!(read_array(&file, "neighbours").1.len(), 4 * 64);
+        assert_eq!(read(&file, "neighbours").1.len(), 4 * 64);
     }
 }

@@ -586,28 +586,9 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
 
 // ---- walls, tgv-3d and hit through the same time loop (issue 7) ----
 
-/// The raw bytes of the array `name` of a `.vtu` file (binary appended,
-/// UInt64 headers), found from its `offset` attribute; with its type.
+/// The raw bytes of the array `name` of a `.vtu` file, with its type.
 fn vtu_array<'a>(file: &'a [u8], name: &str) -> (&'a str, &'a [u8]) {
-    let marker = b"<AppendedData encoding=\"raw\">";
-    let at = file
-        .windows(marker.len())
-        .position(|w| w == marker)
-        .expect("appended section");
-    let header = std::str::from_utf8(&file[..at]).expect("XML header is text");
-    let start = at + file[at..].iter().position(|&b| b == b'_').expect("`_`") + 1;
-    let tag = header
-        .lines()
-        .find(|l| l.contains(&format!("Name=\"{name}\"")))
-        .unwrap_or_else(|| panic!("no array {name}"));
-    let attr = |key: &str| {
-        let from = tag.find(&format!("{key}=\"")).expect(key) + key.len() + 2;
-        &tag[from..from + tag[from..].find('"').unwrap()]
-    };
-    let offset: usize = attr("offset").parse().unwrap();
-    let len = u64::from_le_bytes(file[start + offset..start + offset + 8].try_into().unwrap());
-    let data = &file[start + offset + 8..start + offset + 8 + len as usize];
-    (attr("type"), data)
+    sphmls::vtu::read_array(file, name).unwrap_or_else(|| panic!("no array {name}"))
 }
 
 /// The Float64 array `name` of a `.vtu` file.
