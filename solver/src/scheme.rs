@@ -638,22 +638,63 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     }
 }
 
-/// Time derivatives of the evolved quantities of every particle.
-#[derive(Clone, Debug)]
+/// Time derivatives of the evolved quantities of every particle, and the
+/// work buffers of the [`residual`] that computed them: a `Rates` kept from
+/// one evaluation to the next is refilled without allocating.
+#[derive(Clone, Debug, Default)]
 pub struct Rates<const D: usize> {
     /// `d(V_i U_i)/dt`.
     pub conserved: Vec<State<D>>,
     /// `dV_i/dt`.
     pub volume: Vec<f64>,
+    workspace: Workspace<D>,
 }
 
 impl<const D: usize> Rates<D> {
-    /// Zero rates for n particles.
+    /// Zero rates for n particles (any `Rates` will do for [`residual`],
+    /// which sizes them to its cloud).
     pub fn zeros(n: usize) -> Self {
         Self {
             conserved: vec![State::zero(); n],
             volume: vec![0.0; n],
+            workspace: Workspace::default(),
         }
+    }
+}
+
+/// The buffers of one residual evaluation, kept between calls: at 32³ the
+/// face fluxes alone take 136 MB, and allocating them anew every call cost a
+/// page fault per 4 KB, the kernel's zeroing of every page, and the unmapping
+/// of all of it, on every stage of every step.
+#[derive(Default)]
+struct Workspace<const D: usize> {
+    fits: FitBuffers<D>,
+    /// Each face's flux on its two sides.
+    face_flux: Vec<[State<D>; 2]>,
+}
+
+/// The MLS fits of one evaluation, M coefficients per particle.
+#[derive(Default)]
+struct FitBuffers<const D: usize> {
+    /// Fits of U, or of (rho, u, p) and those values, whichever is reconstructed.
+    conservative: Vec<State<D>>,
+    primitive: Vec<Primitive<D>>,
+    primitive_values: Vec<Primitive<D>>,
+    /// Velocity and temperature of every particle and their fits (eq. 17).
+    thermal: Vec<ThermalState<D>>,
+    thermal_fits: Vec<ThermalState<D>>,
+}
+
+/// A clone starts empty: the buffers hold nothing from one call to the next.
+impl<const D: usize> Clone for Workspace<D> {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl<const D: usize> std::fmt::Debug for Workspace<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Workspace {{ {} face fluxes }}", self.face_flux.len())
     }
 }
 
@@ -672,6 +713,8 @@ pub fn residual<const D: usize>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
+    rates.conserved.resize(cloud.len(), State::zero());
+    rates.volume.resize(cloud.len(), 0.0);
     // Fixed-size fits for every basis size, so the hot loop has no dynamic bounds.
     match geometry.operators.terms() {
         2 => residual_sized::<D, 2>(options, geometry, cloud, states, transport, rates),
@@ -704,35 +747,43 @@ fn residual_sized<const D: usize, const M: usize>(
 /// vector path ([`simd::dispatch`]) costs nothing, few enough to balance.
 const CHUNK: usize = 256;
 
-/// MLS fit coefficients of every particle for the reconstructed variables.
-fn fits<const D: usize, const M: usize, T: Linear>(
+/// Fills `buffer` with the MLS fit coefficients of every particle for
+/// `values`, M per particle, and returns them as one array per particle.
+fn fits<'b, const D: usize, const M: usize, T: Linear>(
     geometry: &Geometry<D>,
     values: &[T],
-) -> Vec<[T; M]> {
-    par_fill(values.len(), |first, out| {
+    buffer: &'b mut Vec<T>,
+) -> &'b [[T; M]] {
+    fill(buffer, values.len() * M, CHUNK * M, |first, out| {
         simd::dispatch(FitChunk {
             geometry,
             values,
-            first,
-            out,
+            first: first / M,
+            out: out.as_chunks_mut::<M>().0,
         })
-    })
+    });
+    buffer.as_chunks::<M>().0
 }
 
-/// A vector of `len` values written chunk by chunk in parallel by `fill(first,
-/// chunk)`, which must write every element of its chunk: neither zeroing nor
-/// the first touch of a large buffer (136 MB of face fluxes at 32³) is left
-/// to one thread.
-fn par_fill<T: Send>(len: usize, fill: impl Fn(usize, &mut [MaybeUninit<T>]) + Sync) -> Vec<T> {
-    let mut out = Vec::with_capacity(len);
-    out.spare_capacity_mut()[..len]
-        .par_chunks_mut(CHUNK)
+/// Sets `buffer` to `len` values written chunk by chunk in parallel by
+/// `fill(first, chunk)`, which must write every element of its chunk. The
+/// buffer's memory is reused, and neither zeroing nor the first touch of a
+/// new buffer is left to one thread.
+fn fill<T: Copy + Send>(
+    buffer: &mut Vec<T>,
+    len: usize,
+    chunk: usize,
+    fill: impl Fn(usize, &mut [MaybeUninit<T>]) + Sync,
+) {
+    buffer.clear();
+    buffer.reserve(len);
+    buffer.spare_capacity_mut()[..len]
+        .par_chunks_mut(chunk)
         .enumerate()
-        .for_each(|(c, chunk)| fill(c * CHUNK, chunk));
+        .for_each(|(c, part)| fill(c * chunk, part));
     // SAFETY: the capacity is at least `len`, and `fill` has written each of
     // the first `len` elements (every `Work` below writes its whole chunk).
-    unsafe { out.set_len(len) };
-    out
+    unsafe { buffer.set_len(len) };
 }
 
 /// The fits of particles `first..first + out.len()`.
@@ -740,7 +791,7 @@ struct FitChunk<'a, const D: usize, const M: usize, T> {
     geometry: &'a Geometry<D>,
     values: &'a [T],
     first: usize,
-    out: &'a mut [MaybeUninit<[T; M]>],
+    out: &'a mut [[MaybeUninit<T>; M]],
 }
 
 impl<const D: usize, const M: usize, T: Linear> simd::Work for FitChunk<'_, D, M, T> {
@@ -748,8 +799,11 @@ impl<const D: usize, const M: usize, T: Linear> simd::Work for FitChunk<'_, D, M
     #[inline(always)]
     fn run(self) {
         let (operators, neighbours) = (&self.geometry.operators, &self.geometry.neighbours);
-        for (k, a) in self.out.iter_mut().enumerate() {
-            a.write(operators.coefficients_fixed(neighbours, self.first + k, self.values));
+        for (k, slots) in self.out.iter_mut().enumerate() {
+            let a: [T; M] = operators.coefficients_fixed(neighbours, self.first + k, self.values);
+            for (slot, v) in slots.iter_mut().zip(a) {
+                slot.write(v);
+            }
         }
     }
 }
@@ -762,10 +816,23 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
     transport: &[Point<D>],
     rates: &mut Rates<D>,
 ) {
-    let kernel = Kernel::<D, M, MOVING>::new(options, geometry, cloud, states, transport);
+    let Rates {
+        conserved,
+        volume,
+        workspace,
+    } = rates;
+    let kernel = Kernel::<D, M, MOVING>::new(
+        options,
+        geometry,
+        cloud,
+        states,
+        transport,
+        &mut workspace.fits,
+    );
     // Phase 1: one Riemann problem per face, its flux for each side.
     let faces = &geometry.faces;
-    let face_flux = par_fill(faces.len(), |first, out| {
+    let face_flux = &mut workspace.face_flux;
+    fill(face_flux, faces.len(), CHUNK, |first, out| {
         simd::dispatch(FaceChunk {
             kernel: &kernel,
             faces: &faces[first..first + out.len()],
@@ -773,15 +840,14 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
         })
     });
     // Phase 2: each particle gathers its faces in a fixed order.
-    rates
-        .conserved
+    conserved
         .par_chunks_mut(CHUNK)
-        .zip(rates.volume.par_chunks_mut(CHUNK))
+        .zip(volume.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(c, (conserved, volume))| {
             simd::dispatch(GatherChunk {
                 kernel: &kernel,
-                face_flux: &face_flux,
+                face_flux,
                 first: c * CHUNK,
                 conserved,
                 volume,
@@ -847,12 +913,12 @@ struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool> {
     /// `(-1)^degree` of each basis term: `p(-xi) = parity * p(xi)`.
     parity: [f64; M],
     /// Fit coefficients of U or of (rho, u, p), whichever is reconstructed.
-    conservative: Vec<[State<D>; M]>,
-    primitive: Vec<[Primitive<D>; M]>,
+    conservative: &'a [[State<D>; M]],
+    primitive: &'a [[Primitive<D>; M]],
     /// Velocity and temperature of every particle and their fits (eq. 17),
     /// empty without viscosity.
-    thermal: Vec<ThermalState<D>>,
-    thermal_fits: Vec<[ThermalState<D>; M]>,
+    thermal: &'a [ThermalState<D>],
+    thermal_fits: &'a [[ThermalState<D>; M]],
 }
 
 /// One side of a face for the viscous flux: the velocity-temperature fit's
@@ -866,35 +932,46 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         cloud: &'a Cloud<D>,
         states: &'a [State<D>],
         transport: &'a [Point<D>],
+        buffers: &'a mut FitBuffers<D>,
     ) -> Self {
         let gas = options.gas;
         let basis = geometry.operators.basis();
         debug_assert!(basis.len() == M);
         let mut parity = [1.0; M];
         parity.copy_from_slice(&basis.parity());
+        let FitBuffers {
+            conservative,
+            primitive,
+            primitive_values,
+            thermal,
+            thermal_fits,
+        } = buffers;
+        let n = states.len();
         let (conservative, primitive) = match options.reconstruction {
-            Reconstruction::Conservative => (fits(geometry, states), Vec::new()),
+            Reconstruction::Conservative => (fits(geometry, states, conservative), &[][..]),
             Reconstruction::Primitive => {
-                let prims: Vec<Primitive<D>> = states.iter().map(|u| gas.primitive(u)).collect();
-                (Vec::new(), fits(geometry, &prims))
+                fill(primitive_values, n, CHUNK, |first, out| {
+                    for (w, u) in out.iter_mut().zip(&states[first..]) {
+                        w.write(gas.primitive(u));
+                    }
+                });
+                (&[][..], fits(geometry, primitive_values, primitive))
             }
         };
-        let thermal: Vec<ThermalState<D>> = match options.viscosity {
-            Some(_) => states
-                .par_iter()
-                .map(|u| {
-                    let prim = gas.primitive(u);
-                    ThermalState {
-                        u: prim.u,
-                        t: gas.temperature(&prim),
+        let (thermal, thermal_fits) = match options.viscosity {
+            Some(_) => {
+                fill(thermal, n, CHUNK, |first, out| {
+                    for (w, u) in out.iter_mut().zip(&states[first..]) {
+                        let prim = gas.primitive(u);
+                        w.write(ThermalState {
+                            u: prim.u,
+                            t: gas.temperature(&prim),
+                        });
                     }
-                })
-                .collect(),
-            None => Vec::new(),
-        };
-        let thermal_fits = match options.viscosity {
-            Some(_) => fits(geometry, &thermal),
-            None => Vec::new(),
+                });
+                (&thermal[..], fits(geometry, thermal, thermal_fits))
+            }
+            None => (&[][..], &[][..]),
         };
         Self {
             options,
@@ -928,13 +1005,15 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
     fn thermal_from(&self, k: usize, p: &[f64; M], dp: &[[f64; M]; D], h: f64) -> ThermalSide<D> {
         let a = &self.thermal_fits[k];
         let value = combine(p, a);
-        let grad: [ThermalState<D>; D] = std::array::from_fn(|d| {
-            let mut g = combine_axis::<_, D, M>(d, &dp[d], a);
-            let inv_h = 1.0 / h;
+        // A loop, not `array::from_fn`, whose closure the compiler leaves out
+        // of line (and so out of the vector path) at this size.
+        let inv_h = 1.0 / h;
+        let mut grad = [ThermalState::zero(); D];
+        for (d, g) in grad.iter_mut().enumerate() {
+            *g = combine_axis::<_, D, M>(d, &dp[d], a);
             g.u.iter_mut().for_each(|v| *v *= inv_h);
             g.t *= inv_h;
-            g
-        });
+        }
         (value, grad)
     }
 
@@ -957,15 +1036,15 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         sides: &Option<(&Viscosity, ThermalSide<D>, ThermalSide<D>)>,
         n: &Point<D>,
     ) -> Option<State<D>> {
-        sides.as_ref().map(|(visc, side_i, side_j)| {
-            let gas = &self.options.gas;
-            let mut f = viscous_normal_flux(visc, gas, &side_i.0, &side_i.1, n);
-            f.axpy(
-                1.0,
-                &viscous_normal_flux(visc, gas, &side_j.0, &side_j.1, n),
-            );
-            f.scaled(0.5)
-        })
+        // No closure (`Option::map`): it would be compiled out of line.
+        let (visc, side_i, side_j) = sides.as_ref()?;
+        let gas = &self.options.gas;
+        let mut f = viscous_normal_flux(visc, gas, &side_i.0, &side_i.1, n);
+        f.axpy(
+            1.0,
+            &viscous_normal_flux(visc, gas, &side_j.0, &side_j.1, n),
+        );
+        Some(f.scaled(0.5))
     }
 
     /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An

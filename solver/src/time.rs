@@ -48,6 +48,9 @@ pub struct Simulation<const D: usize> {
     geometry: Geometry<D>,
     /// Walls and their ghosts, particles `n_fluid..` (DESIGN.md 3).
     boundary: Option<Boundary<D>>,
+    /// The rates of the last stage, kept so that every stage of every step
+    /// reuses the residual's work buffers.
+    rates: Rates<D>,
 }
 
 /// The SSP-RK3 stages as `U^(k) = a U^n + b (U^(k-1) + dt L(U^(k-1)))`.
@@ -83,6 +86,7 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             geometry,
             boundary: None,
+            rates: Rates::default(),
         })
     }
 
@@ -284,7 +288,7 @@ impl<const D: usize> Simulation<D> {
         let mut cloud = self.cloud.clone();
         let mut states = self.states.clone();
         let mut moved: Option<Geometry<D>> = None;
-        let mut rates = Rates::zeros(n);
+        let mut rates = std::mem::take(&mut self.rates);
         // Unwrapped displacement of each particle from its start position.
         let mut displacement = vec![[0.0; D]; n];
         let stage_times = [0.0, 1.0, 0.5];
@@ -339,6 +343,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.cloud = cloud;
         self.states = states;
+        self.rates = rates;
         if let Some(g) = moved {
             self.geometry = g;
         }
