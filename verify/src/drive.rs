@@ -13,9 +13,10 @@
 //! a run takes, so a resumed run takes the steps of an uninterrupted one.
 //!
 //! A run ends at a simulated time ([`End::Time`], CFL steps) or after a
-//! number of steps ([`End::Steps`], CFL or fixed steps). With walls, only the
-//! fluid particles count: the ghosts are neither in the particle count nor
-//! in the per-step diagnostics nor in the `.vtu` files.
+//! number of steps ([`End::Steps`], CFL, fixed or the case's own steps,
+//! which may end it earlier). With walls, only the fluid particles count:
+//! the ghosts are neither in the particle count nor in the per-step
+//! diagnostics nor in the `.vtu` files.
 
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
@@ -81,7 +82,8 @@ impl std::error::Error for Interrupted {}
 /// How a call of [`Driver::advance`] ended, short of an error.
 #[derive(Debug)]
 pub enum Outcome {
-    /// The target time was reached.
+    /// The target time or step was reached, or the case's step ended the
+    /// run ([`Driver::advance_steps_with`]).
     Reached,
     /// The state left the physical range; the simulation holds the last good
     /// state, and the last checkpoint on disk is intact.
@@ -362,8 +364,26 @@ impl Driver {
         cfl: f64,
         extra: &dyn Fn() -> Vec<f64>,
     ) -> Result<Outcome> {
+        self.advance_observed(sim, target, cfl, extra, |_| {})
+    }
+
+    /// [`Driver::advance`] that shows the case the state after every step:
+    /// `after_step` runs before that step's output and checkpoint, so what it
+    /// records of the step (a time series, say) is in `extra` when the
+    /// checkpoint is written.
+    pub fn advance_observed<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        target: f64,
+        cfl: f64,
+        extra: &dyn Fn() -> Vec<f64>,
+        mut after_step: impl FnMut(&Simulation<D>),
+    ) -> Result<Outcome> {
         self.drive(sim, extra, |sim, observe| {
-            sim.advance_until(target, cfl, observe)
+            sim.advance_until(target, cfl, |s| {
+                after_step(s);
+                observe(s)
+            })
         })
     }
 
@@ -377,15 +397,33 @@ impl Driver {
         size: StepSize,
         extra: &dyn Fn() -> Vec<f64>,
     ) -> Result<Outcome> {
+        self.advance_steps_with(sim, steps, extra, |sim| {
+            let dt = match size {
+                StepSize::Cfl(cfl) => sim.stable_dt(cfl),
+                StepSize::Fixed(dt) => dt,
+            };
+            sim.step(dt).map(|()| ControlFlow::Continue(()))
+        })
+    }
+
+    /// [`Driver::advance_steps`] with the case's own step: each call of
+    /// `step` takes one step of `sim` (local time steps, say) and records
+    /// what the case needs of it before the step's output and checkpoint.
+    /// `step` ends the run early by returning [`ControlFlow::Break`] (a
+    /// steady state reached): the run has then reached its end.
+    pub fn advance_steps_with<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        steps: usize,
+        extra: &dyn Fn() -> Vec<f64>,
+        mut step: impl FnMut(&mut Simulation<D>) -> sphmls::Result<ControlFlow<()>>,
+    ) -> Result<Outcome> {
         self.drive(sim, extra, |sim, observe| {
             while sim.steps < steps {
-                let dt = match size {
-                    StepSize::Cfl(cfl) => sim.stable_dt(cfl),
-                    StepSize::Fixed(dt) => dt,
-                };
-                sim.step(dt)?;
-                if observe(sim).is_break() {
-                    return Ok(sim.steps >= steps);
+                let ended = step(sim)?.is_break();
+                let stopped = observe(sim).is_break();
+                if ended || stopped {
+                    return Ok(ended || sim.steps >= steps);
                 }
             }
             Ok(true)
