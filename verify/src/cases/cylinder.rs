@@ -4,14 +4,17 @@
 //! adiabatic wall by mirror particles and a free-stream far field on the
 //! outer circle (`sphmls::boundary`), forces from `sphmls::forces`.
 //! Re = 40 is run to a steady state with local time stepping; Re = 100 and
-//! 185 from a perturbed start until the wake sheds.
+//! 185 from a perturbed start until the wake sheds. Every run goes through
+//! [`crate::drive`]; the clock of a steady run, which its output and
+//! checkpoint times count, advances by the smallest local step.
 
 use super::common;
+use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
     ParamSpec, Plot, Section, Series, Size, Style, Table,
 };
-use anyhow::{anyhow, Context as _};
+use anyhow::{anyhow, bail, Context as _};
 use sphmls::boundary::{Circle, Side, Wall, WallKind};
 use sphmls::forces::{circle_points, BodyForce, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
@@ -19,7 +22,9 @@ use sphmls::{
     AreaForm, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation,
     State, Transport,
 };
+use std::cell::RefCell;
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 use std::path::Path;
 use std::time::Instant;
 
@@ -30,6 +35,8 @@ const SPEED: f64 = 1.0;
 const PRANDTL: f64 = 0.72;
 const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
+/// The convective time unit D / U.
+const UNIT: f64 = 2.0 * RADIUS / SPEED;
 /// Outer radius of the cloud **[choice]**: the paper gives 120 points around
 /// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
 /// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.
@@ -97,6 +104,19 @@ impl Plan {
                 .unwrap_or(AreaForm::Strong),
             riemann,
         }
+    }
+
+    /// The settings in a run's checkpoint label.
+    fn describe(&self) -> String {
+        format!(
+            "n_theta={} outer_radius={} mach={} area={} steps={} t_end={}",
+            self.n_theta,
+            self.outer_radius,
+            self.mach,
+            self.area.name(),
+            self.steps,
+            self.t_end
+        )
     }
 
     fn polar(&self) -> anyhow::Result<PolarCloud> {
@@ -178,7 +198,7 @@ fn set_up(
 }
 
 /// Drag and lift coefficients, pressure and viscous parts.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Coefficients {
     cd_pressure: f64,
     cd_viscous: f64,
@@ -271,49 +291,158 @@ fn vorticity(sim: &Simulation<2>) -> Vec<f64> {
         .collect()
 }
 
-fn run_one(case: &Cylinder, plan: &Plan, riemann: RiemannSolver) -> anyhow::Result<Run> {
+/// What a run records as it goes. Its checkpoints carry it, so a resumed
+/// run reports its whole history.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Record {
+    /// (convective time or step, coefficients).
+    history: Vec<(f64, Coefficients)>,
+    /// Steady: (step, RMS over the fluid of the change of rho over each
+    /// particle's local step).
+    residual: Vec<(f64, f64)>,
+}
+
+impl Record {
+    /// The residual relative to that of the first step.
+    fn relative_residual(&self) -> Vec<(f64, f64)> {
+        let r0 = self.residual.first().map_or(f64::NAN, |p| p.1);
+        self.residual
+            .iter()
+            .map(|&(step, r)| (step, r / r0))
+            .collect()
+    }
+
+    /// Whether the last residual is below [`STEADY_TOLERANCE`] of the first.
+    fn converged(&self) -> bool {
+        match (self.residual.first(), self.residual.last()) {
+            (Some(first), Some(last)) => last.1 / first.1 < STEADY_TOLERANCE,
+            _ => false,
+        }
+    }
+
+    /// As checkpoint data: the number of history rows and the rows (time or
+    /// step, pressure C_D, viscous C_D, C_L), then the number of residual
+    /// rows and the rows (step, residual).
+    fn encode(&self) -> Vec<f64> {
+        let mut data = vec![self.history.len() as f64];
+        for (t, c) in &self.history {
+            data.extend([*t, c.cd_pressure, c.cd_viscous, c.cl]);
+        }
+        data.push(self.residual.len() as f64);
+        for (step, r) in &self.residual {
+            data.extend([*step, *r]);
+        }
+        data
+    }
+
+    /// The inverse of [`Record::encode`]; `None` if the data do not have its
+    /// layout.
+    fn decode(data: &[f64]) -> Option<Self> {
+        let (&n, rest) = data.split_first()?;
+        let (rows, rest) = rest.split_at_checked((n as usize).checked_mul(4)?)?;
+        let history = rows
+            .chunks_exact(4)
+            .map(|r| {
+                let c = Coefficients {
+                    cd_pressure: r[1],
+                    cd_viscous: r[2],
+                    cl: r[3],
+                };
+                (r[0], c)
+            })
+            .collect();
+        let (&m, rows) = rest.split_first()?;
+        if rows.len() != (m as usize).checked_mul(2)? {
+            return None;
+        }
+        let residual = rows.chunks_exact(2).map(|r| (r[0], r[1])).collect();
+        Some(Record { history, residual })
+    }
+}
+
+/// One local time step of a steady run of at most `steps` steps: records
+/// its residual and, at steps 1, 11, 21, ..., at the last step and once more
+/// on convergence, the coefficients. Breaks when the residual has fallen
+/// below [`STEADY_TOLERANCE`] of the first.
+fn steady_step(
+    sim: &mut Simulation<2>,
+    sampler: &WallSampler<2>,
+    steps: usize,
+    record: &mut Record,
+) -> sphmls::Result<ControlFlow<()>> {
+    let before: Vec<f64> = sim.fluid_states().iter().map(|u| u.rho).collect();
+    let dts = sim.stable_dts(CFL);
+    sim.step_local(CFL)?;
+    let r = (sim
+        .fluid_states()
+        .iter()
+        .zip(&before)
+        .zip(&dts)
+        .map(|((u, b), dt)| ((u.rho - b) / dt).powi(2))
+        .sum::<f64>()
+        / before.len() as f64)
+        .sqrt();
+    let step = sim.steps;
+    record.residual.push((step as f64, r));
+    let converged = record.converged();
+    let sample = || (step as f64, Coefficients::of(&sampler.sample(sim)));
+    if step % 10 == 1 || step == steps {
+        record.history.push(sample());
+    }
+    if converged {
+        record.history.push(sample());
+        return Ok(ControlFlow::Break(()));
+    }
+    Ok(ControlFlow::Continue(()))
+}
+
+/// The run of `case` with `riemann` through the driver: the steady case in
+/// local time steps to a steady state or `plan.steps`, the unsteady ones to
+/// `plan.t_end`.
+fn run_one(
+    case: &Cylinder,
+    plan: &Plan,
+    riemann: RiemannSolver,
+    ctx: &Context,
+) -> anyhow::Result<Run> {
     let gas = IdealGas::default();
     let (mut sim, sampler, _) = set_up(case.re, plan, riemann, !case.steady())?;
     let p_inf = gas.pressure(&free_stream(&gas, plan.mach));
     let clock = Instant::now();
-    let mut history = Vec::new();
-    let mut residual = Vec::new();
-    let label = format!("{} Re = {} {}", plan.n_theta, case.re, riemann.name());
-    if case.steady() {
-        let mut first = None;
-        for step in 0..plan.steps {
-            let before: Vec<f64> = sim.fluid_states().iter().map(|u| u.rho).collect();
-            let dts = sim.stable_dts(CFL);
-            sim.step_local(CFL)
-                .map_err(|e| anyhow!("{label}: step {step}: {e}"))?;
-            let r = (sim
-                .fluid_states()
-                .iter()
-                .zip(&before)
-                .zip(&dts)
-                .map(|((u, b), dt)| ((u.rho - b) / dt).powi(2))
-                .sum::<f64>()
-                / before.len() as f64)
-                .sqrt();
-            let r0 = *first.get_or_insert(r);
-            residual.push(((step + 1) as f64, r / r0));
-            if step % 10 == 0 || step + 1 == plan.steps {
-                history.push(((step + 1) as f64, Coefficients::of(&sampler.sample(&sim))));
-            }
-            if r / r0 < STEADY_TOLERANCE {
-                history.push(((step + 1) as f64, Coefficients::of(&sampler.sample(&sim))));
-                break;
-            }
-        }
+    let name = case.name();
+    let stem = format!("{}-{}", riemann.name(), plan.n_theta);
+    let t_end = plan.t_end * UNIT;
+    let end = if case.steady() {
+        End::Steps(plan.steps)
     } else {
-        let unit = 2.0 * RADIUS / SPEED;
-        let t_end = plan.t_end * unit;
-        sim.advance_until(t_end, CFL, |s| {
-            history.push((s.time / unit, Coefficients::of(&sampler.sample(s))));
-            std::ops::ControlFlow::Continue(())
-        })
-        .map_err(|e| anyhow!("{label}: {e}"))?;
+        End::Time(t_end)
+    };
+    let label = format!("{name} {stem} {}", plan.describe());
+    let (mut driver, saved) = Driver::start(ctx, name, &stem, label, &mut sim, end)?;
+    let record = RefCell::new(match saved {
+        Some(data) => Record::decode(&data)
+            .ok_or_else(|| anyhow!("{name} {stem}: the checkpoint's history is damaged"))?,
+        None => Record::default(),
+    });
+    let extra = || record.borrow().encode();
+    let outcome = if !case.steady() {
+        driver.advance_observed(&mut sim, t_end, CFL, &extra, |s| {
+            let c = Coefficients::of(&sampler.sample(s));
+            record.borrow_mut().history.push((s.time / UNIT, c));
+        })?
+    } else if record.borrow().converged() {
+        // A resumed run that had reached its steady state.
+        Outcome::Reached
+    } else {
+        driver.advance_steps_with(&mut sim, plan.steps, &extra, |sim| {
+            steady_step(sim, &sampler, plan.steps, &mut record.borrow_mut())
+        })?
+    };
+    if let Outcome::BlewUp(e) = outcome {
+        bail!("{name} {stem}: step {}: {e}", sim.steps);
     }
+    driver.finish(&sim, &extra())?;
+    let record = record.into_inner();
     let wall = clock.elapsed().as_secs_f64();
     let f = sampler.sample(&sim);
     let omega = vorticity(&sim);
@@ -335,8 +464,8 @@ fn run_one(case: &Cylinder, plan: &Plan, riemann: RiemannSolver) -> anyhow::Resu
         .collect();
     Ok(Run {
         riemann,
-        history,
-        residual,
+        residual: record.relative_residual(),
+        history: record.history,
         final_coefficients: Coefficients::of(&f),
         cp: pressure_coefficient(&f, p_inf),
         asymmetry: asymmetry(&sim, plan.n_theta, &gas),
@@ -586,6 +715,7 @@ impl Case for Cylinder {
         } else {
             p.push(common::t_end(5.0, Some("the size's, in units D/U")));
         }
+        p.extend(loop_parameters());
         p
     }
 
@@ -594,7 +724,7 @@ impl Case for Cylinder {
         let runs = plan
             .riemann
             .iter()
-            .map(|&r| run_one(self, &plan, r))
+            .map(|&r| run_one(self, &plan, r, ctx))
             .collect::<anyhow::Result<Vec<_>>>()?;
         let (sim, _, polar) = set_up(self.re, &plan, plan.riemann[0], false)?;
         let cloud_points: Vec<(f64, f64, f64)> = sim
@@ -1059,4 +1189,35 @@ fn shedding_report(
         ],
     });
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn record_reads_back_from_its_checkpoint_data_and_knows_when_it_converged() {
+        let c = Coefficients {
+            cd_pressure: 1.2,
+            cd_viscous: 0.4,
+            cl: -1e-9,
+        };
+        let mut record = Record {
+            history: vec![(1.0, c), (11.0, Coefficients::default())],
+            residual: vec![(1.0, 2.0), (2.0, 1.0)],
+        };
+        assert_eq!(Record::decode(&record.encode()), Some(record.clone()));
+        assert_eq!(record.relative_residual(), [(1.0, 1.0), (2.0, 0.5)]);
+        assert!(!record.converged());
+        record.residual.push((3.0, 1e-6));
+        assert!(record.converged());
+        assert_eq!(
+            Record::decode(&Record::default().encode()),
+            Some(Record::default())
+        );
+        let data = record.encode();
+        assert_eq!(Record::decode(&data[..data.len() - 1]), None);
+        assert_eq!(Record::decode(&[5.0, 1.0]), None);
+        assert!(!Record::default().converged());
+    }
 }
