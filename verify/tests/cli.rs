@@ -979,7 +979,16 @@ fn paper_size_prints_an_estimate_for_every_case() {
     assert!(first.starts_with("note: --size paper"), "{first}");
     assert!(first.contains("with 2 thread(s)"), "{first}");
     for case in [
-        "mls-1d", "mls-2d", "vortex", "tgv-2d", "walls", "tgv-3d", "hit",
+        "mls-1d",
+        "mls-2d",
+        "vortex",
+        "tgv-2d",
+        "walls",
+        "tgv-3d",
+        "hit",
+        "cylinder-40",
+        "cylinder-100",
+        "cylinder-185",
     ] {
         assert!(
             first.contains(&format!("{case} ~")),

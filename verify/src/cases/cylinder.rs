@@ -18,6 +18,7 @@ use anyhow::{anyhow, bail, Context as _};
 use sphmls::boundary::{Circle, Side, Wall, WallKind};
 use sphmls::forces::{circle_points, BodyForce, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
+use sphmls::time::VISCOUS_NUMBER;
 use sphmls::{
     AreaForm, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation,
     State, Transport,
@@ -37,6 +38,11 @@ const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
 /// The convective time unit D / U.
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
+/// Wall time of cylinder-40 at the small size with 2 threads (commit
+/// 4c91fb0, reports/: 2700 fluid particles, 1500 local steps with each of
+/// the two fluxes): the unit of [`Cylinder::estimated_seconds`] of all three
+/// cases, whose global and local steps cost about the same.
+const SMALL_SECONDS_2_THREADS: f64 = 142.0;
 /// Outer radius of the cloud **[choice]**: the paper gives 120 points around
 /// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
 /// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.
@@ -127,6 +133,25 @@ impl Plan {
             1.0,
         )?)
     }
+}
+
+/// Fluid-particle steps of `case` run as `plan`: particles times steps, for
+/// each flux. A steady run takes at most `plan.steps`; an unsteady one
+/// `t_end / dt` with the stable step of the first ring (the smallest
+/// particles) in the free stream, `CFL dx / (U + c)` or the viscous limit.
+fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
+    let polar = plan.polar()?;
+    let steps = if case.steady() {
+        plan.steps as f64
+    } else {
+        let gas = IdealGas::default();
+        let dx = polar.build(SIGMA)?.spacing(0);
+        let nu = SPEED * 2.0 * RADIUS / case.re;
+        let diffusivity = nu * (gas.gamma / PRANDTL).max(1.0);
+        let acoustic = CFL * dx / (SPEED + SPEED / plan.mach);
+        plan.t_end * UNIT / acoustic.min(VISCOUS_NUMBER * dx * dx / diffusivity)
+    };
+    Ok(plan.riemann.len() as f64 * polar.len() as f64 * steps)
 }
 
 /// The free stream: rho = 1, u = (U, 0), c = U / Mach.
@@ -717,6 +742,18 @@ impl Case for Cylinder {
         }
         p.extend(loop_parameters());
         p
+    }
+
+    fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
+        let re40 = Cylinder { re: 40.0 };
+        let small = Context {
+            overrides: Default::default(),
+            size: Size::Small,
+            ..ctx.clone()
+        };
+        let scale = work(self, &Plan::new(self, ctx)).ok()?
+            / work(&re40, &Plan::new(&re40, &small)).ok()?;
+        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
