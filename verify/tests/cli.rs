@@ -725,6 +725,48 @@ fn hit_output_every_writes_files_that_read_back() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// The cylinder writes its fluid particles only, none of the ghosts inside
+/// the body or beyond the far field; at t = 0 they hold the free stream of
+/// the impulsive start, after a few local steps the wall has slowed the
+/// flow next to it.
+#[test]
+fn cylinder_output_every_writes_fluid_particles_that_read_back() {
+    let out = fresh_out("cylinder-vtu");
+    let args = [
+        "--size",
+        "quick",
+        "run",
+        "cylinder-40",
+        "--set",
+        "riemann=rusanov",
+        "--set",
+        "steps=4",
+    ];
+    let files = vtu_outputs(&out, &args, "1e-9", "rusanov-40");
+    assert_eq!(files.len(), 5, "t = 0 and each of the four steps");
+    for file in &files {
+        let points = vtu_f64(file, "Points");
+        assert_eq!(points.len(), 3 * 40 * 18, "40 around, 18 rings");
+        assert!(points
+            .chunks(3)
+            .all(|x| (0.5..8.0).contains(&x[0].hypot(x[1]))));
+    }
+    let first = &files[0];
+    assert!(vtu_f64(first, "density").iter().all(|&r| r == 1.0));
+    let velocity = vtu_f64(first, "velocity");
+    assert!(velocity.chunks(3).all(|u| u == [1.0, 0.0, 0.0]));
+    let last = &files[4];
+    let near_wall: Vec<f64> = vtu_f64(last, "Points")
+        .chunks(3)
+        .zip(vtu_f64(last, "velocity").chunks(3))
+        .filter(|(x, _)| x[0].hypot(x[1]) < 0.6)
+        .map(|(_, u)| u[0].hypot(u[1]))
+        .collect();
+    assert_eq!(near_wall.len(), 40, "the first ring");
+    assert!(near_wall.iter().all(|&s| s < 0.9), "{near_wall:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// The final checkpoint of every run of `case` under `out`, by file name.
 fn case_checkpoints(out: &std::path::Path, case: &str) -> Vec<(String, Vec<u8>)> {
     let dir = out.join(case).join("checkpoints");
@@ -745,8 +787,16 @@ fn case_checkpoints(out: &std::path::Path, case: &str) -> Vec<(String, Vec<u8>)>
 
 /// Runs `case` with `args` straight, then again stopped by SIGINT once `-v`
 /// prints the line of step `step` of run `stem`, then resumed: the resumed
-/// runs end in the bytes of the straight ones.
-fn interrupt_and_resume(tag: &str, case: &str, args: &[&str], stem: &str, step: usize) {
+/// runs end in the bytes of the straight ones, and so do the report's CSV
+/// files `csvs`.
+fn interrupt_and_resume(
+    tag: &str,
+    case: &str,
+    args: &[&str],
+    stem: &str,
+    step: usize,
+    csvs: &[&str],
+) {
     use std::io::{BufRead, BufReader};
     let with = |out: &std::path::Path, extra: &[&str]| {
         let mut all: Vec<String> = vec!["--out".into(), out.to_str().unwrap().into()];
@@ -809,6 +859,16 @@ fn interrupt_and_resume(tag: &str, case: &str, args: &[&str], stem: &str, step: 
             "{tag} {name}: the resumed run ends in another state"
         );
     }
+    for csv in csvs {
+        let read = |out: &std::path::Path| {
+            let path = out.join(case).join(csv);
+            std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        };
+        assert!(
+            read(&straight) == read(&stopped),
+            "{tag} {csv}: the resumed run reports other numbers"
+        );
+    }
     let _ = std::fs::remove_dir_all(&straight);
     let _ = std::fs::remove_dir_all(&stopped);
 }
@@ -826,7 +886,14 @@ fn walls_resume_after_ctrl_c_is_bit_for_bit() {
         "0.1",
     ];
     // Stopped in the Poiseuille start-up, the second of five runs.
-    interrupt_and_resume("walls-resume", "walls", &args, "poiseuille-rusanov-8", 50);
+    interrupt_and_resume(
+        "walls-resume",
+        "walls",
+        &args,
+        "poiseuille-rusanov-8",
+        50,
+        &[],
+    );
 }
 
 #[test]
@@ -842,7 +909,7 @@ fn tgv_3d_resume_after_ctrl_c_is_bit_for_bit() {
         "0.03",
     ];
     // Stopped in the Re = 1600 run, the second of two.
-    interrupt_and_resume("tgv-3d-resume", "tgv-3d", &args, "re1600-rusanov-8", 2);
+    interrupt_and_resume("tgv-3d-resume", "tgv-3d", &args, "re1600-rusanov-8", 2, &[]);
 }
 
 #[test]
@@ -858,7 +925,60 @@ fn hit_resume_after_ctrl_c_is_bit_for_bit() {
         "--checkpoint-every",
         "0.2",
     ];
-    interrupt_and_resume("hit-resume", "hit", &args, "rusanov-16", 6);
+    interrupt_and_resume("hit-resume", "hit", &args, "rusanov-16", 6, &[]);
+}
+
+/// The steady cylinder stopped in its second run (the low-Mach flux) and
+/// resumed: the first run is loaded from its final checkpoint, the second
+/// continues its local steps, and both report the residual and drag
+/// histories of the straight runs.
+#[test]
+fn cylinder_40_resume_after_ctrl_c_is_bit_for_bit() {
+    let args = [
+        "--size",
+        "quick",
+        "--set",
+        "steps=40",
+        "--checkpoint-every",
+        "0.02",
+    ];
+    let csvs = [
+        "residual.csv",
+        "drag-history.csv",
+        "table1.csv",
+        "fig16-cp.csv",
+    ];
+    interrupt_and_resume(
+        "cylinder-40-resume",
+        "cylinder-40",
+        &args,
+        "rusanov-low-mach-40",
+        10,
+        &csvs,
+    );
+}
+
+/// The shedding cylinder, run to a time, keeps its C_D and C_L histories
+/// across a stop and a resume.
+#[test]
+fn cylinder_100_resume_after_ctrl_c_is_bit_for_bit() {
+    let args = [
+        "--size",
+        "quick",
+        "--set",
+        "t_end=0.3",
+        "--checkpoint-every",
+        "0.05",
+    ];
+    let csvs = ["fig17-cd.csv", "fig17-cl.csv", "table2.csv"];
+    interrupt_and_resume(
+        "cylinder-100-resume",
+        "cylinder-100",
+        &args,
+        "rusanov-low-mach-40",
+        10,
+        &csvs,
+    );
 }
 
 #[test]
