@@ -39,10 +39,10 @@ const CFL: f64 = 0.4;
 /// The convective time unit D / U.
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
 /// Wall time of cylinder-40 at the small size with 2 threads (commit
-/// 4c91fb0, reports/: 2700 fluid particles, 1500 local steps with each of
+/// 07e35f3, reports/: 2700 fluid particles, 1500 local steps with each of
 /// the two fluxes): the unit of [`Cylinder::estimated_seconds`] of all three
 /// cases, whose global and local steps cost about the same.
-const SMALL_SECONDS_2_THREADS: f64 = 142.0;
+const SMALL_SECONDS_2_THREADS: f64 = 39.4;
 /// Outer radius of the cloud **[choice]**: the paper gives 120 points around
 /// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
 /// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.

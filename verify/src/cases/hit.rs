@@ -47,9 +47,9 @@ const SPECTRUM_TIME: f64 = 0.3;
 /// Samples of the time series per eddy turnover.
 const SAMPLES_PER_TAU: usize = 25;
 const SEED: u64 = 2022;
-/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
 /// the unit of [`Hit::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 149.0;
+const SMALL_SECONDS_2_THREADS: f64 = 29.7;
 
 /// The gas: R = 1 / gamma, so that <c> is about 1 at <T> = 1.
 fn gas() -> IdealGas {

@@ -40,9 +40,9 @@ fn threshold_seeds(size: Size) -> u64 {
 
 const SWEEP_N: usize = 128;
 
-/// Wall time of the small size with 2 threads (commit 85e49d4, reports/):
+/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
 /// the unit of [`Mls1d::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 8.0;
+const SMALL_SECONDS_2_THREADS: f64 = 0.94;
 
 /// The parameters of the convergence study of mls-1d and mls-2d.
 pub(super) fn study_parameters() -> Vec<ParamSpec> {

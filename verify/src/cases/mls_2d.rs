@@ -10,9 +10,9 @@ use crate::harness::{Case, CaseReport, Cell, Context, ParamSpec, Section, Size, 
 /// The 2D MLS accuracy test of the paper.
 pub struct Mls2d;
 
-/// Wall time of the small size with 2 threads (commit 85e49d4, reports/):
+/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
 /// the unit of [`Mls2d::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 93.0;
+const SMALL_SECONDS_2_THREADS: f64 = 13.9;
 
 /// Particles of the convergence study, over its levels and configurations.
 fn work(levels: &[usize], degrees: &[usize], sigmas: &[f64]) -> f64 {

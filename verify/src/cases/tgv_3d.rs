@@ -36,9 +36,9 @@ const P0_INVISCID: f64 = 100.0;
 const GAMMA_INVISCID: f64 = 5.0 / 3.0;
 /// Typed DNS values (peak dissipation, Ek(9), Ek(10)), with their citation.
 const DNS_VALUES: &str = include_str!("../../../reference-data/tgv3d-re1600-dns.csv");
-/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
 /// the unit of [`TaylorGreen3d::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 427.0;
+const SMALL_SECONDS_2_THREADS: f64 = 121.0;
 /// The DNS time series under the reference directory.
 const DNS_FILE: &str = "tgv_re1600_spectral/spectral_Re1600_512.gdiag";
 

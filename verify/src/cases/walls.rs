@@ -45,9 +45,9 @@ const HOLD_STEPS: usize = 100;
 /// Particles across the channel of the steady-Couette and slip-wall checks,
 /// unless `n` is set.
 const HOLD_N: usize = 16;
-/// Wall time of the small size with 2 threads (commit ccf4d52, reports/):
+/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
 /// the unit of [`Walls::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 7.6;
+const SMALL_SECONDS_2_THREADS: f64 = 2.41;
 
 fn levels(size: Size) -> Vec<usize> {
     match size {
