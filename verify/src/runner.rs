@@ -427,15 +427,24 @@ fn read_summary(path: &Path) -> Result<Vec<IndexRow>> {
 }
 
 /// Regenerates `out_dir/README.md` from every case folder that holds a
-/// `summary.csv`, including cases not run this time.
+/// `summary.csv`, including cases not run this time, and links the report
+/// sets in sub-folders with an index of their own (`--out reports/paper`).
 fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
-    let mut folders: Vec<_> = fs::read_dir(out_dir)
+    let mut entries: Vec<_> = fs::read_dir(out_dir)
         .with_context(|| format!("reading {}", out_dir.display()))?
         .filter_map(|entry| entry.ok())
         .map(|entry| entry.path())
-        .filter(|path| path.join(SUMMARY).is_file())
         .collect();
-    folders.sort();
+    entries.sort();
+    let (folders, others): (Vec<_>, Vec<_>) = entries
+        .into_iter()
+        .partition(|path| path.join(SUMMARY).is_file());
+    let sets: Vec<String> = others
+        .iter()
+        .filter(|path| path.join("README.md").is_file())
+        .filter_map(|path| path.file_name()?.to_str().map(str::to_string))
+        .map(|name| format!("[{name}]({name}/README.md)"))
+        .collect();
 
     let mut rows = vec![];
     for folder in &folders {
@@ -452,12 +461,20 @@ fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
         "# Verification reports\n\n\
          Index regenerated {date} at commit `{commit}`. Each case folder holds its \
          `report.md`, the figures as PNG and the data behind every table and figure as CSV.\n\n\
-         {} gate(s) passed, {} failed; {} case error(s).\n\n\
-         | case | size | gate | measured | criterion | status | commit | date |\n\
-         |---|---|---|---|---|---|---|---|\n",
+         {} gate(s) passed, {} failed; {} case error(s).\n\n",
         count("PASS"),
         count("FAIL"),
         count("ERROR"),
+    );
+    if !sets.is_empty() {
+        md.push_str(&format!(
+            "Other report sets here, each with its own index: {}.\n\n",
+            sets.join(", ")
+        ));
+    }
+    md.push_str(
+        "| case | size | gate | measured | criterion | status | commit | date |\n\
+         |---|---|---|---|---|---|---|---|\n",
     );
     for (k, row) in rows.iter().enumerate() {
         let cell = |s: &str| s.replace('|', "\\|");
@@ -620,7 +637,11 @@ mod tests {
             "{error_report}"
         );
 
-        // A second run of one case keeps the other cases' rows.
+        // A second run of one case keeps the other cases' rows, and links a
+        // report set in a sub-folder.
+        let nested = out.join("paper");
+        fs::create_dir_all(&nested).expect("sub-folder");
+        fs::write(nested.join("README.md"), "# Verification reports\n").expect("nested index");
         let summary = run_cases(&[&gates], &ctx).expect("rerun");
         assert!(summary.errors.is_empty());
         let index = fs::read_to_string(out.join("README.md")).expect("index");
@@ -629,6 +650,10 @@ mod tests {
             "{index}"
         );
         assert!(index.contains("bad \\| piped"), "{index}");
+        assert!(
+            index.contains("report sets here, each with its own index: [paper](paper/README.md)."),
+            "{index}"
+        );
         assert!(index.contains("panicked: boom"), "{index}");
         assert!(index.contains("| ERROR |"), "{index}");
         assert!(
