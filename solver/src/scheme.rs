@@ -76,6 +76,41 @@ impl Reconstruction {
     }
 }
 
+/// How the viscous flux (eq. 17) takes the velocity and temperature
+/// gradients at a face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FaceGradient {
+    /// Each side's MLS-fit gradient at the midpoint, as eq. (17) reads.
+    #[default]
+    Fit,
+    /// Each side's fit gradient with the component along `x_j - x_i` of the
+    /// two sides' mean replaced by the difference quotient of the particle
+    /// values, `(phi_j - phi_i) / |x_j - x_i|` (the edge-normal correction
+    /// of unstructured finite volumes). Exact where the fits are (quadratic
+    /// fields), it damps the odd-even modes that a least-squares fit aliases
+    /// to a gradient of the wrong sign (DESIGN.md 2.2c).
+    Corrected,
+}
+
+impl FaceGradient {
+    /// Parses `fit` or `corrected`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "fit" => Some(Self::Fit),
+            "corrected" => Some(Self::Corrected),
+            _ => None,
+        }
+    }
+
+    /// The name [`FaceGradient::from_name`] accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fit => "fit",
+            Self::Corrected => "corrected",
+        }
+    }
+}
+
 /// The discretisation choices of the scheme.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SchemeOptions {
@@ -87,6 +122,8 @@ pub struct SchemeOptions {
     pub riemann: RiemannSolver,
     /// Viscosity and heat conduction (eqs. 5, 17); `None` for the Euler equations.
     pub viscosity: Option<Viscosity>,
+    /// The face gradients of the viscous flux (unused without viscosity).
+    pub face_gradient: FaceGradient,
     pub gas: IdealGas,
 }
 
@@ -101,6 +138,7 @@ impl Default for SchemeOptions {
             reconstruction: Reconstruction::Conservative,
             riemann: RiemannSolver::Rusanov,
             viscosity: None,
+            face_gradient: FaceGradient::Fit,
             gas: IdealGas::default(),
         }
     }
@@ -1029,6 +1067,34 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         }
     }
 
+    /// [`FaceGradient::Corrected`]: adds `(delta - mean . e) e` to both
+    /// sides' gradients, with `e = s / |s|`, `delta = (phi_j - phi_i) / |s|`
+    /// from the particle values and `mean` the two sides' mean gradient, so
+    /// that the mean's component along e becomes delta.
+    #[inline(always)]
+    fn correct_along_separation(
+        &self,
+        i: usize,
+        j: usize,
+        s: &Point<D>,
+        grad_i: &mut [ThermalState<D>; D],
+        grad_j: &mut [ThermalState<D>; D],
+    ) {
+        let length = s.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let e: Point<D> = std::array::from_fn(|d| s[d] / length);
+        let mut correction = ThermalState::zero();
+        correction.axpy(1.0 / length, &self.thermal[j]);
+        correction.axpy(-1.0 / length, &self.thermal[i]);
+        for d in 0..D {
+            correction.axpy(-0.5 * e[d], &grad_i[d]);
+            correction.axpy(-0.5 * e[d], &grad_j[d]);
+        }
+        for d in 0..D {
+            grad_i[d].axpy(e[d], &correction);
+            grad_j[d].axpy(e[d], &correction);
+        }
+    }
+
     /// `F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2` (eq. 17).
     #[inline(always)]
     fn viscous_flux(
@@ -1076,11 +1142,12 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
                 let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
                 basis.gradient_fixed(&xj)
             };
-            (
-                visc,
-                self.thermal_from(i, &p, &dp, hi),
-                self.thermal_from(j, &q, &dq, hj),
-            )
+            let mut side_i = self.thermal_from(i, &p, &dp, hi);
+            let mut side_j = self.thermal_from(j, &q, &dq, hj);
+            if self.options.face_gradient == FaceGradient::Corrected {
+                self.correct_along_separation(i, j, s, &mut side_i.1, &mut side_j.1);
+            }
+            (visc, side_i, side_j)
         });
         let (riemann, gas) = (self.options.riemann, &self.options.gas);
         let mut out = [State::zero(); 2];

@@ -4,7 +4,9 @@
 use sphmls::ale::Transport;
 use sphmls::physics::{viscous_normal_flux, ThermalState, Viscosity};
 use sphmls::time::Source;
-use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, SchemeOptions, Simulation, State};
+use sphmls::{
+    AreaForm, Cloud, Domain, FaceGradient, IdealGas, Primitive, SchemeOptions, Simulation, State,
+};
 use std::f64::consts::PI;
 use std::ops::{Add, Div, Mul, Sub};
 use std::sync::Arc;
@@ -149,7 +151,7 @@ fn manufactured_source(gas: IdealGas, visc: Viscosity) -> Source<2> {
     })
 }
 
-fn mms_simulation(n: usize, jitter: f64, area: AreaForm) -> Simulation<2> {
+fn mms_simulation(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> Simulation<2> {
     let gas = IdealGas::default();
     let visc = Viscosity::constant(0.02, 0.72).unwrap();
     let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
@@ -162,6 +164,7 @@ fn mms_simulation(n: usize, jitter: f64, area: AreaForm) -> Simulation<2> {
     let options = SchemeOptions {
         area,
         viscosity: Some(visc),
+        face_gradient: face,
         gas,
         ..SchemeOptions::default()
     };
@@ -172,8 +175,8 @@ fn mms_simulation(n: usize, jitter: f64, area: AreaForm) -> Simulation<2> {
 
 /// L2 norm of the steady residual dU/dt of the exact solution (energy row,
 /// which carries every term), and the L2 density error after a short run.
-fn mms_errors(n: usize, jitter: f64, area: AreaForm) -> (f64, f64) {
-    let mut sim = mms_simulation(n, jitter, area);
+fn mms_errors(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> (f64, f64) {
+    let mut sim = mms_simulation(n, jitter, area, face);
     let (rates, _) = sim.rates();
     let residual = sphmls::diagnostics::l2_norm(
         rates
@@ -190,14 +193,20 @@ fn mms_errors(n: usize, jitter: f64, area: AreaForm) -> (f64, f64) {
 
 #[test]
 fn manufactured_solution_converges_at_second_order() {
-    for (jitter, area) in [(0.0, AreaForm::Symmetric), (0.2, AreaForm::Strong)] {
+    for (jitter, area, face) in [
+        (0.0, AreaForm::Symmetric, FaceGradient::Fit),
+        (0.2, AreaForm::Strong, FaceGradient::Fit),
+        (0.2, AreaForm::Strong, FaceGradient::Corrected),
+    ] {
         let e: Vec<(f64, f64)> = [16, 32, 64]
             .iter()
-            .map(|&n| mms_errors(n, jitter, area))
+            .map(|&n| mms_errors(n, jitter, area, face))
             .collect();
         let order_res = (e[1].0 / e[2].0).log2();
         let order_run = (e[1].1 / e[2].1).log2();
-        println!("jitter {jitter} {area:?}: {e:?}; residual order {order_res:.2}, run order {order_run:.2}");
+        println!(
+            "jitter {jitter} {area:?} {face:?}: {e:?}; residual order {order_res:.2}, run order {order_run:.2}"
+        );
         assert!(
             order_res >= 1.8,
             "steady residual order {order_res:.2} (jitter {jitter}): {e:?}"
@@ -246,4 +255,72 @@ fn shear_wave_decays_at_the_viscous_rate() {
     ) / (amplitude * decay / 2f64.sqrt());
     println!("shear wave: relative L2 error {err:.3e} (decay factor {decay:.4})");
     assert!(err < 5e-3, "relative error {err:e}");
+}
+
+/// The viscous part of `sum_i u_i . d(m_i)/dt` for an odd-even velocity mode
+/// `u = eps (-1)^(i + j) (1, 1)` on a uniform gas: the rate at which the
+/// viscous terms change the mode's kinetic energy (negative: they damp it).
+fn odd_even_viscous_power(jitter: f64, face: FaceGradient) -> f64 {
+    let gas = IdealGas::default();
+    let n = 16;
+    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 5).unwrap();
+    let dx = 1.0 / n as f64;
+    let velocity = |x: &[f64; 2]| {
+        let sign = |c: f64| (c / dx - 0.5).round() as i64;
+        let eps = if (sign(x[0]) + sign(x[1])) % 2 == 0 {
+            1e-3
+        } else {
+            -1e-3
+        };
+        [eps, eps]
+    };
+    let states: Vec<State<2>> = cloud
+        .x
+        .iter()
+        .map(|x| {
+            gas.conservative(&Primitive {
+                rho: 1.0,
+                u: velocity(x),
+                p: 1.0,
+            })
+        })
+        .collect();
+    let power = |viscosity: Option<Viscosity>| {
+        let options = SchemeOptions {
+            viscosity,
+            face_gradient: face,
+            ..SchemeOptions::default()
+        };
+        let sim =
+            Simulation::new(cloud.clone(), states.clone(), options, Transport::Eulerian).unwrap();
+        let (rates, _) = sim.rates();
+        rates
+            .conserved
+            .iter()
+            .zip(&cloud.x)
+            .map(|(r, x)| {
+                let u = velocity(x);
+                u[0] * r.mom[0] + u[1] * r.mom[1]
+            })
+            .sum::<f64>()
+    };
+    power(Some(Viscosity::constant(0.01, 0.72).unwrap())) - power(None)
+}
+
+#[test]
+fn corrected_face_gradient_damps_the_odd_even_mode() {
+    for jitter in [0.0, 0.2] {
+        let fit = odd_even_viscous_power(jitter, FaceGradient::Fit);
+        let corrected = odd_even_viscous_power(jitter, FaceGradient::Corrected);
+        println!("jitter {jitter}: viscous power of the odd-even mode: fit {fit:.3e}, corrected {corrected:.3e}");
+        assert!(
+            corrected < 0.0,
+            "jitter {jitter}: the corrected viscous terms feed the odd-even mode ({corrected:e})"
+        );
+        assert!(
+            corrected < fit,
+            "jitter {jitter}: corrected {corrected:e} damps less than the fit's {fit:e}"
+        );
+    }
 }

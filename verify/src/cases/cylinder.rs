@@ -20,8 +20,8 @@ use sphmls::forces::{circle_points, BodyForce, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
 use sphmls::time::VISCOUS_NUMBER;
 use sphmls::{
-    AreaForm, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation,
-    State, Transport,
+    AreaForm, FaceGradient, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions,
+    Simulation, State, Transport,
 };
 use std::cell::RefCell;
 use std::f64::consts::PI;
@@ -81,6 +81,7 @@ struct Plan {
     /// Unsteady: end time in convective units D/U.
     t_end: f64,
     area: AreaForm,
+    face_gradient: FaceGradient,
     riemann: Vec<RiemannSolver>,
 }
 
@@ -90,7 +91,7 @@ impl Plan {
             (Size::Quick, true) => (40, 8.0, 0.2, 300, 0.0),
             (Size::Quick, false) => (40, 8.0, 0.3, 0, 2.0),
             (Size::Small, true) => (60, paper_outer_radius(), 0.2, 1500, 0.0),
-            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 5.0),
+            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 60.0),
             (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
             (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 200.0),
         };
@@ -108,6 +109,10 @@ impl Plan {
                 .choice("area")
                 .and_then(AreaForm::from_name)
                 .unwrap_or(AreaForm::Strong),
+            face_gradient: ctx
+                .choice("face_gradient")
+                .and_then(FaceGradient::from_name)
+                .unwrap_or(FaceGradient::Corrected),
             riemann,
         }
     }
@@ -115,11 +120,12 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} mach={} area={} steps={} t_end={}",
+            "n_theta={} outer_radius={} mach={} area={} face_gradient={} steps={} t_end={}",
             self.n_theta,
             self.outer_radius,
             self.mach,
             self.area.name(),
+            self.face_gradient.name(),
             self.steps,
             self.t_end
         )
@@ -181,6 +187,7 @@ fn set_up(
     let inf = free_stream(&gas, plan.mach);
     let options = SchemeOptions {
         area: plan.area,
+        face_gradient: plan.face_gradient,
         riemann,
         viscosity: Some(Viscosity::constant(
             RHO * SPEED * 2.0 * RADIUS / re,
@@ -676,7 +683,7 @@ impl Case for Cylinder {
             (Size::Quick, true) => (40, 0.2, "300 local steps".to_string()),
             (Size::Quick, false) => (40, 0.3, "t U/D = 2".to_string()),
             (Size::Small, true) => (60, 0.2, "up to 1500 local steps".to_string()),
-            (Size::Small, false) => (60, 0.3, "t U/D = 5 (start-up only)".to_string()),
+            (Size::Small, false) => (60, 0.3, "t U/D = 60".to_string()),
             (Size::Paper, true) => (120, 0.1, "up to 60000 local steps".to_string()),
             (Size::Paper, false) => (120, 0.1, "t U/D = 200".to_string()),
         };
@@ -724,6 +731,15 @@ impl Case for Cylinder {
                 },
                 unset: None,
             },
+            ParamSpec {
+                name: "face_gradient",
+                help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
+                kind: ParamKind::Choice {
+                    default: "corrected",
+                    options: &["fit", "corrected"],
+                },
+                unset: None,
+            },
             common::riemann(),
         ];
         if self.steady() {
@@ -738,7 +754,7 @@ impl Case for Cylinder {
                 unset: Some("the size's"),
             });
         } else {
-            p.push(common::t_end(5.0, Some("the size's, in units D/U")));
+            p.push(common::t_end(60.0, Some("the size's, in units D/U")));
         }
         p.extend(loop_parameters());
         p
@@ -885,11 +901,19 @@ fn report(
                 "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
                  the strong area, consistent on any cloud, is the default here and stays stable over the \
                  small-size runs with viscosity; the paper's symmetric area (`--set area=symmetric`) also ran \
-                 600 local steps at the small size without growth, but was not run to a steady state. No \
-                 face-gradient damping was added. Long unsteady runs are not yet shown to be stable: at 40 around, \
-                 Re = 100, Mach 0.3, low-Mach flux, the strong area, the first ring went non-physical at \
-                 t U/D = 48 (a side run).",
+                 600 local steps at the small size without growth, but was not run to a steady state.",
                 plan.area.name()
+            ),
+            format!(
+                "Face gradient of the viscous flux: {} (DESIGN.md 2.2c, `--set face_gradient=fit|corrected`). \
+                 The fits' own gradients at the midpoint (eq. 17, `fit`) feed an odd-even mode: on a lattice its \
+                 viscous power is positive (solver test corrected_face_gradient_damps_the_odd_even_mode), and at \
+                 120 around, Re = 40, where the cell Reynolds number is about 1, that mode grew in the \
+                 recirculation zone until the faithful run went non-physical at local step 5422 (r = 1.01 on the \
+                 axis behind the body). `corrected` replaces the component along x_j - x_i of the two sides' mean \
+                 gradient by the difference of the particle values over |x_j - x_i|: exact for quadratic fields \
+                 like the fits, and it damps the mode.",
+                plan.face_gradient.name()
             ),
         ],
         sections,
