@@ -88,7 +88,8 @@ pub enum FaceGradient {
     /// values, `(phi_j - phi_i) / |x_j - x_i|` (the edge-normal correction
     /// of unstructured finite volumes). Exact where the fits are (quadratic
     /// fields), it damps the odd-even modes that a least-squares fit aliases
-    /// to a gradient of the wrong sign (DESIGN.md 2.2c).
+    /// to a gradient of the wrong sign (a fix beside the paper's scheme, not in
+    /// DESIGN.md: see the cylinder-40 report).
     Corrected,
 }
 
@@ -124,6 +125,15 @@ pub struct SchemeOptions {
     pub viscosity: Option<Viscosity>,
     /// The face gradients of the viscous flux (unused without viscosity).
     pub face_gradient: FaceGradient,
+    /// Coefficient alpha >= 0 of the odd-even damping of the reconstruction:
+    /// each side's midpoint value moves by `-+ alpha r / 2`, with
+    /// `r = (phi_j - phi_i) - (grad_i + grad_j) . (x_j - x_i) / 2` from the
+    /// particle values and the two fits' gradients at the midpoint. r
+    /// vanishes for the quadratic fields the fits reproduce, so the order is
+    /// kept, but it is O(1) on an odd-even mode, whose reconstructed jump the
+    /// quadratic fits alias to the wrong sign on a lattice (and so the Riemann
+    /// solver's dissipation feeds it). 0, the paper's scheme, turns it off.
+    pub jump_damping: f64,
     pub gas: IdealGas,
 }
 
@@ -139,6 +149,7 @@ impl Default for SchemeOptions {
             riemann: RiemannSolver::Rusanov,
             viscosity: None,
             face_gradient: FaceGradient::Fit,
+            jump_damping: 0.0,
             gas: IdealGas::default(),
         }
     }
@@ -953,10 +964,21 @@ struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool> {
     /// Fit coefficients of U or of (rho, u, p), whichever is reconstructed.
     conservative: &'a [[State<D>; M]],
     primitive: &'a [[Primitive<D>; M]],
+    /// The primitive variables of every particle (empty unless reconstructed).
+    primitive_values: &'a [Primitive<D>],
     /// Velocity and temperature of every particle and their fits (eq. 17),
     /// empty without viscosity.
     thermal: &'a [ThermalState<D>],
     thermal_fits: &'a [[ThermalState<D>; M]],
+}
+
+/// The basis of both sides at a face's midpoint: its values (p for i's
+/// fit, q for j's) and their derivatives along `x_j - x_i`.
+struct BasisAtMidpoint<const M: usize> {
+    p: [f64; M],
+    q: [f64; M],
+    dp_along: [f64; M],
+    dq_along: [f64; M],
 }
 
 /// One side of a face for the viscous flux: the velocity-temperature fit's
@@ -985,15 +1007,18 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             thermal_fits,
         } = buffers;
         let n = states.len();
-        let (conservative, primitive) = match options.reconstruction {
-            Reconstruction::Conservative => (fits(geometry, states, conservative), &[][..]),
+        let (conservative, primitive, primitive_values) = match options.reconstruction {
+            Reconstruction::Conservative => {
+                (fits(geometry, states, conservative), &[][..], &[][..])
+            }
             Reconstruction::Primitive => {
                 fill(primitive_values, n, CHUNK, |first, out| {
                     for (w, u) in out.iter_mut().zip(&states[first..]) {
                         w.write(gas.primitive(u));
                     }
                 });
-                (&[][..], fits(geometry, primitive_values, primitive))
+                let values = &primitive_values[..];
+                (&[][..], fits(geometry, values, primitive), values)
             }
         };
         let (thermal, thermal_fits) = match options.viscosity {
@@ -1020,21 +1045,57 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             parity,
             conservative,
             primitive,
+            primitive_values,
             thermal,
             thermal_fits,
         }
     }
 
-    /// The state of particle k's fit where the basis takes the values p.
+    /// The two sides' states at the midpoint (eq. 16): particle i's fit where
+    /// the basis takes the values p (its gradient dp), j's where it takes q
+    /// (dq), with the odd-even damping of [`SchemeOptions::jump_damping`].
     #[inline(always)]
-    fn state_from(&self, k: usize, p: &[f64; M]) -> State<D> {
+    fn reconstruct(&self, i: usize, j: usize, sides: &BasisAtMidpoint<M>) -> [State<D>; 2] {
         match self.options.reconstruction {
-            Reconstruction::Conservative => combine(p, &self.conservative[k]),
-            Reconstruction::Primitive => self
-                .options
-                .gas
-                .conservative(&combine(p, &self.primitive[k])),
+            Reconstruction::Conservative => {
+                self.damped(self.conservative, self.states, i, j, sides)
+            }
+            Reconstruction::Primitive => {
+                let [l, r] = self.damped(self.primitive, self.primitive_values, i, j, sides);
+                [
+                    self.options.gas.conservative(&l),
+                    self.options.gas.conservative(&r),
+                ]
+            }
         }
+    }
+
+    /// The fits of i and j at the midpoint, each moved by `-+ alpha r / 2`
+    /// (see [`SchemeOptions::jump_damping`]).
+    #[inline(always)]
+    fn damped<T: Linear>(
+        &self,
+        fits: &[[T; M]],
+        values: &[T],
+        i: usize,
+        j: usize,
+        sides: &BasisAtMidpoint<M>,
+    ) -> [T; 2] {
+        let mut left = combine(&sides.p, &fits[i]);
+        let mut right = combine(&sides.q, &fits[j]);
+        let alpha = self.options.jump_damping;
+        if alpha > 0.0 {
+            let mut r = T::zero();
+            r.axpy(1.0, &values[j]);
+            r.axpy(-1.0, &values[i]);
+            for t in 0..M {
+                r.axpy(-0.5 * sides.dp_along[t], &fits[i][t]);
+                r.axpy(-0.5 * sides.dq_along[t], &fits[j][t]);
+            }
+            left.axpy(-0.5 * alpha, &r);
+            right.axpy(0.5 * alpha, &r);
+        }
+        [left, right]
     }
 
     /// The value and gradient of particle k's velocity-temperature fit where
@@ -1132,16 +1193,37 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
             basis.eval_fixed(&xj)
         };
-        let left = self.state_from(i, &p);
-        let right = self.state_from(j, &q);
-        let viscous_sides = self.options.viscosity.as_ref().map(|visc| {
-            let dp: [[f64; M]; D] = basis.gradient_fixed(&xi);
-            let dq: [[f64; M]; D] = if hj == hi {
+        let needs_gradient = self.options.viscosity.is_some() || self.options.jump_damping > 0.0;
+        let (dp, dq): ([[f64; M]; D], [[f64; M]; D]) = if needs_gradient {
+            let dp = basis.gradient_fixed(&xi);
+            let dq = if hj == hi {
                 std::array::from_fn(|d| std::array::from_fn(|t| -self.parity[t] * dp[d][t]))
             } else {
                 let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
                 basis.gradient_fixed(&xj)
             };
+            (dp, dq)
+        } else {
+            ([[0.0; M]; D], [[0.0; M]; D])
+        };
+        let mut dp_along = [0.0; M];
+        let mut dq_along = [0.0; M];
+        if self.options.jump_damping > 0.0 {
+            for d in 0..D {
+                for t in 0..M {
+                    dp_along[t] += dp[d][t] * s[d] / hi;
+                    dq_along[t] += dq[d][t] * s[d] / hj;
+                }
+            }
+        }
+        let sides = BasisAtMidpoint {
+            p,
+            q,
+            dp_along,
+            dq_along,
+        };
+        let [left, right] = self.reconstruct(i, j, &sides);
+        let viscous_sides = self.options.viscosity.as_ref().map(|visc| {
             let mut side_i = self.thermal_from(i, &p, &dp, hi);
             let mut side_j = self.thermal_from(j, &q, &dq, hj);
             if self.options.face_gradient == FaceGradient::Corrected {

@@ -64,6 +64,13 @@ impl<const D: usize> Simulation<D> {
         options: SchemeOptions,
         transport: Transport<D>,
     ) -> Result<Self> {
+        if !(options.jump_damping >= 0.0 && options.jump_damping.is_finite()) {
+            return Err(SolverError::invalid(
+                "jump_damping",
+                options.jump_damping,
+                "the odd-even damping must be finite and >= 0",
+            ));
+        }
         if states.len() != cloud.len() {
             return Err(SolverError::invalid(
                 "states",

@@ -151,20 +151,30 @@ fn manufactured_source(gas: IdealGas, visc: Viscosity) -> Source<2> {
     })
 }
 
-fn mms_simulation(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> Simulation<2> {
+/// The scheme's choices a manufactured-solution run varies.
+#[derive(Clone, Copy, Debug)]
+struct Variant {
+    jitter: f64,
+    area: AreaForm,
+    face: FaceGradient,
+    jump_damping: f64,
+}
+
+fn mms_simulation(n: usize, v: Variant) -> Simulation<2> {
     let gas = IdealGas::default();
     let visc = Viscosity::constant(0.02, 0.72).unwrap();
     let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
-    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 77 + n as u64).unwrap();
+    let cloud = Cloud::jittered(dom, [n, n], 1.5, v.jitter, 77 + n as u64).unwrap();
     let states = cloud
         .x
         .iter()
         .map(|x| gas.conservative(&primitive_at(x)))
         .collect();
     let options = SchemeOptions {
-        area,
+        area: v.area,
         viscosity: Some(visc),
-        face_gradient: face,
+        face_gradient: v.face,
+        jump_damping: v.jump_damping,
         gas,
         ..SchemeOptions::default()
     };
@@ -175,8 +185,8 @@ fn mms_simulation(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> 
 
 /// L2 norm of the steady residual dU/dt of the exact solution (energy row,
 /// which carries every term), and the L2 density error after a short run.
-fn mms_errors(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> (f64, f64) {
-    let mut sim = mms_simulation(n, jitter, area, face);
+fn mms_errors(n: usize, v: Variant) -> (f64, f64) {
+    let mut sim = mms_simulation(n, v);
     let (rates, _) = sim.rates();
     let residual = sphmls::diagnostics::l2_norm(
         rates
@@ -193,20 +203,29 @@ fn mms_errors(n: usize, jitter: f64, area: AreaForm, face: FaceGradient) -> (f64
 
 #[test]
 fn manufactured_solution_converges_at_second_order() {
-    for (jitter, area, face) in [
-        (0.0, AreaForm::Symmetric, FaceGradient::Fit),
-        (0.2, AreaForm::Strong, FaceGradient::Fit),
-        (0.2, AreaForm::Strong, FaceGradient::Corrected),
+    let paper = |jitter, area| Variant {
+        jitter,
+        area,
+        face: FaceGradient::Fit,
+        jump_damping: 0.0,
+    };
+    // The cylinders' scheme: both odd-even fixes.
+    let damped = Variant {
+        jitter: 0.2,
+        area: AreaForm::Strong,
+        face: FaceGradient::Corrected,
+        jump_damping: 0.5,
+    };
+    for v in [
+        paper(0.0, AreaForm::Symmetric),
+        paper(0.2, AreaForm::Strong),
+        damped,
     ] {
-        let e: Vec<(f64, f64)> = [16, 32, 64]
-            .iter()
-            .map(|&n| mms_errors(n, jitter, area, face))
-            .collect();
+        let jitter = v.jitter;
+        let e: Vec<(f64, f64)> = [16, 32, 64].iter().map(|&n| mms_errors(n, v)).collect();
         let order_res = (e[1].0 / e[2].0).log2();
         let order_run = (e[1].1 / e[2].1).log2();
-        println!(
-            "jitter {jitter} {area:?} {face:?}: {e:?}; residual order {order_res:.2}, run order {order_run:.2}"
-        );
+        println!("{v:?}: {e:?}; residual order {order_res:.2}, run order {order_run:.2}");
         assert!(
             order_res >= 1.8,
             "steady residual order {order_res:.2} (jitter {jitter}): {e:?}"
@@ -322,5 +341,82 @@ fn corrected_face_gradient_damps_the_odd_even_mode() {
             corrected < fit,
             "jitter {jitter}: corrected {corrected:e} damps less than the fit's {fit:e}"
         );
+    }
+}
+
+/// `sum_i s_i d(V_i phi_i)/dt` for an odd-even mode `s_i = (-1)^(i + j)`
+/// of 1e-3 in one field (velocity, density or pressure) on a uniform stream
+/// at Mach 0.1 (Euler): positive where the scheme feeds the mode.
+fn odd_even_inviscid_power(
+    jitter: f64,
+    riemann: sphmls::RiemannSolver,
+    jump_damping: f64,
+    field: usize,
+) -> f64 {
+    let gas = IdealGas::default();
+    let n = 16;
+    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 5).unwrap();
+    let dx = 1.0 / n as f64;
+    let sign = |x: &[f64; 2]| {
+        let k = |c: f64| (c / dx - 0.5).round() as i64;
+        if (k(x[0]) + k(x[1])) % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        }
+    };
+    let p0 = 1.0 / (gas.gamma * 0.01);
+    let states: Vec<State<2>> = cloud
+        .x
+        .iter()
+        .map(|x| {
+            let e = 1e-3 * sign(x);
+            let du = if field == 0 { e } else { 0.0 };
+            gas.conservative(&Primitive {
+                rho: 1.0 + if field == 1 { e } else { 0.0 },
+                u: [1.0 + du, du],
+                p: p0 * (1.0 + if field == 2 { e } else { 0.0 }),
+            })
+        })
+        .collect();
+    let options = SchemeOptions {
+        riemann,
+        area: AreaForm::Strong,
+        jump_damping,
+        ..SchemeOptions::default()
+    };
+    let sim = Simulation::new(cloud.clone(), states, options, Transport::Eulerian).unwrap();
+    let (rates, _) = sim.rates();
+    rates
+        .conserved
+        .iter()
+        .zip(&cloud.x)
+        .map(|(r, x)| {
+            sign(x)
+                * match field {
+                    0 => r.mom[0] + r.mom[1],
+                    1 => r.rho,
+                    _ => r.energy,
+                }
+        })
+        .sum()
+}
+
+#[test]
+fn jump_damping_damps_the_odd_even_mode() {
+    use sphmls::RiemannSolver::{Rusanov, RusanovLowMach};
+    for jitter in [0.0, 0.2] {
+        for riemann in [Rusanov, RusanovLowMach] {
+            for (field, name) in ["velocity", "density", "pressure"].iter().enumerate() {
+                let paper = odd_even_inviscid_power(jitter, riemann, 0.0, field);
+                let damped = odd_even_inviscid_power(jitter, riemann, 0.5, field);
+                println!("jitter {jitter} {riemann:?} {name}: power without damping {paper:.3e}, with 0.5 {damped:.3e}");
+                assert!(
+                    damped < 0.0 && damped < paper,
+                    "jitter {jitter} {riemann:?} {name}: {damped:e} (without: {paper:e})"
+                );
+            }
+        }
     }
 }

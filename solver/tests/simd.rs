@@ -5,8 +5,8 @@
 use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
 use sphmls::{
-    simd, AreaForm, Cloud, Domain, Geometry, IdealGas, Point, Primitive, Reconstruction,
-    RiemannSolver, SchemeOptions, State,
+    simd, AreaForm, Cloud, Domain, FaceGradient, Geometry, IdealGas, Point, Primitive,
+    Reconstruction, RiemannSolver, SchemeOptions, State,
 };
 use std::sync::Mutex;
 
@@ -81,6 +81,20 @@ fn variants() -> Vec<SchemeOptions> {
             }
         }
     }
+    // The odd-even fixes, after the others so that the 3D
+    // test's step_by(3) keeps picking the same variants.
+    all.push(SchemeOptions {
+        area: AreaForm::Strong,
+        viscosity: Some(viscous),
+        face_gradient: FaceGradient::Corrected,
+        jump_damping: 0.5,
+        ..SchemeOptions::default()
+    });
+    all.push(SchemeOptions {
+        reconstruction: Reconstruction::Primitive,
+        jump_damping: 0.5,
+        ..SchemeOptions::default()
+    });
     all
 }
 

@@ -82,6 +82,7 @@ struct Plan {
     t_end: f64,
     area: AreaForm,
     face_gradient: FaceGradient,
+    jump_damping: f64,
     riemann: Vec<RiemannSolver>,
 }
 
@@ -113,6 +114,7 @@ impl Plan {
                 .choice("face_gradient")
                 .and_then(FaceGradient::from_name)
                 .unwrap_or(FaceGradient::Corrected),
+            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
             riemann,
         }
     }
@@ -120,12 +122,13 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} mach={} area={} face_gradient={} steps={} t_end={}",
+            "n_theta={} outer_radius={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={}",
             self.n_theta,
             self.outer_radius,
             self.mach,
             self.area.name(),
             self.face_gradient.name(),
+            self.jump_damping,
             self.steps,
             self.t_end
         )
@@ -188,6 +191,7 @@ fn set_up(
     let options = SchemeOptions {
         area: plan.area,
         face_gradient: plan.face_gradient,
+        jump_damping: plan.jump_damping,
         riemann,
         viscosity: Some(Viscosity::constant(
             RHO * SPEED * 2.0 * RADIUS / re,
@@ -510,6 +514,11 @@ fn run_one(
     })
 }
 
+/// The odd-even damping of the reconstruction the cylinders use
+/// (`SchemeOptions::jump_damping`): without it the polar cloud, a lattice
+/// near the body, lets the Riemann solver feed the odd-even mode.
+const JUMP_DAMPING: f64 = 0.5;
+
 /// Relative density residual at which the steady runs stop early.
 const STEADY_TOLERANCE: f64 = 1e-6;
 
@@ -740,6 +749,16 @@ impl Case for Cylinder {
                 },
                 unset: None,
             },
+            ParamSpec {
+                name: "jump_damping",
+                help: "odd-even damping alpha of the reconstruction (0: the paper's scheme)",
+                kind: ParamKind::Float {
+                    default: JUMP_DAMPING,
+                    min: 0.0,
+                    max: 2.0,
+                },
+                unset: None,
+            },
             common::riemann(),
         ];
         if self.steady() {
@@ -905,7 +924,7 @@ fn report(
                 plan.area.name()
             ),
             format!(
-                "Face gradient of the viscous flux: {} (DESIGN.md 2.2c, `--set face_gradient=fit|corrected`). \
+                "Face gradient of the viscous flux: {} (a fix of ours beside eq. 17, `--set face_gradient=fit|corrected`). \
                  The fits' own gradients at the midpoint (eq. 17, `fit`) feed an odd-even mode: on a lattice its \
                  viscous power is positive (solver test corrected_face_gradient_damps_the_odd_even_mode), and at \
                  120 around, Re = 40, where the cell Reynolds number is about 1, that mode grew in the \
@@ -914,6 +933,16 @@ fn report(
                  gradient by the difference of the particle values over |x_j - x_i|: exact for quadratic fields \
                  like the fits, and it damps the mode.",
                 plan.face_gradient.name()
+            ),
+            format!(
+                "Odd-even damping of the reconstruction: alpha = {} (a fix of ours beside eq. 16, \
+                 `--set jump_damping=0` for the paper's scheme): each side's midpoint value moves by -+ alpha r / 2 \
+                 with r = (U_j - U_i) - (grad_i + grad_j) . (x_j - x_i) / 2, which is zero for quadratic fields and \
+                 O(1) on an odd-even mode. Without it the quadratic fits alias the reconstructed jump of that mode to \
+                 the wrong sign on a lattice, so the Rusanov dissipation feeds it (solver test \
+                 jump_damping_damps_the_odd_even_mode), and the polar cloud is a lattice locally: with the corrected \
+                 face gradient alone, the faithful run at 120 around still went non-physical at local step 8276.",
+                plan.jump_damping
             ),
         ],
         sections,
