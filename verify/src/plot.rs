@@ -277,7 +277,21 @@ fn tick_formatter(axis: Axis) -> impl Fn(&f64) -> String {
             .0
             .iter()
             .any(|v| !(1e-3..1e4).contains(&v.abs()));
-    move |v: &f64| if sci { fmt_sci(*v) } else { fmt_tick(*v) }
+    // A linear axis's key points are multiples of a step, summed in floating
+    // point: the one at zero can come out as 1.11e-16.
+    let zero = if axis.log {
+        0.0
+    } else {
+        1e-9 * (axis.hi - axis.lo).abs()
+    };
+    move |v: &f64| {
+        let v = if v.abs() < zero { 0.0 } else { *v };
+        if sci {
+            fmt_sci(v)
+        } else {
+            fmt_tick(v)
+        }
+    }
 }
 
 // ---------------------------------------------------------- line plots ----
@@ -1147,6 +1161,13 @@ mod tests {
         };
         let (bold, _) = axis.ticks();
         assert!(bold.len() >= 2, "{bold:?}");
+        let linear = Axis {
+            lo: -0.6,
+            hi: 0.6,
+            log: false,
+        };
+        assert_eq!(tick_formatter(linear)(&1.11e-16), "0");
+        assert_eq!(tick_formatter(linear)(&0.2), "0.2");
     }
 
     #[test]
