@@ -94,10 +94,15 @@ impl Plan {
             (Size::Small, true) => (60, paper_outer_radius(), 0.2, 1500, 0.0),
             (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 60.0),
             (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
-            (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 200.0),
+            (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 100.0),
         };
+        // The faithful flux damps the wake to a steady one at the small size,
+        // so the paper-size shedding runs (~1.5 h each) skip it unless asked.
         let riemann = match common::riemann_override(ctx) {
             Some(r) => vec![r],
+            None if ctx.size == Size::Paper && !case.steady() => {
+                vec![RiemannSolver::RusanovLowMach]
+            }
             None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
         };
         Plan {
@@ -689,14 +694,19 @@ impl Case for Cylinder {
 
     fn describe_size(&self, size: Size) -> String {
         let (n, m, work) = match (size, self.steady()) {
-            (Size::Quick, true) => (40, 0.2, "300 local steps".to_string()),
-            (Size::Quick, false) => (40, 0.3, "t U/D = 2".to_string()),
-            (Size::Small, true) => (60, 0.2, "up to 1500 local steps".to_string()),
-            (Size::Small, false) => (60, 0.3, "t U/D = 60".to_string()),
-            (Size::Paper, true) => (120, 0.1, "up to 60000 local steps".to_string()),
-            (Size::Paper, false) => (120, 0.1, "t U/D = 200".to_string()),
+            (Size::Quick, true) => (40, 0.2, "300 local steps"),
+            (Size::Quick, false) => (40, 0.3, "t U/D = 2"),
+            (Size::Small, true) => (60, 0.2, "up to 1500 local steps"),
+            (Size::Small, false) => (60, 0.3, "t U/D = 60"),
+            (Size::Paper, true) => (120, 0.1, "up to 60000 local steps"),
+            (Size::Paper, false) => (120, 0.1, "t U/D = 100"),
         };
-        format!("polar cloud of {n} points around, Mach {m}, {work}, both Riemann solvers")
+        let fluxes = if size == Size::Paper && !self.steady() {
+            "the low-Mach Rusanov flux only (the faithful one does not shed at the small size)"
+        } else {
+            "both Riemann solvers"
+        };
+        format!("polar cloud of {n} points around, Mach {m}, {work}, {fluxes}")
     }
 
     fn parameters(&self) -> Vec<ParamSpec> {
