@@ -276,31 +276,39 @@ fn shear_wave_decays_at_the_viscous_rate() {
     assert!(err < 5e-3, "relative error {err:e}");
 }
 
+/// A periodic 16² cloud with `jitter` and the odd-even sign `(-1)^(i + j)`
+/// of each particle's lattice cell.
+fn odd_even_cloud(jitter: f64) -> (Cloud<2>, Vec<f64>) {
+    let n = 16;
+    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 5).unwrap();
+    let cell = |c: f64| (c * n as f64 - 0.5).round() as i64;
+    let signs = cloud
+        .x
+        .iter()
+        .map(|x| {
+            if (cell(x[0]) + cell(x[1])) % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        })
+        .collect();
+    (cloud, signs)
+}
+
 /// The viscous part of `sum_i u_i . d(m_i)/dt` for an odd-even velocity mode
 /// `u = eps (-1)^(i + j) (1, 1)` on a uniform gas: the rate at which the
 /// viscous terms change the mode's kinetic energy (negative: they damp it).
 fn odd_even_viscous_power(jitter: f64, face: FaceGradient) -> f64 {
     let gas = IdealGas::default();
-    let n = 16;
-    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
-    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 5).unwrap();
-    let dx = 1.0 / n as f64;
-    let velocity = |x: &[f64; 2]| {
-        let sign = |c: f64| (c / dx - 0.5).round() as i64;
-        let eps = if (sign(x[0]) + sign(x[1])) % 2 == 0 {
-            1e-3
-        } else {
-            -1e-3
-        };
-        [eps, eps]
-    };
-    let states: Vec<State<2>> = cloud
-        .x
-        .iter()
-        .map(|x| {
+    let (cloud, signs) = odd_even_cloud(jitter);
+    let velocity = |k: usize| [1e-3 * signs[k]; 2];
+    let states: Vec<State<2>> = (0..cloud.len())
+        .map(|k| {
             gas.conservative(&Primitive {
                 rho: 1.0,
-                u: velocity(x),
+                u: velocity(k),
                 p: 1.0,
             })
         })
@@ -317,9 +325,9 @@ fn odd_even_viscous_power(jitter: f64, face: FaceGradient) -> f64 {
         rates
             .conserved
             .iter()
-            .zip(&cloud.x)
-            .map(|(r, x)| {
-                let u = velocity(x);
+            .enumerate()
+            .map(|(k, r)| {
+                let u = velocity(k);
                 u[0] * r.mom[0] + u[1] * r.mom[1]
             })
             .sum::<f64>()
@@ -354,24 +362,12 @@ fn odd_even_inviscid_power(
     field: usize,
 ) -> f64 {
     let gas = IdealGas::default();
-    let n = 16;
-    let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
-    let cloud = Cloud::jittered(dom, [n, n], 1.5, jitter, 5).unwrap();
-    let dx = 1.0 / n as f64;
-    let sign = |x: &[f64; 2]| {
-        let k = |c: f64| (c / dx - 0.5).round() as i64;
-        if (k(x[0]) + k(x[1])) % 2 == 0 {
-            1.0
-        } else {
-            -1.0
-        }
-    };
+    let (cloud, signs) = odd_even_cloud(jitter);
     let p0 = 1.0 / (gas.gamma * 0.01);
-    let states: Vec<State<2>> = cloud
-        .x
+    let states: Vec<State<2>> = signs
         .iter()
-        .map(|x| {
-            let e = 1e-3 * sign(x);
+        .map(|sign| {
+            let e = 1e-3 * sign;
             let du = if field == 0 { e } else { 0.0 };
             gas.conservative(&Primitive {
                 rho: 1.0 + if field == 1 { e } else { 0.0 },
@@ -386,19 +382,18 @@ fn odd_even_inviscid_power(
         jump_damping,
         ..SchemeOptions::default()
     };
-    let sim = Simulation::new(cloud.clone(), states, options, Transport::Eulerian).unwrap();
+    let sim = Simulation::new(cloud, states, options, Transport::Eulerian).unwrap();
     let (rates, _) = sim.rates();
     rates
         .conserved
         .iter()
-        .zip(&cloud.x)
-        .map(|(r, x)| {
-            sign(x)
-                * match field {
-                    0 => r.mom[0] + r.mom[1],
-                    1 => r.rho,
-                    _ => r.energy,
-                }
+        .zip(&signs)
+        .map(|(r, sign)| {
+            sign * match field {
+                0 => r.mom[0] + r.mom[1],
+                1 => r.rho,
+                _ => r.energy,
+            }
         })
         .sum()
 }
