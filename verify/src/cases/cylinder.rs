@@ -96,11 +96,13 @@ impl Plan {
             (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
             (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 100.0),
         };
-        // The faithful flux damps the wake to a steady one at the small size,
-        // so the paper-size shedding runs (~1.5 h each) skip it unless asked.
+        // The faithful flux damps the wake to a steady one at 60 points
+        // around (Mach 0.3, t U/D = 60: final C_L below 1e-4), so the small
+        // and paper shedding runs skip it unless asked: the small case then
+        // fits its 5-minute bar, a paper run its ~1.5 h.
         let riemann = match common::riemann_override(ctx) {
             Some(r) => vec![r],
-            None if ctx.size == Size::Paper && !case.steady() => {
+            None if ctx.size != Size::Quick && !case.steady() => {
                 vec![RiemannSolver::RusanovLowMach]
             }
             None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
@@ -701,8 +703,9 @@ impl Case for Cylinder {
             (Size::Paper, true) => (120, 0.1, "up to 60000 local steps"),
             (Size::Paper, false) => (120, 0.1, "t U/D = 100"),
         };
-        let fluxes = if size == Size::Paper && !self.steady() {
-            "the low-Mach Rusanov flux only (the faithful one does not shed at the small size)"
+        let fluxes = if size != Size::Quick && !self.steady() {
+            "the low-Mach Rusanov flux only (the faithful one, `--set riemann=rusanov`, \
+             damps the wake to a steady one at the small size)"
         } else {
             "both Riemann solvers"
         };
