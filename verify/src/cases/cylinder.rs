@@ -38,11 +38,16 @@ const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
 /// The convective time unit D / U.
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
-/// Wall time of cylinder-40 at the small size with 2 threads (commit
-/// 07e35f3, reports/: 2700 fluid particles, 1500 local steps with each of
-/// the two fluxes): the unit of [`Cylinder::estimated_seconds`] of all three
-/// cases, whose global and local steps cost about the same.
-const SMALL_SECONDS_2_THREADS: f64 = 39.4;
+/// Fluid-particle steps per second with 2 threads, the unit of
+/// [`Cylinder::estimated_seconds`] of all three cases (their global and local
+/// steps cost about the same): cylinder-40 at the paper size (commit
+/// 830bdbe, reports/paper/cylinder-40: 10800 fluid particles, 14647 + 20535
+/// local steps in 88 min 22 s on the shared 2-core host). The shedding runs
+/// at the paper size went at the same rate (7.3e4 at commit cb0ca74).
+const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 7.2e4;
+/// Local steps a steady paper-size run takes to the residual
+/// [`STEADY_TOLERANCE`]: the mean of that run's two fluxes.
+const STEADY_STEPS_PAPER: f64 = 17591.0;
 /// Outer radius of the cloud **[choice]**: the paper gives 120 points around
 /// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
 /// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.
@@ -99,7 +104,7 @@ impl Plan {
         // The faithful flux damps the wake to a steady one at 60 points
         // around (Mach 0.3, t U/D = 60: final C_L below 1e-4), so the small
         // and paper shedding runs skip it unless asked: the small case then
-        // fits its 5-minute bar, a paper run its ~1.5 h.
+        // fits its 5-minute bar, a paper run takes ~4 h instead of ~8 h.
         let riemann = match common::riemann_override(ctx) {
             Some(r) => vec![r],
             None if ctx.size != Size::Quick && !case.steady() => {
@@ -152,13 +157,14 @@ impl Plan {
 }
 
 /// Fluid-particle steps of `case` run as `plan`: particles times steps, for
-/// each flux. A steady run takes at most `plan.steps`; an unsteady one
+/// each flux. A steady run takes `plan.steps`, or fewer when it converges
+/// first (as the paper-size run did after [`STEADY_STEPS_PAPER`]); an unsteady one
 /// `t_end / dt` with the stable step of the first ring (the smallest
 /// particles) in the free stream, `CFL dx / (U + c)` or the viscous limit.
 fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
     let polar = plan.polar()?;
     let steps = if case.steady() {
-        plan.steps as f64
+        (plan.steps as f64).min(STEADY_STEPS_PAPER)
     } else {
         let gas = IdealGas::default();
         let dx = polar.build(SIGMA)?.spacing(0);
@@ -793,15 +799,8 @@ impl Case for Cylinder {
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
-        let re40 = Cylinder { re: 40.0 };
-        let small = Context {
-            overrides: Default::default(),
-            size: Size::Small,
-            ..ctx.clone()
-        };
-        let scale = work(self, &Plan::new(self, ctx)).ok()?
-            / work(&re40, &Plan::new(&re40, &small)).ok()?;
-        Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
+        let steps = work(self, &Plan::new(self, ctx)).ok()?;
+        Some(steps / PARTICLE_STEPS_PER_SECOND_2_THREADS * 2.0 / ctx.threads.max(1) as f64)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
