@@ -540,6 +540,7 @@ const STEADY_TOLERANCE: f64 = 1e-6;
 /// crossing of C_L - mean in the second half of the run. `None` with fewer
 /// than two crossings or a lift amplitude below [`MIN_SHEDDING_AMPLITUDE`]
 /// (no shedding yet).
+#[derive(Debug)]
 struct Shedding {
     mean_cd: f64,
     cl_amplitude: f64,
@@ -547,6 +548,18 @@ struct Shedding {
     strouhal: f64,
     periods: usize,
     window: (f64, f64),
+    /// Half the peak-to-peak C_L of the window's first and of its last
+    /// period: equal once the shedding has saturated, the last larger while
+    /// it still grows (the statistics then belong to the transient).
+    period_amplitudes: (f64, f64),
+}
+
+impl Shedding {
+    /// Whether the last period's lift amplitude is within 5 % of the first's.
+    fn saturated(&self) -> bool {
+        let (first, last) = self.period_amplitudes;
+        (last - first).abs() <= 0.05 * first
+    }
 }
 
 /// Lift amplitude below which the zero crossings of C_L are the ripples of a
@@ -570,28 +583,37 @@ fn shedding(history: &[(f64, Coefficients)]) -> Option<Shedding> {
     }
     let (t0, t1) = (ups[0], *ups.last()?);
     let periods = ups.len() - 1;
+    let amplitude_within = |a: f64, b: f64| {
+        let (lo, hi) = tail
+            .iter()
+            .filter(|(t, _)| *t >= a && *t <= b)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (_, c)| {
+                (l.min(c.cl), h.max(c.cl))
+            });
+        0.5 * (hi - lo)
+    };
+    let cl_amplitude = amplitude_within(t0, t1);
+    if cl_amplitude < MIN_SHEDDING_AMPLITUDE {
+        return None;
+    }
     let window: Vec<&Coefficients> = tail
         .iter()
         .filter(|(t, _)| *t >= t0 && *t <= t1)
         .map(|(_, c)| c)
         .collect();
     let n = window.len() as f64;
-    let (lo, hi) = window
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
-            (l.min(c.cl), h.max(c.cl))
-        });
-    if 0.5 * (hi - lo) < MIN_SHEDDING_AMPLITUDE {
-        return None;
-    }
     Some(Shedding {
         mean_cd: window.iter().map(|c| c.cd()).sum::<f64>() / n,
-        cl_amplitude: 0.5 * (hi - lo),
+        cl_amplitude,
         cl_rms: (window.iter().map(|c| c.cl * c.cl).sum::<f64>() / n).sqrt(),
         // St = f D / U with t in units of D / U.
         strouhal: periods as f64 / (t1 - t0),
         periods,
         window: (t0, t1),
+        period_amplitudes: (
+            amplitude_within(ups[0], ups[1]),
+            amplitude_within(ups[periods - 1], ups[periods]),
+        ),
     })
 }
 
@@ -1159,7 +1181,7 @@ fn shedding_report(
         let cells = match &s {
             Some(s) => {
                 parts.push(format!(
-                    "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4}, C_L +-{:.4} (rms {:.4}), St = {:.4}",
+                    "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4}, C_L +-{:.4} (rms {:.4}), St = {:.4}; C_L amplitude of the first and last period {:.4} and {:.4} ({})",
                     label(r.riemann),
                     s.periods,
                     s.window.0,
@@ -1167,7 +1189,14 @@ fn shedding_report(
                     s.mean_cd,
                     s.cl_amplitude,
                     s.cl_rms,
-                    s.strouhal
+                    s.strouhal,
+                    s.period_amplitudes.0,
+                    s.period_amplitudes.1,
+                    if s.saturated() {
+                        "saturated: within 5 %"
+                    } else {
+                        "not saturated: the statistics are of the growing transient"
+                    }
                 ));
                 vec![
                     Cell::Fixed(s.mean_cd, 4),
@@ -1321,5 +1350,43 @@ mod tests {
         assert_eq!(Record::decode(&data[..data.len() - 1]), None);
         assert_eq!(Record::decode(&[5.0, 1.0]), None);
         assert!(!Record::default().converged());
+    }
+
+    /// A lift signal `a(t) sin(2 pi St t)` sampled every 0.01 D/U to
+    /// t U/D = 100, with drag `1.35 + 0.02 cos(4 pi St t)`.
+    fn signal(strouhal: f64, amplitude: impl Fn(f64) -> f64) -> Vec<(f64, Coefficients)> {
+        (0..=10_000)
+            .map(|k| {
+                let t = 0.01 * k as f64;
+                let phase = 2.0 * PI * strouhal * t;
+                let c = Coefficients {
+                    cd_pressure: 1.0 + 0.02 * (2.0 * phase).cos(),
+                    cd_viscous: 0.35,
+                    cl: amplitude(t) * phase.sin(),
+                };
+                (t, c)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn shedding_statistics_of_a_saturated_lift_signal() {
+        let s = shedding(&signal(0.165, |_| 0.3)).unwrap();
+        assert!((s.strouhal / 0.165 - 1.0).abs() < 1e-3, "{s:?}");
+        assert!((s.cl_amplitude / 0.3 - 1.0).abs() < 1e-3, "{s:?}");
+        assert!((s.cl_rms / (0.3 / 2f64.sqrt()) - 1.0).abs() < 1e-2, "{s:?}");
+        assert!((s.mean_cd - 1.35).abs() < 1e-3, "{s:?}");
+        // Upward crossings in t U/D in [50, 100]: k / St for k = 9..=16.
+        assert_eq!(s.periods, 7, "{s:?}");
+        assert!(s.window.0 >= 50.0 && s.window.1 <= 100.0, "{s:?}");
+        assert!(s.saturated(), "{s:?}");
+    }
+
+    #[test]
+    fn a_growing_lift_signal_is_not_saturated_and_a_ripple_is_no_shedding() {
+        let s = shedding(&signal(0.14, |t| 0.01 * (0.03 * t).exp())).unwrap();
+        assert!(s.period_amplitudes.1 > 1.5 * s.period_amplitudes.0, "{s:?}");
+        assert!(!s.saturated(), "{s:?}");
+        assert!(shedding(&signal(0.14, |_| 0.005)).is_none());
     }
 }
