@@ -101,13 +101,9 @@ impl Plan {
             (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
             (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 100.0),
         };
-        // The faithful flux damps the wake to a steady one at 60 points
-        // around (Mach 0.3, t U/D = 60: final C_L below 1e-4), so the small
-        // and paper shedding runs skip it unless asked: the small case then
-        // fits its 5-minute bar, a paper run takes ~4 h instead of ~8 h.
         let riemann = match common::riemann_override(ctx) {
             Some(r) => vec![r],
-            None if ctx.size != Size::Quick && !case.steady() => {
+            None if low_mach_only(ctx.size, case.steady()) => {
                 vec![RiemannSolver::RusanovLowMach]
             }
             None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
@@ -154,6 +150,15 @@ impl Plan {
             1.0,
         )?)
     }
+}
+
+/// Whether a size runs the low-Mach flux alone by default. The faithful flux
+/// damps the wake to a steady one at 60 points around (Mach 0.3, t U/D = 60:
+/// final C_L below 1e-4), so the small and paper shedding runs skip it unless
+/// asked: the small case then fits its 5-minute bar, a paper run takes ~4 h
+/// instead of ~8 h.
+fn low_mach_only(size: Size, steady: bool) -> bool {
+    size != Size::Quick && !steady
 }
 
 /// Fluid-particle steps of `case` run as `plan`: particles times steps, for
@@ -731,7 +736,7 @@ impl Case for Cylinder {
             (Size::Paper, true) => (120, 0.1, "up to 60000 local steps"),
             (Size::Paper, false) => (120, 0.1, "t U/D = 100"),
         };
-        let fluxes = if size != Size::Quick && !self.steady() {
+        let fluxes = if low_mach_only(size, self.steady()) {
             "the low-Mach Rusanov flux only (the faithful one, `--set riemann=rusanov`, \
              damps the wake to a steady one at the small size)"
         } else {
