@@ -24,7 +24,7 @@ struct Cli {
     #[command(subcommand)]
     command: Command,
 
-    /// How much work each case does: quick for tests, small for routine runs, paper for the paper's resolutions. Paper first prints a rough time estimate per case: its small-size wall time measured on a 2-core machine, scaled by particles x steps and by the thread count.
+    /// How much work each case does: quick for tests, small for routine runs, paper for the paper's resolutions. Paper first prints a rough time estimate per case from its work (particles x steps) and a rate measured on a 2-core machine, scaled by the thread count.
     #[arg(long, global = true, value_enum, default_value_t = Size::Small)]
     size: Size,
 

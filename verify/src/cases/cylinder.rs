@@ -35,7 +35,15 @@ const RHO: f64 = 1.0;
 const SPEED: f64 = 1.0;
 const PRANDTL: f64 = 0.72;
 const SIGMA: f64 = 1.5;
-const CFL: f64 = 0.4;
+/// Courant number (section 2.4) of the local steps of the steady case.
+const STEADY_CFL: f64 = 0.4;
+/// Courant number of the shedding runs' global step **[choice; the paper
+/// gives none]**: the acoustic step at Mach 0.1 is ten times the convective
+/// one, so it sets the cost. At the paper cloud the impulsive start is stable
+/// at 0.4, 0.8 and 1.2 and C_D at t U/D = 1.5 agrees to 5 digits
+/// (1.51290, 1.51289, 1.51290); 0.8 leaves a margin below 1.2 and halves the
+/// paper run of 0.4.
+const UNSTEADY_CFL: f64 = 0.8;
 /// The convective time unit D / U.
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
 /// Fluid-particle steps per second with 2 threads, the unit of
@@ -88,6 +96,8 @@ struct Plan {
     area: AreaForm,
     face_gradient: FaceGradient,
     jump_damping: f64,
+    /// Courant number of the time step (section 2.4; local steps when steady).
+    cfl: f64,
     riemann: Vec<RiemannSolver>,
 }
 
@@ -123,6 +133,11 @@ impl Plan {
                 .and_then(FaceGradient::from_name)
                 .unwrap_or(FaceGradient::Corrected),
             jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            cfl: ctx.float("cfl").unwrap_or(if case.steady() {
+                STEADY_CFL
+            } else {
+                UNSTEADY_CFL
+            }),
             riemann,
         }
     }
@@ -130,7 +145,7 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={}",
+            "n_theta={} outer_radius={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={} cfl={}",
             self.n_theta,
             self.outer_radius,
             self.mach,
@@ -138,7 +153,8 @@ impl Plan {
             self.face_gradient.name(),
             self.jump_damping,
             self.steps,
-            self.t_end
+            self.t_end,
+            self.cfl
         )
     }
 
@@ -175,7 +191,7 @@ fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
         let dx = polar.build(SIGMA)?.spacing(0);
         let nu = SPEED * 2.0 * RADIUS / case.re;
         let diffusivity = nu * (gas.gamma / PRANDTL).max(1.0);
-        let acoustic = CFL * dx / (SPEED + SPEED / plan.mach);
+        let acoustic = plan.cfl * dx / (SPEED + SPEED / plan.mach);
         plan.t_end * UNIT / acoustic.min(VISCOUS_NUMBER * dx * dx / diffusivity)
     };
     Ok(plan.riemann.len() as f64 * polar.len() as f64 * steps)
@@ -414,19 +430,19 @@ impl Record {
     }
 }
 
-/// One local time step of a steady run of at most `steps` steps: records
-/// its residual and, at steps 1, 11, 21, ..., at the last step and once more
-/// on convergence, the coefficients. Breaks when the residual has fallen
-/// below [`STEADY_TOLERANCE`] of the first.
+/// One local time step of a steady run of at most `plan.steps` steps, at
+/// Courant number `plan.cfl`: records its residual and, at steps 1, 11, 21,
+/// ..., at the last step and once more on convergence, the coefficients.
+/// Breaks when the residual has fallen below [`STEADY_TOLERANCE`] of the first.
 fn steady_step(
     sim: &mut Simulation<2>,
     sampler: &WallSampler<2>,
-    steps: usize,
+    plan: &Plan,
     record: &mut Record,
 ) -> sphmls::Result<ControlFlow<()>> {
     let before: Vec<f64> = sim.fluid_states().iter().map(|u| u.rho).collect();
-    let dts = sim.stable_dts(CFL);
-    sim.step_local(CFL)?;
+    let dts = sim.stable_dts(plan.cfl);
+    sim.step_local(plan.cfl)?;
     let r = (sim
         .fluid_states()
         .iter()
@@ -440,7 +456,7 @@ fn steady_step(
     record.residual.push((step as f64, r));
     let converged = record.converged();
     let sample = || (step as f64, Coefficients::of(&sampler.sample(sim)));
-    if step % 10 == 1 || step == steps {
+    if step % 10 == 1 || step == plan.steps {
         record.history.push(sample());
     }
     if converged {
@@ -480,7 +496,7 @@ fn run_one(
     });
     let extra = || record.borrow().encode();
     let outcome = if !case.steady() {
-        driver.advance_observed(&mut sim, t_end, CFL, &extra, |s| {
+        driver.advance_observed(&mut sim, t_end, plan.cfl, &extra, |s| {
             let c = Coefficients::of(&sampler.sample(s));
             record.borrow_mut().history.push((s.time / UNIT, c));
         })?
@@ -489,7 +505,7 @@ fn run_one(
         Outcome::Reached
     } else {
         driver.advance_steps_with(&mut sim, plan.steps, &extra, |sim| {
-            steady_step(sim, &sampler, plan.steps, &mut record.borrow_mut())
+            steady_step(sim, &sampler, plan, &mut record.borrow_mut())
         })?
     };
     if let Outcome::BlewUp(e) = outcome {
@@ -806,6 +822,20 @@ impl Case for Cylinder {
                 unset: None,
             },
             common::riemann(),
+            ParamSpec {
+                name: "cfl",
+                help: "Courant number of the time step (section 2.4)",
+                kind: ParamKind::Float {
+                    default: if self.steady() {
+                        STEADY_CFL
+                    } else {
+                        UNSTEADY_CFL
+                    },
+                    min: 0.01,
+                    max: 2.0,
+                },
+                unset: None,
+            },
         ];
         if self.steady() {
             p.push(ParamSpec {
@@ -919,13 +949,14 @@ fn report(
             ),
             format!(
                 "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; quadratic MLS, \
-                 cubic spline, sigma = {SIGMA}, {} area, conservative reconstruction, SSP-RK3 at CFL {CFL} with the \
+                 cubic spline, sigma = {SIGMA}, {} area, conservative reconstruction, SSP-RK3 at CFL {} with the \
                  viscous limit.",
                 polar.n_theta,
                 polar.n_rings,
                 polar.len(),
                 polar.outer_radius(),
-                plan.area.name()
+                plan.area.name(),
+                plan.cfl
             ),
             if case.steady() {
                 format!(
