@@ -981,7 +981,13 @@ fn report(
              circle) hold the free stream (the paper: \"free-stream variables are fixed at the outer boundary\")."
                 .into(),
             "Cloud [choice]: the paper's 120 x 90 = 10800 particles with square cells, outer radius R e^(3 pi/2) = 55.7; \
-             the paper's Fig. 14 is not available to us."
+             the paper's Fig. 14 is not available to us and it gives no outer radius. The radius matters at the \
+             percent level: at Re = 40, 60 around, Mach 0.2, low-Mach flux, run to the steady state \
+             (`run cylinder-40 --set riemann=rusanov-low-mach --set steps=8000 --set outer_radius=R`, commit \
+             a464f5e), C_D is 1.5260 with the far field at 15 and 1.4901 at 55.7 (-2.4 %; pressure part 1.0292 \
+             and 1.0026, viscous 0.4969 and 0.4875), while 120 around at 55.7 and Mach 0.1 (the paper size) gives \
+             1.4990: the domain moves C_D more than the resolution does. A far field fixed at the free stream \
+             closer to the body raises the drag, so a paper cloud with a smaller outer radius would read higher."
                 .into(),
             "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles, p and \
              grad u from the MLS fit of the nearest fluid particle evaluated on the wall (sphmls::forces)."
