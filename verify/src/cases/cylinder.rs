@@ -41,8 +41,10 @@ const STEADY_CFL: f64 = 0.4;
 /// gives none]**: the acoustic step at Mach 0.1 is ten times the convective
 /// one, so it sets the cost. At the paper cloud the impulsive start is stable
 /// at 0.4, 0.8 and 1.2 and C_D at t U/D = 1.5 agrees to 5 digits
-/// (1.51290, 1.51289, 1.51290); 0.8 leaves a margin below 1.2 and halves the
-/// paper run of 0.4.
+/// (1.51290, 1.51289, 1.51290), and the small Re = 100 and 185 runs give the
+/// same St, mean C_D and C_L amplitude to four digits at 0.4 and 0.8 (final
+/// C_D 1.2053494 and 1.2053493 at Re = 100). 0.8 leaves a margin below 1.2
+/// and halves the paper run of 0.4.
 const UNSTEADY_CFL: f64 = 0.8;
 /// The convective time unit D / U.
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
@@ -171,8 +173,8 @@ impl Plan {
 /// Whether a size runs the low-Mach flux alone by default. The faithful flux
 /// damps the wake to a steady one at 60 points around (Mach 0.3, t U/D = 60:
 /// final C_L below 1e-4), so the small and paper shedding runs skip it unless
-/// asked: the small case then fits its 5-minute bar, a paper run takes ~4 h
-/// instead of ~8 h.
+/// asked: a paper run then takes ~2 h instead of ~4 h (at
+/// [`UNSTEADY_CFL`]).
 fn low_mach_only(size: Size, steady: bool) -> bool {
     size != Size::Quick && !steady
 }
