@@ -83,6 +83,15 @@ impl Cylinder {
     fn steady(&self) -> bool {
         self.re < 47.0
     }
+
+    /// The Courant number unless `--set cfl=`: local steps when steady.
+    fn default_cfl(&self) -> f64 {
+        if self.steady() {
+            STEADY_CFL
+        } else {
+            UNSTEADY_CFL
+        }
+    }
 }
 
 /// What a run does, from the size and the overrides.
@@ -135,11 +144,7 @@ impl Plan {
                 .and_then(FaceGradient::from_name)
                 .unwrap_or(FaceGradient::Corrected),
             jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
-            cfl: ctx.float("cfl").unwrap_or(if case.steady() {
-                STEADY_CFL
-            } else {
-                UNSTEADY_CFL
-            }),
+            cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
             riemann,
         }
     }
@@ -828,11 +833,7 @@ impl Case for Cylinder {
                 name: "cfl",
                 help: "Courant number of the time step (section 2.4)",
                 kind: ParamKind::Float {
-                    default: if self.steady() {
-                        STEADY_CFL
-                    } else {
-                        UNSTEADY_CFL
-                    },
+                    default: self.default_cfl(),
                     min: 0.01,
                     max: 2.0,
                 },
