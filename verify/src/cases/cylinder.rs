@@ -829,16 +829,7 @@ impl Case for Cylinder {
                 unset: None,
             },
             common::riemann(),
-            ParamSpec {
-                name: "cfl",
-                help: "Courant number of the time step (section 2.4)",
-                kind: ParamKind::Float {
-                    default: self.default_cfl(),
-                    min: 0.01,
-                    max: 2.0,
-                },
-                unset: None,
-            },
+            common::cfl(self.default_cfl()),
         ];
         if self.steady() {
             p.push(ParamSpec {
