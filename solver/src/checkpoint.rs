@@ -22,8 +22,10 @@ use thiserror::Error;
 
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"SPHMLSCK";
-/// Version of the layout this build writes and reads.
-pub const VERSION: u32 = 1;
+/// Version of the layout this build writes and reads. 2: the same layout, but
+/// the extra data that callers store changed meaning (the verify harness's
+/// begins with the run's wall time), so files of version 1 are refused.
+pub const VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Why a checkpoint could not be written, read or restored; each names the file.

@@ -149,6 +149,11 @@ pub struct Driver {
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     bar: Option<ProgressBar>,
     clock: Instant,
+    /// Wall seconds that earlier processes spent on this run, as recorded in
+    /// the checkpoint it resumed from (0 for a fresh run).
+    earlier_wall: f64,
+    /// The case's sum of `earlier_wall` over its runs ([`crate::harness::RunControl::resumed_wall`]).
+    resumed_wall: std::sync::Arc<std::sync::Mutex<f64>>,
     last_line: Instant,
     first_step: usize,
     particles: usize,
@@ -186,6 +191,8 @@ impl Driver {
             stop: ctx.control.stop.clone(),
             bar: None,
             clock: Instant::now(),
+            earlier_wall: 0.0,
+            resumed_wall: ctx.control.resumed_wall.clone(),
             last_line: Instant::now(),
             first_step: 0,
             particles: sim.n_fluid(),
@@ -220,10 +227,19 @@ impl Driver {
         Ok((driver, extra))
     }
 
-    /// The driver's part of a checkpoint's extra data: next output and
-    /// checkpoint times, then the output times; returns the case's part.
+    /// Wall seconds that processes before this one spent on the run (it
+    /// resumed from their checkpoint); 0 for a run that started afresh.
+    /// With the time since [`Driver::start`] it makes the whole run's time.
+    pub fn earlier_wall_seconds(&self) -> f64 {
+        self.earlier_wall
+    }
+
+    /// The driver's part of a checkpoint's extra data: the run's wall seconds
+    /// so far over every process, next output and checkpoint times, then the
+    /// output times.
     fn own_data(&self) -> Vec<f64> {
         let mut data = vec![
+            self.earlier_wall + self.clock.elapsed().as_secs_f64(),
             self.next_output,
             self.next_checkpoint,
             self.outputs.len() as f64,
@@ -232,6 +248,8 @@ impl Driver {
         data
     }
 
+    /// Loads the driver's part of a checkpoint's extra data (see
+    /// [`Driver::own_data`]); returns the case's part.
     fn take_own_data(&mut self, data: &[f64], path: &Path) -> Result<Vec<f64>> {
         let bad = || {
             anyhow::anyhow!(
@@ -239,11 +257,13 @@ impl Driver {
                 path.display()
             )
         };
-        let [next_output, next_checkpoint, count] = data.get(..3).ok_or_else(bad)? else {
+        let [wall, next_output, next_checkpoint, count] = data.get(..4).ok_or_else(bad)? else {
             return Err(bad());
         };
+        self.earlier_wall = *wall;
+        *self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner()) += *wall;
         let count = *count as usize;
-        let times = data.get(3..3 + count).ok_or_else(bad)?;
+        let times = data.get(4..4 + count).ok_or_else(bad)?;
         self.outputs = times
             .iter()
             .enumerate()
@@ -255,7 +275,7 @@ impl Driver {
         if self.checkpoint_every.is_some() {
             self.next_checkpoint = *next_checkpoint;
         }
-        Ok(data[3 + count..].to_vec())
+        Ok(data[4 + count..].to_vec())
     }
 
     fn vtu_name(&self, k: usize) -> String {

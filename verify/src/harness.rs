@@ -16,7 +16,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// How much work a case does: `quick` for tests and CI, `small` for `verify all`,
 /// `paper` for the paper's resolutions where this machine can hold them.
@@ -79,6 +79,18 @@ pub struct RunControl {
     /// Set by the Ctrl-C / SIGTERM handler; time loops check it between
     /// steps, write a checkpoint and stop.
     pub stop: Arc<AtomicBool>,
+    /// Wall seconds that earlier processes spent on the runs resumed from
+    /// checkpoints: each resumed run adds its own ([`crate::drive::Driver`]),
+    /// and the runner takes the sum after each case for its report.
+    pub resumed_wall: Arc<Mutex<f64>>,
+}
+
+impl RunControl {
+    /// The wall seconds resumed runs added since the last call; resets them.
+    pub fn take_resumed_wall(&self) -> f64 {
+        let mut total = self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner());
+        std::mem::take(&mut *total)
+    }
 }
 
 impl Context {

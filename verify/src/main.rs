@@ -247,6 +247,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             verbosity,
             resume_from: cli.resume,
             stop: Arc::new(AtomicBool::new(false)),
+            resumed_wall: Default::default(),
         },
     };
     for case in &refs {

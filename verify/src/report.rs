@@ -16,8 +16,12 @@ pub struct RunMeta {
     pub commit: String,
     /// UTC date and time of the run, `YYYY-MM-DD HH:MM UTC`.
     pub date: String,
-    /// Wall-clock time of the case, in seconds.
+    /// Wall-clock time of the case, in seconds, over every process that ran
+    /// it (a case resumed from checkpoints counts the earlier ones too).
     pub wall_seconds: f64,
+    /// The part of `wall_seconds` that earlier processes ran, from the
+    /// checkpoints this one resumed (0 for a case run in one go).
+    pub earlier_wall_seconds: f64,
     /// Worker threads of the pool the case ran in.
     pub threads: usize,
 }
@@ -42,13 +46,21 @@ fn write_markdown(
     writeln!(
         md,
         "**Paper:** {} · **size:** {} ({}) · **commit:** `{}` · **date:** {} · \
-         **wall time:** {} · **threads:** {}\n",
+         **wall time:** {}{} · **threads:** {}\n",
         case.paper_section(),
         meta.size.as_str(),
         case.describe_size(meta.size),
         meta.commit,
         meta.date,
         fmt_duration(meta.wall_seconds),
+        if meta.earlier_wall_seconds > 0.0 {
+            format!(
+                " ({} of it in earlier processes, resumed from their checkpoints)",
+                fmt_duration(meta.earlier_wall_seconds)
+            )
+        } else {
+            String::new()
+        },
         meta.threads
     )?;
 

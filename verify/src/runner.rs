@@ -167,13 +167,16 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
     let name = case.name();
     let dir = ctx.case_dir(name);
     let start = Instant::now();
+    ctx.control.take_resumed_wall();
     let result = fresh_dir(&dir, resumes_in_place(ctx)).and_then(|()| run_guarded(case, ctx));
     let wall = start.elapsed().as_secs_f64();
+    let earlier = ctx.control.take_resumed_wall();
     let meta = RunMeta {
         size: ctx.size,
         commit: commit.to_string(),
         date: date.to_string(),
-        wall_seconds: wall,
+        wall_seconds: wall + earlier,
+        earlier_wall_seconds: earlier,
         threads: ctx.threads,
     };
 

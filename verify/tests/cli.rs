@@ -489,6 +489,20 @@ fn output_every_writes_vtu_files_and_a_pvd_index() {
 }
 
 /// The final checkpoint of every run under `out`, by file name.
+/// A checkpoint's bytes with the run's wall time so far (the first value of
+/// its extra data, which the harness's driver records) set to zero: all that
+/// a straight and a resumed run must share bit for bit.
+fn without_wall_time(bytes: &[u8]) -> Vec<u8> {
+    fn zeroed<const D: usize>(bytes: &[u8]) -> Option<Vec<u8>> {
+        let mut c = sphmls::checkpoint::Checkpoint::<D>::from_bytes(bytes).ok()?;
+        *c.extra.first_mut()? = 0.0;
+        Some(c.to_bytes())
+    }
+    zeroed::<2>(bytes)
+        .or_else(|| zeroed::<3>(bytes))
+        .expect("a readable checkpoint with the driver's data")
+}
+
 fn final_states(out: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     let dir = out.join("vortex/checkpoints");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
@@ -501,7 +515,7 @@ fn final_states(out: &std::path::Path) -> Vec<(String, Vec<u8>)> {
         .iter()
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().to_string();
-            (name, std::fs::read(p).unwrap())
+            (name, without_wall_time(&std::fs::read(p).unwrap()))
         })
         .collect()
 }
@@ -780,7 +794,7 @@ fn case_checkpoints(out: &std::path::Path, case: &str) -> Vec<(String, Vec<u8>)>
         .iter()
         .map(|p| {
             let name = p.file_name().unwrap().to_string_lossy().to_string();
-            (name, std::fs::read(p).unwrap())
+            (name, without_wall_time(&std::fs::read(p).unwrap()))
         })
         .collect()
 }
@@ -859,6 +873,21 @@ fn interrupt_and_resume(
             "{tag} {name}: the resumed run ends in another state"
         );
     }
+    let header = |out: &std::path::Path| {
+        let path = out.join(case).join("report.md");
+        let md =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        md.lines()
+            .find(|l| l.contains("**wall time:**"))
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert!(
+        header(&stopped).contains("of it in earlier processes, resumed from their checkpoints"),
+        "{tag}: the resumed report does not count the interrupted process: {}",
+        header(&stopped)
+    );
+    assert!(!header(&straight).contains("earlier processes"), "{tag}");
     for csv in csvs {
         let read = |out: &std::path::Path| {
             let path = out.join(case).join(csv);

@@ -128,6 +128,7 @@ fn markdown_layout() {
         commit: "abc1234".to_string(),
         date: "2025-01-02 03:04 UTC".to_string(),
         wall_seconds: 83.4,
+        earlier_wall_seconds: 0.0,
         threads: 2,
     };
     let md = render_markdown(&Synthetic, &report(), &meta);

@@ -58,11 +58,18 @@ const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 7.2e4;
 /// Local steps a steady paper-size run takes to the residual
 /// [`STEADY_TOLERANCE`]: the mean of that run's two fluxes.
 const STEADY_STEPS_PAPER: f64 = 17591.0;
-/// Outer radius of the cloud **[choice]**: the paper gives 120 points around
-/// and 10800 in all, i.e. 90 rings; square cells (aspect 1) then reach
-/// `R exp(90 * 2 pi / 120) = R e^(3 pi / 2)`, about 111 R.
-fn paper_outer_radius() -> f64 {
-    RADIUS * (1.5 * PI).exp()
+/// Outer radius of the small and paper clouds **[choice]**: 20 D. The paper
+/// gives 120 points around and 10800 in all, i.e. 90 rings, and no outer
+/// radius; with the count fixed, the radius sets the radial spacing. Square
+/// cells would reach `R e^(3 pi / 2)` = 55.7 D; at 20 D the cells near the
+/// wall are 0.78 times as deep as wide, which resolves the boundary layer
+/// better, and the far field is still far (see the report's choices).
+const PAPER_OUTER_RADIUS: f64 = 20.0;
+
+/// Rings of the small and paper clouds for `n_theta` points around: the
+/// paper's ratio, 90 rings for 120 around.
+fn paper_rings(n_theta: usize) -> usize {
+    3 * n_theta / 4
 }
 
 /// One of the three cylinder cases.
@@ -99,6 +106,8 @@ impl Cylinder {
 struct Plan {
     n_theta: usize,
     outer_radius: f64,
+    /// Rings between the body and `outer_radius`; `None`: square cells.
+    n_rings: Option<usize>,
     mach: f64,
     /// Steady: the most local time steps; unsteady: unused.
     steps: usize,
@@ -117,10 +126,17 @@ impl Plan {
         let (n_theta, outer_radius, mach, steps, t_end) = match (ctx.size, case.steady()) {
             (Size::Quick, true) => (40, 8.0, 0.2, 300, 0.0),
             (Size::Quick, false) => (40, 8.0, 0.3, 0, 2.0),
-            (Size::Small, true) => (60, paper_outer_radius(), 0.2, 1500, 0.0),
-            (Size::Small, false) => (60, paper_outer_radius(), 0.3, 0, 60.0),
-            (Size::Paper, true) => (120, paper_outer_radius(), 0.1, 60000, 0.0),
-            (Size::Paper, false) => (120, paper_outer_radius(), 0.1, 0, 100.0),
+            (Size::Small, true) => (60, PAPER_OUTER_RADIUS, 0.2, 1500, 0.0),
+            (Size::Small, false) => (60, PAPER_OUTER_RADIUS, 0.3, 0, 60.0),
+            (Size::Paper, true) => (120, PAPER_OUTER_RADIUS, 0.1, 60000, 0.0),
+            (Size::Paper, false) => (120, PAPER_OUTER_RADIUS, 0.1, 0, 100.0),
+        };
+        let n_theta = ctx.int("n_theta").map_or(n_theta, |n| n as usize);
+        // The quick cloud keeps square cells (its few rings reach 8 R).
+        let n_rings = match ctx.int("n_rings") {
+            Some(n) => Some(n as usize),
+            None if ctx.size == Size::Quick => None,
+            None => Some(paper_rings(n_theta)),
         };
         let riemann = match common::riemann_override(ctx) {
             Some(r) => vec![r],
@@ -130,8 +146,9 @@ impl Plan {
             None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
         };
         Plan {
-            n_theta: ctx.int("n_theta").map_or(n_theta, |n| n as usize),
+            n_theta,
             outer_radius: ctx.float("outer_radius").unwrap_or(outer_radius),
+            n_rings,
             mach: ctx.float("mach").unwrap_or(mach),
             steps: ctx.int("steps").map_or(steps, |n| n as usize),
             t_end: ctx.float("t_end").unwrap_or(t_end),
@@ -152,9 +169,10 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={} cfl={}",
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={} cfl={}",
             self.n_theta,
             self.outer_radius,
+            self.n_rings.map_or("square".to_string(), |n| n.to_string()),
             self.mach,
             self.area.name(),
             self.face_gradient.name(),
@@ -165,12 +183,17 @@ impl Plan {
         )
     }
 
+    /// The cloud: square cells (aspect 1), or `n_rings` rings with the aspect
+    /// `ln(outer_radius / R) / (n_rings dtheta)` that they give.
     fn polar(&self) -> anyhow::Result<PolarCloud> {
+        let aspect = self.n_rings.map_or(1.0, |n| {
+            (self.outer_radius / RADIUS).ln() * self.n_theta as f64 / (2.0 * PI * n as f64)
+        });
         Ok(PolarCloud::new(
             self.n_theta,
             RADIUS,
             self.outer_radius,
-            1.0,
+            aspect,
         )?)
     }
 }
@@ -346,6 +369,18 @@ struct Run {
     ghosts: usize,
 }
 
+impl Run {
+    /// The wall pressure coefficient at the sample nearest to `theta`
+    /// (radians from the rear stagnation point): C_p(0) at the base, C_p(pi)
+    /// at the front of Table 1.
+    fn cp_at(&self, theta: f64) -> f64 {
+        self.cp
+            .iter()
+            .min_by(|a, b| (a.0 - theta).abs().total_cmp(&(b.0 - theta).abs()))
+            .map_or(f64::NAN, |p| p.1)
+    }
+}
+
 /// The vorticity `dv/dx - du/dy` of every fluid particle from its MLS fit.
 fn vorticity(sim: &Simulation<2>) -> Vec<f64> {
     let gas = sim.options.gas;
@@ -518,9 +553,10 @@ fn run_one(
     if let Outcome::BlewUp(e) = outcome {
         bail!("{name} {stem}: step {}: {e}", sim.steps);
     }
+    let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &extra())?;
     let record = record.into_inner();
-    let wall = clock.elapsed().as_secs_f64();
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
     let f = sampler.sample(&sim);
     let omega = vorticity(&sim);
     let speed = sim
@@ -660,6 +696,35 @@ fn reference_rows(file: &str) -> anyhow::Result<Vec<Vec<String>>> {
         .collect())
 }
 
+/// The paper's own row of Table 1 (Re = 40).
+struct PaperRow {
+    cd: f64,
+    cp_base: f64,
+    cp_front: f64,
+}
+
+/// The "Present Method" row of Table 1 as read by [`reference_rows`].
+fn paper_row(table1: &[Vec<String>]) -> anyhow::Result<PaperRow> {
+    let row = table1
+        .iter()
+        .find(|r| r.first().is_some_and(|m| m.starts_with("Present Method")))
+        .ok_or_else(|| {
+            anyhow!("reference table of Re = 40 lacks the paper's \"Present Method\" row")
+        })?;
+    let value = |k: usize, name: &str| {
+        row.get(k)
+            .and_then(|v| v.parse::<f64>().ok())
+            .ok_or_else(|| {
+                anyhow!("reference table of Re = 40: the paper's {name} is not a number")
+            })
+    };
+    Ok(PaperRow {
+        cd: value(1, "C_D")?,
+        cp_base: value(2, "C_p(0)")?,
+        cp_front: value(3, "C_p(pi)")?,
+    })
+}
+
 fn cell(v: &str) -> Cell {
     match v.parse::<f64>() {
         Ok(x) => Cell::Fixed(x, 4),
@@ -784,11 +849,21 @@ impl Case for Cylinder {
                 name: "outer_radius",
                 help: "radius of the far-field circle",
                 kind: ParamKind::Float {
-                    default: paper_outer_radius(),
+                    default: PAPER_OUTER_RADIUS,
                     min: 2.0,
                     max: 1000.0,
                 },
-                unset: Some("8 at quick, R e^(3 pi/2) = 55.7 otherwise"),
+                unset: Some("8 at quick, 20 otherwise"),
+            },
+            ParamSpec {
+                name: "n_rings",
+                help: "rings of particles out to outer_radius (the paper's 10800 = 120 x 90)",
+                kind: ParamKind::Int {
+                    default: 90,
+                    min: 2,
+                    max: 10_000,
+                },
+                unset: Some("3/4 of n_theta (square cells at quick)"),
             },
             ParamSpec {
                 name: "mach",
@@ -891,12 +966,14 @@ fn report(
         heading: "The cloud (Fig. 14)".into(),
         paragraphs: vec![format!(
             "{} fluid particles: {} around, {} rings from R = {RADIUS} to {:.2} growing by q = {:.4} \
-             (square cells); {} ghosts (body and far field).",
+             (cell aspect, radial over circumferential spacing, ln q / dtheta = {:.3}); {} ghosts (body and \
+             far field).",
             first.particles,
             polar.n_theta,
             polar.n_rings,
             polar.outer_radius(),
             polar.growth,
+            polar.growth.ln() * polar.n_theta as f64 / (2.0 * PI),
             first.ghosts
         )],
         tables: Vec::new(),
@@ -974,14 +1051,18 @@ fn report(
              (R - d)/(R + d), state u_g = -u_m with rho, p, T even; far-field ghosts (reflections through the outer \
              circle) hold the free stream (the paper: \"free-stream variables are fixed at the outer boundary\")."
                 .into(),
-            "Cloud [choice]: the paper's 120 x 90 = 10800 particles with square cells, outer radius R e^(3 pi/2) = 55.7; \
-             the paper's Fig. 14 is not available to us and it gives no outer radius. The radius matters at the \
-             percent level: at Re = 40, 60 around, Mach 0.2, low-Mach flux, run to the steady state \
-             (`run cylinder-40 --set riemann=rusanov-low-mach --set steps=8000 --set outer_radius=R`, commit \
-             a464f5e), C_D is 1.5260 with the far field at 15 and 1.4901 at 55.7 (-2.4 %; pressure part 1.0292 \
-             and 1.0026, viscous 0.4969 and 0.4875), while 120 around at 55.7 and Mach 0.1 (the paper size) gives \
-             1.4990: the domain moves C_D more than the resolution does. A far field fixed at the free stream \
-             closer to the body raises the drag, so a paper cloud with a smaller outer radius would read higher."
+            "Cloud [choice]: the paper's 120 x 90 = 10800 particles (small: 60 x 45), outer radius 20 D; the \
+             paper's Fig. 14 is not available to us and it gives no outer radius. With the count fixed, the radius \
+             sets the radial spacing: square cells would reach R e^(3 pi/2) = 55.7 D, and 20 D makes the cells 0.78 \
+             times as deep as wide. What moves the shedding is the radial spacing, not the far field: Re = 100, \
+             small size (60 around, Mach 0.3, low-Mach flux, t U/D = 60, commit 587b5af plus the n_rings setting), \
+             mean C_D / St over the last periods: 55.7 D with 45 rings (square) 1.1791 / 0.1358; 20 D with 35 rings \
+             (square) 1.1850 / 0.1363; 55.7 D with 60 rings (aspect 0.75) 1.2342 / 0.1444; 20 D with 45 rings \
+             (aspect 0.78) 1.2355 / 0.1442; 15 D with 45 rings (aspect 0.72) 1.2546 / 0.1467. At Re = 40 (60 \
+             around, Mach 0.2, square cells, steady) the far field at 15 D gave C_D 1.5260 against 1.4901 at 55.7 D. \
+             The paper-size runs at 55.7 D with square cells (the earlier default; reports of commits 830bdbe, \
+             cb0ca74 and a464f5e) read low: low-Mach C_D 1.4990 at Re = 40, mean C_D 1.2908 and St 0.1603 at \
+             Re = 100, 1.2545 and 0.1871 at Re = 185."
                 .into(),
             "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles, p and \
              grad u from the MLS fit of the nearest fluid particle evaluated on the wall (sphmls::forces)."
@@ -1028,14 +1109,10 @@ fn steady_report(
     gates: &mut Vec<Gate>,
 ) -> anyhow::Result<()> {
     let table1 = reference_rows("ramirez2022-cylinder-re40.csv")?;
+    let paper = paper_row(&table1)?;
     let mut rows: Vec<Vec<Cell>> = runs
         .iter()
         .map(|r| {
-            let cp = |theta: f64| {
-                r.cp.iter()
-                    .min_by(|a, b| (a.0 - theta).abs().total_cmp(&(b.0 - theta).abs()))
-                    .map_or(f64::NAN, |p| p.1)
-            };
             vec![
                 Cell::Text(format!(
                     "this run, {} around, Mach {}, {}",
@@ -1044,8 +1121,8 @@ fn steady_report(
                     label(r.riemann)
                 )),
                 Cell::Fixed(r.final_coefficients.cd(), 4),
-                Cell::Fixed(cp(0.0), 4),
-                Cell::Fixed(cp(PI), 4),
+                Cell::Fixed(r.cp_at(0.0), 4),
+                Cell::Fixed(r.cp_at(PI), 4),
             ]
         })
         .collect();
@@ -1077,7 +1154,7 @@ fn steady_report(
         .collect();
     cp_series.push(Series {
         label: "paper, Table 1".into(),
-        points: vec![(0.0, -0.505), (PI, 1.195)],
+        points: vec![(0.0, paper.cp_base), (PI, paper.cp_front)],
         style: Style::Markers,
     });
     let digitised = digitised_cp(ctx, 40.0);
@@ -1171,11 +1248,27 @@ fn steady_report(
         ));
         if plan.n_theta >= 120 && plan.mach <= 0.1 {
             gates.push(Gate::new(
-                format!("{}: C_D against the paper's 1.570", label(r.riemann)),
+                format!(
+                    "{}: C_D against the paper's {:.3}",
+                    label(r.riemann),
+                    paper.cd
+                ),
                 r.final_coefficients.cd(),
                 Criterion::WithinRelative {
-                    expected: 1.570,
+                    expected: paper.cd,
                     relative: 0.03,
+                },
+            ));
+            gates.push(Gate::new(
+                format!(
+                    "{}: C_p(pi) against the paper's {:.3}",
+                    label(r.riemann),
+                    paper.cp_front
+                ),
+                r.cp_at(PI),
+                Criterion::WithinRelative {
+                    expected: paper.cp_front,
+                    relative: 0.05,
                 },
             ));
         }

@@ -346,8 +346,9 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
         }
         run.done = step;
     }
+    let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &run.encode())?;
-    let wall = clock.elapsed().as_secs_f64();
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
     history::write_csv(
         &ctx.case_dir("hit")
             .join(format!("timeseries-{}.csv", variant.stem())),

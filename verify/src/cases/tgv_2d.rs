@@ -355,13 +355,14 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         }
         k += 1;
     }
+    let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &encode(k, &samples, &maps))?;
     Ok(Run {
         n,
         re: plan.re,
         samples,
         maps,
-        wall: clock.elapsed().as_secs_f64(),
+        wall: earlier_wall + clock.elapsed().as_secs_f64(),
         steps: sim.steps,
     })
 }

@@ -276,8 +276,9 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         });
         k += 1;
     }
+    let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &encode(k, &samples))?;
-    let wall = clock.elapsed().as_secs_f64();
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
     let grads = velocity_gradients(&sim);
     let dx = 2.0 * PI / n as f64;
     let q_slice = sim

@@ -198,9 +198,10 @@ fn run_one(cfg: Config, n: usize, set: Settings, ctx: &Context) -> anyhow::Resul
             final_density: Vec::new(),
         });
     }
+    let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &[])?;
     debug_assert_eq!(n_particles, n * n);
-    let wall = clock.elapsed().as_secs_f64();
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
     let end = totals(&sim.cloud, &sim.states);
     let error = l2_norm(
         sim.cloud
