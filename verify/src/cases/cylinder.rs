@@ -132,7 +132,7 @@ impl Plan {
             (Size::Paper, false) => (120, PAPER_OUTER_RADIUS, 0.1, 0, 100.0),
         };
         let n_theta = ctx.int("n_theta").map_or(n_theta, |n| n as usize);
-        // The quick cloud keeps square cells (its few rings reach 8 R).
+        // The quick cloud keeps square cells (its few rings reach 8 D).
         let n_rings = match ctx.int("n_rings") {
             Some(n) => Some(n as usize),
             None if ctx.size == Size::Quick => None,
