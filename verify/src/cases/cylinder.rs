@@ -198,13 +198,14 @@ impl Plan {
     }
 }
 
-/// Whether a size runs the low-Mach flux alone by default. The faithful flux
-/// damps the wake to a steady one at 60 points around (Mach 0.3, t U/D = 60:
-/// final C_L below 1e-4), so the small and paper shedding runs skip it unless
-/// asked: a paper run then takes ~2 h instead of ~4 h (at
-/// [`UNSTEADY_CFL`]).
+/// Whether a size runs the low-Mach flux alone by default: the small
+/// shedding runs. There the faithful flux damps the wake to a steady one (60
+/// points around, Mach 0.3, t U/D = 60: final C_L below 1e-4), and both
+/// fluxes would not fit the small size's 5 minutes. The paper size runs both
+/// (DESIGN.md 2.2a: the faithful number is the paper's scheme), ~2 h each at
+/// [`UNSTEADY_CFL`] on 2 threads.
 fn low_mach_only(size: Size, steady: bool) -> bool {
-    size != Size::Quick && !steady
+    size == Size::Small && !steady
 }
 
 /// Fluid-particle steps of `case` run as `plan`: particles times steps, for
@@ -826,7 +827,7 @@ impl Case for Cylinder {
         };
         let fluxes = if low_mach_only(size, self.steady()) {
             "the low-Mach Rusanov flux only (the faithful one, `--set riemann=rusanov`, \
-             damps the wake to a steady one at the small size)"
+             damps the wake to a steady one at this size)"
         } else {
             "both Riemann solvers"
         };
