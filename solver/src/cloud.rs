@@ -219,6 +219,23 @@ impl PolarCloud {
     /// `radius` and `outer_radius` allows (q is then set so the last ring
     /// ends exactly at `outer_radius`).
     pub fn new(n_theta: usize, radius: f64, outer_radius: f64, aspect: f64) -> Result<Self> {
+        if !(aspect > 0.0 && aspect.is_finite()) {
+            return Err(SolverError::invalid("aspect", aspect, "must be positive"));
+        }
+        let dtheta = 2.0 * std::f64::consts::PI / n_theta as f64;
+        let span = (outer_radius / radius).ln();
+        let n_rings = ((span / (aspect * dtheta)).round() as usize).max(1);
+        Self::with_rings(n_theta, radius, outer_radius, n_rings)
+    }
+
+    /// The cloud with `n_theta` particles around and `n_rings` rings between
+    /// `radius` and `outer_radius` (the growth q follows; so does the aspect).
+    pub fn with_rings(
+        n_theta: usize,
+        radius: f64,
+        outer_radius: f64,
+        n_rings: usize,
+    ) -> Result<Self> {
         if n_theta < 8 {
             return Err(SolverError::invalid(
                 "n_theta",
@@ -236,18 +253,25 @@ impl PolarCloud {
                 format!("must be finite and exceed the body radius {radius}"),
             ));
         }
-        if !(aspect > 0.0 && aspect.is_finite()) {
-            return Err(SolverError::invalid("aspect", aspect, "must be positive"));
+        if n_rings == 0 {
+            return Err(SolverError::invalid(
+                "n_rings",
+                n_rings,
+                "must be at least 1",
+            ));
         }
-        let dtheta = 2.0 * std::f64::consts::PI / n_theta as f64;
         let span = (outer_radius / radius).ln();
-        let n_rings = ((span / (aspect * dtheta)).round() as usize).max(1);
         Ok(Self {
             n_theta,
             n_rings,
             radius,
             growth: (span / n_rings as f64).exp(),
         })
+    }
+
+    /// Ratio of the radial to the circumferential spacing, `ln q / dtheta`.
+    pub fn aspect(&self) -> f64 {
+        self.growth.ln() * self.n_theta as f64 / (2.0 * std::f64::consts::PI)
     }
 
     /// Radius of the outermost ring face.
@@ -318,6 +342,23 @@ mod tests {
         );
         assert!(PolarCloud::new(120, 0.5, 0.4, 1.0).is_err());
         assert!(PolarCloud::new(4, 0.5, 5.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn polar_cloud_with_given_rings_ends_at_the_outer_radius() {
+        let polar = PolarCloud::with_rings(120, 0.5, 20.0, 90).unwrap();
+        assert_eq!(polar.len(), 10800);
+        assert!((polar.outer_radius() / 20.0 - 1.0).abs() < 1e-13);
+        // Aspect ln(40) / (90 * 2 pi / 120) = 0.783; `new` at that aspect gives the same cloud.
+        assert!(
+            (polar.aspect() - 40f64.ln() * 120.0 / (180.0 * std::f64::consts::PI)).abs() < 1e-12
+        );
+        assert_eq!(
+            PolarCloud::new(120, 0.5, 20.0, polar.aspect()).unwrap(),
+            polar
+        );
+        assert!(PolarCloud::with_rings(120, 0.5, 20.0, 0).is_err());
+        assert!(PolarCloud::with_rings(120, 0.5, 0.4, 90).is_err());
     }
 
     #[test]

@@ -183,18 +183,12 @@ impl Plan {
         )
     }
 
-    /// The cloud: square cells (aspect 1), or `n_rings` rings with the aspect
-    /// `ln(outer_radius / R) / (n_rings dtheta)` that they give.
+    /// The cloud: `n_rings` rings, or square cells (aspect 1).
     fn polar(&self) -> anyhow::Result<PolarCloud> {
-        let aspect = self.n_rings.map_or(1.0, |n| {
-            (self.outer_radius / RADIUS).ln() * self.n_theta as f64 / (2.0 * PI * n as f64)
-        });
-        Ok(PolarCloud::new(
-            self.n_theta,
-            RADIUS,
-            self.outer_radius,
-            aspect,
-        )?)
+        Ok(match self.n_rings {
+            Some(n) => PolarCloud::with_rings(self.n_theta, RADIUS, self.outer_radius, n)?,
+            None => PolarCloud::new(self.n_theta, RADIUS, self.outer_radius, 1.0)?,
+        })
     }
 }
 
@@ -974,7 +968,7 @@ fn report(
             polar.n_rings,
             polar.outer_radius(),
             polar.growth,
-            polar.growth.ln() * polar.n_theta as f64 / (2.0 * PI),
+            polar.aspect(),
             first.ghosts
         )],
         tables: Vec::new(),
