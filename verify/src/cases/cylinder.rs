@@ -50,14 +50,14 @@ const UNSTEADY_CFL: f64 = 0.8;
 const UNIT: f64 = 2.0 * RADIUS / SPEED;
 /// Fluid-particle steps per second with 2 threads, the unit of
 /// [`Cylinder::estimated_seconds`] of all three cases (their global and local
-/// steps cost about the same): cylinder-40 at the paper size (commit
-/// 830bdbe, reports/paper/cylinder-40: 10800 fluid particles, 14647 + 20535
-/// local steps in 88 min 22 s on the shared 2-core host). The shedding runs
-/// at the paper size went at the same rate (7.3e4 at commit cb0ca74).
-const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 7.2e4;
+/// steps cost about the same): cylinder-40 at the paper size on the 20 D
+/// cloud (commit dc9f683, reports/paper/cylinder-40: 10800 fluid particles,
+/// 10948 + 17075 local steps in 20 min 13 s, alone on a 2-core host; the
+/// faithful flux ran at 2.8e5, the low-Mach one at 2.3e5).
+const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 2.5e5;
 /// Local steps a steady paper-size run takes to the residual
 /// [`STEADY_TOLERANCE`]: the mean of that run's two fluxes.
-const STEADY_STEPS_PAPER: f64 = 17591.0;
+const STEADY_STEPS_PAPER: f64 = 14012.0;
 /// Outer radius of the small and paper clouds **[choice]**: 20 D. The paper
 /// gives 120 points around and 10800 in all, i.e. 90 rings, and no outer
 /// radius; with the count fixed, the radius sets the radial spacing. Square
@@ -762,6 +762,35 @@ fn digitised_cp(ctx: &Context, re: f64) -> Vec<(String, Vec<(f64, f64)>)> {
     out
 }
 
+/// A curve's value at `x` by linear interpolation between its points (sorted
+/// by x); `None` outside them.
+fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
+    let k = points.partition_point(|p| p.0 < x);
+    if k == 0 {
+        return (points.first()?.0 == x).then(|| points[0].1);
+    }
+    let (a, b) = (points[k - 1], *points.get(k)?);
+    Some(a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0))
+}
+
+/// How far a run's C_p(theta) lies from a digitised reference curve: the RMS
+/// and the largest |difference| at the reference's points inside the run's
+/// angles, and how many points that is; `None` when no point is inside.
+fn curve_difference(run: &[(f64, f64)], reference: &[(f64, f64)]) -> Option<(f64, f64, usize)> {
+    let mut sorted = run.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let diffs: Vec<f64> = reference
+        .iter()
+        .filter_map(|&(theta, cp)| Some((interpolate(&sorted, theta)? - cp).abs()))
+        .collect();
+    if diffs.is_empty() {
+        return None;
+    }
+    let rms = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+    let max = diffs.iter().copied().fold(0.0, f64::max);
+    Some((rms, max, diffs.len()))
+}
+
 fn parse_pairs(text: &str) -> Vec<(f64, f64)> {
     text.lines()
         .filter(|l| !l.trim_start().starts_with('#'))
@@ -1158,6 +1187,20 @@ fn steady_report(
     } else {
         "Digitised curves from the reference directory, read at run time."
     };
+    let mut difference_rows = Vec::new();
+    for (l, pts) in &digitised {
+        for r in runs {
+            if let Some((rms, max, n)) = curve_difference(&r.cp, pts) {
+                difference_rows.push(vec![
+                    Cell::Text(label(r.riemann).into()),
+                    Cell::Text(l.clone()),
+                    Cell::Int(n as i64),
+                    Cell::Fixed(rms, 4),
+                    Cell::Fixed(max, 4),
+                ]);
+            }
+        }
+    }
     for (l, pts) in digitised {
         cp_series.push(Series {
             label: l,
@@ -1175,7 +1218,19 @@ fn steady_report(
                 .map(String::from)
                 .to_vec(),
             rows,
-        }],
+        }]
+        .into_iter()
+        .chain((!difference_rows.is_empty()).then(|| Table {
+            name: "cp-difference".into(),
+            caption: "C_p(theta) of each run against the digitised curves, at the curves' points \
+                      (the run's wall values interpolated linearly in theta)."
+                .into(),
+            columns: ["run", "reference", "points", "RMS |dC_p|", "max |dC_p|"]
+                .map(String::from)
+                .to_vec(),
+            rows: difference_rows,
+        }))
+        .collect(),
         figures: vec![
             Figure {
                 name: "fig16-cp".into(),
@@ -1474,6 +1529,23 @@ mod tests {
         assert_eq!(Record::decode(&data[..data.len() - 1]), None);
         assert_eq!(Record::decode(&[5.0, 1.0]), None);
         assert!(!Record::default().converged());
+    }
+
+    #[test]
+    fn curve_difference_interpolates_the_run_at_the_reference_points() {
+        // The run holds C_p = theta at 0, 1, 2 (unsorted); the reference
+        // lies 0.1 above at 0.5 and 0.3 below at 1.5; its point at 3 is
+        // outside the run's angles and is left out.
+        let run = [(2.0, 2.0), (0.0, 0.0), (1.0, 1.0)];
+        let reference = [(0.5, 0.6), (1.5, 1.2), (3.0, 0.0)];
+        let (rms, max, n) = curve_difference(&run, &reference).unwrap();
+        assert_eq!(n, 2);
+        assert!((rms - (0.05f64).sqrt()).abs() < 1e-12, "rms {rms}");
+        assert!((max - 0.3).abs() < 1e-12, "max {max}");
+        assert_eq!(interpolate(&[(0.0, 1.0), (1.0, 3.0)], 0.0), Some(1.0));
+        assert_eq!(interpolate(&[(0.0, 1.0), (1.0, 3.0)], 1.0), Some(3.0));
+        assert_eq!(interpolate(&[(0.0, 1.0), (1.0, 3.0)], -0.1), None);
+        assert_eq!(curve_difference(&run, &[(5.0, 1.0)]), None);
     }
 
     /// A lift signal `a(t) sin(2 pi St t)` sampled every 0.01 D/U to
