@@ -1208,19 +1208,16 @@ fn steady_report(
             style: Style::DashedLine,
         });
     }
-    sections.push(Section {
-        heading: "Table 1 and C_p (Fig. 16)".into(),
-        paragraphs: vec![parts.join(". ") + ".", note.into()],
-        tables: vec![Table {
-            name: "table1".into(),
-            caption: "C_D, C_p(0) (base) and C_p(pi) (front) beside the paper's Table 1.".into(),
-            columns: ["method", "C_D", "C_p(0)", "C_p(pi)"]
-                .map(String::from)
-                .to_vec(),
-            rows,
-        }]
-        .into_iter()
-        .chain((!difference_rows.is_empty()).then(|| Table {
+    let mut tables = vec![Table {
+        name: "table1".into(),
+        caption: "C_D, C_p(0) (base) and C_p(pi) (front) beside the paper's Table 1.".into(),
+        columns: ["method", "C_D", "C_p(0)", "C_p(pi)"]
+            .map(String::from)
+            .to_vec(),
+        rows,
+    }];
+    if !difference_rows.is_empty() {
+        tables.push(Table {
             name: "cp-difference".into(),
             caption: "C_p(theta) of each run against the digitised curves, at the curves' points \
                       (the run's wall values interpolated linearly in theta)."
@@ -1229,8 +1226,12 @@ fn steady_report(
                 .map(String::from)
                 .to_vec(),
             rows: difference_rows,
-        }))
-        .collect(),
+        });
+    }
+    sections.push(Section {
+        heading: "Table 1 and C_p (Fig. 16)".into(),
+        paragraphs: vec![parts.join(". ") + ".", note.into()],
+        tables,
         figures: vec![
             Figure {
                 name: "fig16-cp".into(),
