@@ -24,6 +24,9 @@ pub struct RunMeta {
     pub earlier_wall_seconds: f64,
     /// Worker threads of the pool the case ran in.
     pub threads: usize,
+    /// Parameters set on the command line, as `name = value`: the heading
+    /// names them beside the size's description, which gives only defaults.
+    pub overrides: Vec<String>,
 }
 
 /// Renders a case report as GitHub Markdown: heading and run facts, set-up,
@@ -45,11 +48,16 @@ fn write_markdown(
     writeln!(md, "# {}: {}\n", case.name(), case.title())?;
     writeln!(
         md,
-        "**Paper:** {} · **size:** {} ({}) · **commit:** `{}` · **date:** {} · \
+        "**Paper:** {} · **size:** {} ({}{}) · **commit:** `{}` · **date:** {} · \
          **wall time:** {}{} · **threads:** {}\n",
         case.paper_section(),
         meta.size.as_str(),
         case.describe_size(meta.size),
+        if meta.overrides.is_empty() {
+            String::new()
+        } else {
+            format!("; set on the command line: {}", meta.overrides.join(", "))
+        },
         meta.commit,
         meta.date,
         fmt_duration(meta.wall_seconds),

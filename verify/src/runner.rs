@@ -178,11 +178,12 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
         wall_seconds: wall + earlier,
         earlier_wall_seconds: earlier,
         threads: ctx.threads,
+        overrides: overrides(case, ctx),
     };
 
     let (gates, mut error) = match result {
         Ok(mut report) => {
-            report.setup.extend(overrides_bullet(case, ctx));
+            report.setup.extend(overrides_bullet(&meta.overrides));
             let written = write_outputs(case, &report, &meta, &dir);
             (report.gates, written.err())
         }
@@ -235,16 +236,20 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
     }
 }
 
-/// A set-up bullet naming the parameters of `case` that `--set` overrode.
-fn overrides_bullet(case: &dyn Case, ctx: &Context) -> Option<String> {
-    let set: Vec<String> = case
-        .parameters()
+/// The parameters of `case` that `--set` or `--config` overrode, as
+/// `name = value`, in the order of `Case::parameters`.
+fn overrides(case: &dyn Case, ctx: &Context) -> Vec<String> {
+    case.parameters()
         .iter()
         .filter_map(|spec| {
             let value = ctx.overrides.get(spec.name)?;
             Some(format!("{} = {}", spec.name, value.trim()))
         })
-        .collect();
+        .collect()
+}
+
+/// A set-up bullet naming the overridden parameters, if any.
+fn overrides_bullet(set: &[String]) -> Option<String> {
     (!set.is_empty()).then(|| {
         format!(
             "Parameters set on the command line: {} (the other settings are those of the size).",
@@ -630,6 +635,10 @@ mod tests {
         assert!(
             gates_report.contains("- Parameters set on the command line: level = 2 "),
             "{gates_report}"
+        );
+        assert!(
+            gates_report.contains("; set on the command line: level = 2) · **commit:**"),
+            "the heading names the overrides beside the size: {gates_report}"
         );
         for file in ["report.md", "numbers.csv", SUMMARY] {
             assert!(out.join("gates").join(file).is_file(), "{file}");

@@ -130,6 +130,7 @@ fn markdown_layout() {
         wall_seconds: 83.4,
         earlier_wall_seconds: 0.0,
         threads: 2,
+        overrides: Vec::new(),
     };
     let md = render_markdown(&Synthetic, &report(), &meta);
     insta::assert_snapshot!(md);
