@@ -602,6 +602,8 @@ const STEADY_TOLERANCE: f64 = 1e-6;
 #[derive(Debug)]
 struct Shedding {
     mean_cd: f64,
+    /// The viscous part of `mean_cd` (the rest is the pressure part).
+    mean_cd_viscous: f64,
     cl_amplitude: f64,
     cl_rms: f64,
     strouhal: f64,
@@ -663,6 +665,7 @@ fn shedding(history: &[(f64, Coefficients)]) -> Option<Shedding> {
     let n = window.len() as f64;
     Some(Shedding {
         mean_cd: window.iter().map(|c| c.cd()).sum::<f64>() / n,
+        mean_cd_viscous: window.iter().map(|c| c.cd_viscous).sum::<f64>() / n,
         cl_amplitude,
         cl_rms: (window.iter().map(|c| c.cl * c.cl).sum::<f64>() / n).sqrt(),
         // St = f D / U with t in units of D / U.
@@ -1361,12 +1364,14 @@ fn shedding_report(
         let cells = match &s {
             Some(s) => {
                 parts.push(format!(
-                    "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4}, C_L +-{:.4} (rms {:.4}), St = {:.4}; C_L amplitude of the first and last period {:.4} and {:.4} ({})",
+                    "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L +-{:.4} (rms {:.4}), St = {:.4}; C_L amplitude of the first and last period {:.4} and {:.4} ({})",
                     label(r.riemann),
                     s.periods,
                     s.window.0,
                     s.window.1,
                     s.mean_cd,
+                    s.mean_cd - s.mean_cd_viscous,
+                    s.mean_cd_viscous,
                     s.cl_amplitude,
                     s.cl_rms,
                     s.strouhal,
@@ -1573,6 +1578,7 @@ mod tests {
         assert!((s.cl_amplitude / 0.3 - 1.0).abs() < 1e-3, "{s:?}");
         assert!((s.cl_rms / (0.3 / 2f64.sqrt()) - 1.0).abs() < 1e-2, "{s:?}");
         assert!((s.mean_cd - 1.35).abs() < 1e-3, "{s:?}");
+        assert!((s.mean_cd_viscous - 0.35).abs() < 1e-12, "{s:?}");
         // Upward crossings in t U/D in [50, 100]: k / St for k = 9..=16.
         assert_eq!(s.periods, 7, "{s:?}");
         assert!(s.window.0 >= 50.0 && s.window.1 <= 100.0, "{s:?}");
