@@ -187,8 +187,10 @@ fn force_of_a_linear_pressure_field_is_exact() {
     assert!(f.total().iter().all(|c| c.abs() < 1e-13), "{:?}", f.total());
 }
 
-/// `u = (c y², 0)`: `tau_xy = 2 mu c y`, viscous force `2 mu c pi R²` along x
-/// (reproduced exactly by the quadratic fit), and no pressure force.
+/// `u = (c (x² + y² - R²), 0)`, at rest on the wall as no-slip asks:
+/// `tau_xx = 8/3 mu c x`, `tau_xy = 2 mu c y` (eq. 5 with the bulk term
+/// `-2/3 mu div u`), so the viscous force is `(8/3 + 2) mu c pi R²` along x,
+/// reproduced exactly by the quadratic fit; no pressure force.
 #[test]
 fn viscous_force_of_a_quadratic_shear_is_exact() {
     let mu = 0.01;
@@ -202,11 +204,11 @@ fn viscous_force_of_a_quadratic_shear_is_exact() {
     let c = 0.4;
     impose(&mut sim, |x| Primitive {
         rho: 1.0,
-        u: [c * x[1] * x[1], 0.0],
+        u: [c * (x[0] * x[0] + x[1] * x[1] - R * R), 0.0],
         p: 1.0,
     });
     let f = sampler.sample(&sim);
-    let exact = 2.0 * mu * c * PI * R * R;
+    let exact = (8.0 / 3.0 + 2.0) * mu * c * PI * R * R;
     assert!(
         (f.viscous[0] - exact).abs() < 1e-12 * exact.max(1.0),
         "{:?} vs {exact}",
@@ -215,49 +217,73 @@ fn viscous_force_of_a_quadratic_shear_is_exact() {
     assert!(f.viscous[1].abs() < 1e-13 && f.pressure.iter().all(|c| c.abs() < 1e-12));
 }
 
-/// The wall shear stress of `u_theta = c (r - R)`, continued into the body by
-/// the no-slip ghosts: `tau_r_theta = mu c` at the wall. The field is not a
-/// polynomial, so the fit is second order: the error falls by about four
-/// when the cloud is refined twice.
-#[test]
-fn wall_shear_stress_through_curved_ghosts_converges() {
+/// The largest relative error of the wall shear stress of
+/// `u_theta = c (r - R) + e (r - R)²` at `n` points around, from the fluid
+/// state (the ghosts continued from it by the no-slip wall):
+/// `tau_r_theta = mu c` at the wall.
+fn wall_shear_error(n: usize, c: f64, e: f64) -> f64 {
     let mu = 0.01;
-    let c = 0.5;
-    let error = |n: usize| -> f64 {
-        let options = SchemeOptions {
-            viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
-            ..SchemeOptions::default()
-        };
-        let mut sim = cylinder(n, no_slip(), options);
-        let b = sim.boundary().unwrap().clone();
-        let gas = sim.options.gas;
-        let fluid: Vec<State<2>> = sim.cloud.x[..b.n_fluid()]
-            .iter()
-            .map(|x| {
-                let r = x[0].hypot(x[1]);
-                gas.conservative(&Primitive {
-                    rho: 1.0,
-                    u: [-c * (r - R) * x[1] / r, c * (r - R) * x[0] / r],
-                    p: 1.0,
-                })
-            })
-            .collect();
-        sim.states = b.with_ghost_states(&fluid);
-        let circle = Circle::new([0.0, 0.0], R, Side::Outside).unwrap();
-        let sampler = WallSampler::new(&sim, circle_points(&circle, n).unwrap()).unwrap();
-        let f = sampler.sample(&sim);
-        f.samples
-            .iter()
-            .map(|s| {
-                let t = [-s.point.normal[1], s.point.normal[0]];
-                ((s.shear[0] - mu * c * t[0]).hypot(s.shear[1] - mu * c * t[1])) / (mu * c)
-            })
-            .fold(0.0, f64::max)
+    let options = SchemeOptions {
+        viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
+        ..SchemeOptions::default()
     };
-    let (coarse, fine) = (error(48), error(96));
+    let mut sim = cylinder(n, no_slip(), options);
+    let b = sim.boundary().unwrap().clone();
+    let gas = sim.options.gas;
+    let fluid: Vec<State<2>> = sim.cloud.x[..b.n_fluid()]
+        .iter()
+        .map(|x| {
+            let r = x[0].hypot(x[1]);
+            let u_theta = c * (r - R) + e * (r - R) * (r - R);
+            gas.conservative(&Primitive {
+                rho: 1.0,
+                u: [-u_theta * x[1] / r, u_theta * x[0] / r],
+                p: 1.0,
+            })
+        })
+        .collect();
+    sim.states = b.with_ghost_states(&fluid);
+    let circle = Circle::new([0.0, 0.0], R, Side::Outside).unwrap();
+    let sampler = WallSampler::new(&sim, circle_points(&circle, n).unwrap()).unwrap();
+    let f = sampler.sample(&sim);
+    f.samples
+        .iter()
+        .map(|s| {
+            let t = [-s.point.normal[1], s.point.normal[0]];
+            ((s.shear[0] - mu * c * t[0]).hypot(s.shear[1] - mu * c * t[1])) / (mu * c)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// A linear profile on the curved wall: not a polynomial in x, so the fit is
+/// second order; the error falls by about four when the cloud is refined twice.
+#[test]
+fn wall_shear_stress_on_a_curved_wall_converges() {
+    let (coarse, fine) = (
+        wall_shear_error(48, 0.5, 0.0),
+        wall_shear_error(96, 0.5, 0.0),
+    );
     println!("wall shear stress error: {coarse:.3e} at 48 around, {fine:.3e} at 96");
     assert!(coarse < 0.05, "{coarse}");
     assert!(fine < coarse / 3.0, "{coarse} -> {fine}");
+}
+
+/// A profile that curves away from the wall, `b n²` beside `a n` as wherever
+/// the pressure varies along a no-slip wall (`mu u_t'' = dp/ds`). A fit
+/// through the odd ghosts sees `a n + b n |n|` and gets the shear wrong by
+/// O(b h), first order (measured: orders 1.04, 1.02 over 48-96-192 around,
+/// 29 % error at 48); the one-sided fit of the sampler, which holds the wall
+/// point at the wall's velocity, stays second order (orders 2.25, 2.24).
+#[test]
+fn wall_shear_stress_of_a_curved_profile_converges_at_second_order() {
+    let errors: Vec<f64> = [48, 96, 192]
+        .iter()
+        .map(|&n| wall_shear_error(n, 0.5, 2.0))
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("wall shear stress error of the curved profile: {errors:?}, orders {orders:.2?}");
+    assert!(errors[0] < 0.05, "{errors:?}");
+    assert!(orders.iter().all(|&p| p >= 1.8), "orders {orders:?}");
 }
 
 /// Gas at rest around a no-slip cylinder inside a far field of the same

@@ -6,5 +6,5 @@ mod operator;
 mod weight;
 
 pub use basis::{depends_on_axis, Basis, MAX_TERMS};
-pub use operator::MlsOperators;
+pub use operator::{point_fit, MlsOperators, Refusal};
 pub use weight::Weight;

@@ -179,7 +179,44 @@ impl<const D: usize> MlsOperators<D> {
 
 /// Why a moment matrix was refused: the basis term whose pivot vanished, the
 /// relative pivot, and the number of neighbours with nonzero weight.
-type Refusal = (usize, f64, usize);
+pub type Refusal = (usize, f64, usize);
+
+/// The MLS fit (eqs. 12-13) centred on a point `x` that need not be a
+/// particle, from the values at `x + separations[k]` with smoothing length
+/// `h`, reduced to its value and gradient at `x`: for each point k the weight
+/// `v_k` of its value in the fitted value and the weights `g_k` of its value
+/// in the fitted gradient, `f(x) ~ sum_k v_k f_k`, `grad f(x) ~ sum_k g_k f_k`.
+/// Exact for the polynomials of `basis` however the points lie, one-sided
+/// included. Refuses a singular or badly conditioned moment matrix.
+pub fn point_fit<const D: usize>(
+    basis: &Basis<D>,
+    weight: Weight,
+    separations: &[Point<D>],
+    h: f64,
+) -> std::result::Result<Vec<(f64, Point<D>)>, Refusal> {
+    let m = basis.len();
+    let mut columns = vec![0.0; separations.len() * m];
+    build_particle(basis, weight, separations, h, &mut columns)?;
+    let mut value = [0.0; MAX_TERMS];
+    basis.eval_derivative(&[0.0; D], [0; D], &mut value[..m]);
+    let slopes: [[f64; MAX_TERMS]; D] = std::array::from_fn(|d| {
+        let mut alpha = [0u8; D];
+        alpha[d] = 1;
+        let mut out = [0.0; MAX_TERMS];
+        basis.eval_derivative(&[0.0; D], alpha, &mut out[..m]);
+        out
+    });
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    Ok(columns
+        .chunks_exact(m)
+        .map(|col| {
+            (
+                dot(&value[..m], col),
+                std::array::from_fn(|d| dot(&slopes[d][..m], col) / h),
+            )
+        })
+        .collect())
+}
 
 /// Fills the columns of `B_i` for one particle, with the basis size fixed at
 /// compile time where it is one of the sizes the bases have.
@@ -359,6 +396,52 @@ mod tests {
                 degree,
             );
         }
+    }
+
+    /// A fit centred on a point at the edge of a half-disc of points, as on a
+    /// wall, gives the value and gradient of a quadratic exactly, and a
+    /// stencil too small for the basis is refused.
+    #[test]
+    fn one_sided_point_fit_reproduces_quadratics() {
+        let basis = Basis::<2>::new(2).unwrap();
+        let h = 0.15;
+        let cloud = Cloud::jittered(
+            Domain::new([0.0; 2], [1.0; 2], [false; 2]).unwrap(),
+            [10, 10],
+            1.5,
+            0.3,
+            7,
+        )
+        .unwrap();
+        let centre = [0.5, 0.0];
+        let separations: Vec<Point<2>> = cloud
+            .x
+            .iter()
+            .map(|x| [x[0] - centre[0], x[1] - centre[1]])
+            .filter(|s| s[0].hypot(s[1]) < 2.0 * h)
+            .collect();
+        assert!(separations.iter().all(|s| s[1] > 0.0));
+        let fit = point_fit(&basis, Weight::CubicSpline, &separations, h).unwrap();
+        let at = |s: &Point<2>, alpha| poly(&basis, &[centre[0] + s[0], centre[1] + s[1]], alpha);
+        let value: f64 = fit
+            .iter()
+            .zip(&separations)
+            .map(|((v, _), s)| v * at(s, [0, 0]))
+            .sum();
+        assert!((value - at(&[0.0; 2], [0, 0])).abs() < 1e-12, "{value}");
+        for (d, alpha) in [[1, 0], [0, 1]].into_iter().enumerate() {
+            let slope: f64 = fit
+                .iter()
+                .zip(&separations)
+                .map(|((_, g), s)| g[d] * at(s, [0, 0]))
+                .sum();
+            let exact = at(&[0.0; 2], alpha);
+            assert!(
+                (slope - exact).abs() < 1e-10 * exact.abs().max(1.0),
+                "d = {d}: {slope} vs {exact}"
+            );
+        }
+        assert!(point_fit(&basis, Weight::CubicSpline, &separations[..4], h).is_err());
     }
 
     #[test]

@@ -1092,7 +1092,10 @@ fn report(
              Re = 100, 1.2545 and 0.1871 at Re = 185."
                 .into(),
             "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles, p and \
-             grad u from the MLS fit of the nearest fluid particle evaluated on the wall (sphmls::forces)."
+             grad u from a one-sided quadratic MLS fit centred on the wall point over the fluid particles around it \
+             (ghosts left out; the velocity fit holds the wall point at rest), second order in the wall shear \
+             (sphmls::forces). Reports of commit 24b9684 and earlier fitted through the odd ghosts instead, which gets \
+             the shear wrong by O(h dp/ds), first order."
                 .into(),
             format!(
                 "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
