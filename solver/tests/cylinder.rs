@@ -3,7 +3,7 @@
 
 use sphmls::ale::Transport;
 use sphmls::boundary::{Circle, Side, Wall, WallKind};
-use sphmls::forces::{circle_points, WallSampler};
+use sphmls::forces::{circle_points, WallFit, WallSampler};
 use sphmls::physics::Viscosity;
 use sphmls::{IdealGas, PolarCloud, Primitive, SchemeOptions, Simulation, State};
 use std::f64::consts::PI;
@@ -156,12 +156,18 @@ fn curved_wall_ghosts_continue_odd_and_even_fields_exactly() {
 
 /// `p = p0 + a x` at rest: the pressure force is `-a pi R²` along x, exactly
 /// (the quadratic fits reproduce p, and the midpoint rule integrates cos²);
-/// a uniform pressure gives no force; no viscous force at rest.
+/// a uniform pressure gives no force; no viscous force at rest. Both fits.
 #[test]
 fn force_of_a_linear_pressure_field_is_exact() {
+    for fit in [WallFit::Ghosts, WallFit::OneSided] {
+        linear_pressure_force_is_exact(fit);
+    }
+}
+
+fn linear_pressure_force_is_exact(fit: WallFit) {
     let mut sim = cylinder(48, no_slip(), SchemeOptions::default());
     let points = circle_points(&Circle::new([0.0, 0.0], R, Side::Outside).unwrap(), 96).unwrap();
-    let sampler = WallSampler::new(&sim, points).unwrap();
+    let sampler = WallSampler::new(&sim, points, fit).unwrap();
     let (p0, a) = (2.0, 0.3);
     impose(&mut sim, |x| Primitive {
         rho: 1.0,
@@ -171,7 +177,7 @@ fn force_of_a_linear_pressure_field_is_exact() {
     let f = sampler.sample(&sim);
     assert!(
         (f.pressure[0] + a * PI * R * R).abs() < 1e-12,
-        "{:?}",
+        "{fit:?}: {:?}",
         f.pressure
     );
     assert!(f.pressure[1].abs() < 1e-12 && f.viscous == [0.0; 2]);
@@ -190,9 +196,15 @@ fn force_of_a_linear_pressure_field_is_exact() {
 /// `u = (c (x² + y² - R²), 0)`, at rest on the wall as no-slip asks:
 /// `tau_xx = 8/3 mu c x`, `tau_xy = 2 mu c y` (eq. 5 with the bulk term
 /// `-2/3 mu div u`), so the viscous force is `(8/3 + 2) mu c pi R²` along x,
-/// reproduced exactly by the quadratic fit; no pressure force.
+/// reproduced exactly by both quadratic fits; no pressure force.
 #[test]
 fn viscous_force_of_a_quadratic_shear_is_exact() {
+    for fit in [WallFit::Ghosts, WallFit::OneSided] {
+        quadratic_shear_force_is_exact(fit);
+    }
+}
+
+fn quadratic_shear_force_is_exact(fit: WallFit) {
     let mu = 0.01;
     let options = SchemeOptions {
         viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
@@ -200,7 +212,7 @@ fn viscous_force_of_a_quadratic_shear_is_exact() {
     };
     let mut sim = cylinder(48, no_slip(), options);
     let points = circle_points(&Circle::new([0.0, 0.0], R, Side::Outside).unwrap(), 60).unwrap();
-    let sampler = WallSampler::new(&sim, points).unwrap();
+    let sampler = WallSampler::new(&sim, points, fit).unwrap();
     let c = 0.4;
     impose(&mut sim, |x| Primitive {
         rho: 1.0,
@@ -211,7 +223,7 @@ fn viscous_force_of_a_quadratic_shear_is_exact() {
     let exact = (8.0 / 3.0 + 2.0) * mu * c * PI * R * R;
     assert!(
         (f.viscous[0] - exact).abs() < 1e-12 * exact.max(1.0),
-        "{:?} vs {exact}",
+        "{fit:?}: {:?} vs {exact}",
         f.viscous
     );
     assert!(f.viscous[1].abs() < 1e-13 && f.pressure.iter().all(|c| c.abs() < 1e-12));
@@ -221,7 +233,7 @@ fn viscous_force_of_a_quadratic_shear_is_exact() {
 /// `u_theta = c (r - R) + e (r - R)²` at `n` points around, from the fluid
 /// state (the ghosts continued from it by the no-slip wall):
 /// `tau_r_theta = mu c` at the wall.
-fn wall_shear_error(n: usize, c: f64, e: f64) -> f64 {
+fn wall_shear_error(n: usize, c: f64, e: f64, fit: WallFit) -> f64 {
     let mu = 0.01;
     let options = SchemeOptions {
         viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
@@ -244,7 +256,7 @@ fn wall_shear_error(n: usize, c: f64, e: f64) -> f64 {
         .collect();
     sim.states = b.with_ghost_states(&fluid);
     let circle = Circle::new([0.0, 0.0], R, Side::Outside).unwrap();
-    let sampler = WallSampler::new(&sim, circle_points(&circle, n).unwrap()).unwrap();
+    let sampler = WallSampler::new(&sim, circle_points(&circle, n).unwrap(), fit).unwrap();
     let f = sampler.sample(&sim);
     f.samples
         .iter()
@@ -255,35 +267,50 @@ fn wall_shear_error(n: usize, c: f64, e: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// A linear profile on the curved wall: not a polynomial in x, so the fit is
-/// second order; the error falls by about four when the cloud is refined twice.
+/// A linear profile on the curved wall: not a polynomial in x, so both fits
+/// are second order; the error falls by about four when the cloud is refined
+/// twice (measured: ghosts 2.1e-2 -> 5.3e-3, one-sided 2.9e-2 -> 7.1e-3).
 #[test]
 fn wall_shear_stress_on_a_curved_wall_converges() {
-    let (coarse, fine) = (
-        wall_shear_error(48, 0.5, 0.0),
-        wall_shear_error(96, 0.5, 0.0),
-    );
-    println!("wall shear stress error: {coarse:.3e} at 48 around, {fine:.3e} at 96");
-    assert!(coarse < 0.05, "{coarse}");
-    assert!(fine < coarse / 3.0, "{coarse} -> {fine}");
+    for fit in [WallFit::Ghosts, WallFit::OneSided] {
+        let coarse = wall_shear_error(48, 0.5, 0.0, fit);
+        let fine = wall_shear_error(96, 0.5, 0.0, fit);
+        println!("{fit:?}: wall shear stress error {coarse:.3e} at 48 around, {fine:.3e} at 96");
+        assert!(coarse < 0.05, "{fit:?}: {coarse}");
+        assert!(fine < coarse / 3.0, "{fit:?}: {coarse} -> {fine}");
+    }
 }
 
 /// A profile that curves away from the wall, `b n²` beside `a n` as wherever
-/// the pressure varies along a no-slip wall (`mu u_t'' = dp/ds`). A fit
+/// the pressure varies along a no-slip wall (`2 mu b = dp/ds`). The fit
 /// through the odd ghosts sees `a n + b n |n|` and gets the shear wrong by
-/// O(b h), first order (measured: orders 1.04, 1.02 over 48-96-192 around,
-/// 29 % error at 48); the one-sided fit of the sampler, which holds the wall
-/// point at the wall's velocity, stays second order (orders 2.25, 2.24).
+/// O(b h): first order (measured orders 1.04, 1.02 over 48-96-192 around, 29 %
+/// error at 48). The one-sided fit, which holds the wall point at the wall's
+/// velocity, stays second order (orders 2.25, 2.24; 1.7 % at 48).
 #[test]
 fn wall_shear_stress_of_a_curved_profile_converges_at_second_order() {
-    let errors: Vec<f64> = [48, 96, 192]
-        .iter()
-        .map(|&n| wall_shear_error(n, 0.5, 2.0))
-        .collect();
-    let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
-    println!("wall shear stress error of the curved profile: {errors:?}, orders {orders:.2?}");
-    assert!(errors[0] < 0.05, "{errors:?}");
-    assert!(orders.iter().all(|&p| p >= 1.8), "orders {orders:?}");
+    let errors = |fit| -> Vec<f64> {
+        [48, 96, 192]
+            .iter()
+            .map(|&n| wall_shear_error(n, 0.5, 2.0, fit))
+            .collect()
+    };
+    let orders = |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| (w[0] / w[1]).log2()).collect() };
+    let (ghosts, one_sided) = (errors(WallFit::Ghosts), errors(WallFit::OneSided));
+    let (p_ghosts, p_one_sided) = (orders(&ghosts), orders(&one_sided));
+    println!(
+        "curved profile: ghosts {ghosts:.3?} (orders {p_ghosts:.2?}), one-sided {one_sided:.3?} \
+         (orders {p_one_sided:.2?})"
+    );
+    assert!(one_sided[0] < 0.05, "{one_sided:?}");
+    assert!(
+        p_one_sided.iter().all(|&p| p >= 1.8),
+        "one-sided orders {p_one_sided:?}"
+    );
+    assert!(
+        p_ghosts.iter().all(|&p| (0.8..1.3).contains(&p)),
+        "ghost orders {p_ghosts:?}"
+    );
 }
 
 /// Gas at rest around a no-slip cylinder inside a far field of the same

@@ -16,7 +16,7 @@ use crate::harness::{
 };
 use anyhow::{anyhow, bail, Context as _};
 use sphmls::boundary::{Circle, Side, Wall, WallKind};
-use sphmls::forces::{circle_points, BodyForce, WallSampler};
+use sphmls::forces::{circle_points, BodyForce, WallFit, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
 use sphmls::time::VISCOUS_NUMBER;
 use sphmls::{
@@ -116,6 +116,8 @@ struct Plan {
     area: AreaForm,
     face_gradient: FaceGradient,
     jump_damping: f64,
+    /// How the wall pressure and shear are fitted for the forces.
+    wall_fit: WallFit,
     /// Courant number of the time step (section 2.4; local steps when steady).
     cfl: f64,
     riemann: Vec<RiemannSolver>,
@@ -161,6 +163,10 @@ impl Plan {
                 .and_then(FaceGradient::from_name)
                 .unwrap_or(FaceGradient::Corrected),
             jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            wall_fit: ctx
+                .choice("wall_fit")
+                .and_then(WallFit::from_name)
+                .unwrap_or_default(),
             cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
             riemann,
         }
@@ -169,7 +175,7 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} steps={} t_end={} cfl={}",
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} steps={} t_end={} cfl={}",
             self.n_theta,
             self.outer_radius,
             self.n_rings.map_or("square".to_string(), |n| n.to_string()),
@@ -177,6 +183,7 @@ impl Plan {
             self.area.name(),
             self.face_gradient.name(),
             self.jump_damping,
+            self.wall_fit.name(),
             self.steps,
             self.t_end,
             self.cfl
@@ -288,7 +295,7 @@ fn set_up(
         .collect();
     let sim = Simulation::with_walls(cloud, states, options, Transport::Eulerian, walls)
         .context("cylinder set-up")?;
-    let sampler = WallSampler::new(&sim, circle_points(&body, plan.n_theta)?)?;
+    let sampler = WallSampler::new(&sim, circle_points(&body, plan.n_theta)?, plan.wall_fit)?;
     Ok((sim, sampler, polar))
 }
 
@@ -921,6 +928,15 @@ impl Case for Cylinder {
                 unset: None,
             },
             ParamSpec {
+                name: "wall_fit",
+                help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
+                kind: ParamKind::Choice {
+                    default: "ghosts",
+                    options: &["ghosts", "one-sided"],
+                },
+                unset: None,
+            },
+            ParamSpec {
                 name: "jump_damping",
                 help: "odd-even damping alpha of the reconstruction (0: the paper's scheme)",
                 kind: ParamKind::Float {
@@ -1091,12 +1107,17 @@ fn report(
              cb0ca74 and a464f5e) read low: low-Mach C_D 1.4990 at Re = 40, mean C_D 1.2908 and St 0.1603 at \
              Re = 100, 1.2545 and 0.1871 at Re = 185."
                 .into(),
-            "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles, p and \
-             grad u from a one-sided quadratic MLS fit centred on the wall point over the fluid particles around it \
-             (ghosts left out; the velocity fit holds the wall point at rest), second order in the wall shear \
-             (sphmls::forces). Reports of commit 24b9684 and earlier fitted through the odd ghosts instead, which gets \
-             the shear wrong by O(h dp/ds), first order."
-                .into(),
+            format!(
+                "Forces: F = sum_b S_b (-p_b n_b + tau_b . n_b) at the wall points at the angles of the particles \
+                 (sphmls::forces), p and grad u fitted by `{}` (`--set wall_fit=ghosts|one-sided`): `ghosts`, the \
+                 default and the only fit of reports of commit 24b9684 and earlier, evaluates the MLS fit of the \
+                 nearest fluid particle, whose support holds the ghosts, on the wall; the odd ghosts get the wall \
+                 shear wrong by O(h dp/ds), first order (solver test \
+                 wall_shear_stress_of_a_curved_profile_converges_at_second_order: orders 1.04, 1.02). `one-sided` \
+                 fits the fluid particles alone, centred on the wall point, the velocity fit holding the wall point \
+                 at rest: second order (2.25) on the same test. The flow is the same for both.",
+                plan.wall_fit.name()
+            ),
             format!(
                 "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
                  the strong area, consistent on any cloud, is the default here and stays stable over the \
