@@ -377,7 +377,8 @@ impl<const D: usize> OneSidedFit<D> {
         let mut p = 0.0;
         let mut value = ThermalState::<D>::zero();
         let mut grad = [ThermalState::<D>::zero(); D];
-        for &(j, v, g) in &self.fluid {
+        // `fluid` and `velocity` list the same particles in the same order.
+        for (&(j, v, g), &(_, v_u, g_u)) in self.fluid.iter().zip(&self.velocity) {
             let w = gas.primitive(&sim.states[j]);
             let t = gas.temperature(&w);
             p += v * w.p;
@@ -385,20 +386,27 @@ impl<const D: usize> OneSidedFit<D> {
             for d in 0..D {
                 grad[d].t += g[d] * t;
             }
+            add_velocity(&mut value, &mut grad, &w.u, v_u, &g_u);
         }
-        let velocities = self
-            .velocity
-            .iter()
-            .map(|&(j, v, g)| (gas.primitive(&sim.states[j]).u, v, g))
-            .chain(self.wall);
-        for (u, v, g) in velocities {
-            for c in 0..D {
-                value.u[c] += v * u[c];
-                for d in 0..D {
-                    grad[d].u[c] += g[d] * u[c];
-                }
-            }
+        if let Some((u_wall, v, g)) = &self.wall {
+            add_velocity(&mut value, &mut grad, u_wall, *v, g);
         }
         (p, value, grad)
+    }
+}
+
+/// Adds the velocity `u` with value weight `v` and gradient weights `g`.
+fn add_velocity<const D: usize>(
+    value: &mut ThermalState<D>,
+    grad: &mut [ThermalState<D>; D],
+    u: &Point<D>,
+    v: f64,
+    g: &Point<D>,
+) {
+    for c in 0..D {
+        value.u[c] += v * u[c];
+        for d in 0..D {
+            grad[d].u[c] += g[d] * u[c];
+        }
     }
 }

@@ -361,6 +361,11 @@ struct Run {
     residual: Vec<(f64, f64)>,
     final_coefficients: Coefficients,
     cp: Vec<(f64, f64)>,
+    /// Steady: the forces of the final state by the other wall fit.
+    other_fit: Option<WallForces>,
+    /// Steady: (distance from the wall / D, C_p) of the fluid particles on
+    /// the upstream axis, nearest first.
+    stagnation_line: Vec<(f64, f64)>,
     asymmetry: f64,
     steps: usize,
     wall: f64,
@@ -376,11 +381,70 @@ impl Run {
     /// (radians from the rear stagnation point): C_p(0) at the base, C_p(pi)
     /// at the front of Table 1.
     fn cp_at(&self, theta: f64) -> f64 {
-        self.cp
-            .iter()
-            .min_by(|a, b| (a.0 - theta).abs().total_cmp(&(b.0 - theta).abs()))
-            .map_or(f64::NAN, |p| p.1)
+        nearest_cp(&self.cp, theta)
     }
+}
+
+/// The drag, lift and wall C_p of one state by one wall fit.
+struct WallForces {
+    fit: WallFit,
+    coefficients: Coefficients,
+    cp: Vec<(f64, f64)>,
+}
+
+impl WallForces {
+    /// The forces of `sim` at the wall points of `sampler`, fitted by `fit`.
+    fn of(
+        sim: &Simulation<2>,
+        sampler: &WallSampler<2>,
+        fit: WallFit,
+        p_inf: f64,
+    ) -> anyhow::Result<Self> {
+        let f = WallSampler::new(sim, sampler.points().to_vec(), fit)?.sample(sim);
+        Ok(WallForces {
+            fit,
+            coefficients: Coefficients::of(&f),
+            cp: pressure_coefficient(&f, p_inf),
+        })
+    }
+}
+
+/// The wall point nearest to `theta` (radians from the rear stagnation point)
+/// in a `C_p(theta)` curve.
+fn nearest_cp(cp: &[(f64, f64)], theta: f64) -> f64 {
+    cp.iter()
+        .min_by(|a, b| (a.0 - theta).abs().total_cmp(&(b.0 - theta).abs()))
+        .map_or(f64::NAN, |p| p.1)
+}
+
+/// (distance from the wall / D, C_p) of the fluid particles on the upstream
+/// axis (y = 0, x < 0) within half a diameter of the wall, nearest first.
+fn stagnation_line(sim: &Simulation<2>, p_inf: f64) -> Vec<(f64, f64)> {
+    let gas = sim.options.gas;
+    let mut line: Vec<(f64, f64)> = sim
+        .cloud
+        .x
+        .iter()
+        .zip(sim.fluid_states())
+        .filter(|(x, _)| x[0] < 0.0 && x[1].abs() <= 1e-9 && -x[0] - RADIUS < 0.5 * UNIT)
+        .map(|(x, u)| {
+            (
+                (-x[0] - RADIUS) / UNIT,
+                (gas.pressure(u) - p_inf) / dynamic_pressure(),
+            )
+        })
+        .collect();
+    line.sort_by(|a, b| a.0.total_cmp(&b.0));
+    line
+}
+
+/// How far the first particle's C_p on a line of particles lies above the
+/// straight line through the second and the third (zero for a linear profile).
+fn first_point_excess(line: &[(f64, f64)]) -> Option<f64> {
+    let [(d1, c1), (d2, c2), (d3, c3)] = line.get(..3)? else {
+        return None;
+    };
+    Some(c1 - (c2 + (c3 - c2) * (d1 - d2) / (d3 - d2)))
 }
 
 /// The vorticity `dv/dx - du/dy` of every fluid particle from its MLS fit.
@@ -560,6 +624,13 @@ fn run_one(
     let record = record.into_inner();
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
     let f = sampler.sample(&sim);
+    let other_fit = match [WallFit::Ghosts, WallFit::OneSided]
+        .into_iter()
+        .find(|&fit| fit != plan.wall_fit)
+    {
+        Some(fit) if case.steady() => Some(WallForces::of(&sim, &sampler, fit, p_inf)?),
+        _ => None,
+    };
     let omega = vorticity(&sim);
     let speed = sim
         .fluid_states()
@@ -583,6 +654,12 @@ fn run_one(
         history: record.history,
         final_coefficients: Coefficients::of(&f),
         cp: pressure_coefficient(&f, p_inf),
+        other_fit,
+        stagnation_line: if case.steady() {
+            stagnation_line(&sim, p_inf)
+        } else {
+            Vec::new()
+        },
         asymmetry: asymmetry(&sim, plan.n_theta, &gas),
         steps: sim.steps,
         wall,
@@ -1255,9 +1332,81 @@ fn steady_report(
             rows: difference_rows,
         });
     }
+    let mut fit_rows = Vec::new();
+    for r in runs {
+        let chosen = (plan.wall_fit, &r.final_coefficients, &r.cp[..]);
+        let other = r
+            .other_fit
+            .as_ref()
+            .map(|o| (o.fit, &o.coefficients, &o.cp[..]));
+        for (fit, c, cp) in std::iter::once(chosen).chain(other) {
+            fit_rows.push(vec![
+                Cell::Text(label(r.riemann).into()),
+                Cell::Text(fit.name().into()),
+                Cell::Fixed(c.cd(), 4),
+                Cell::Fixed(c.cd_pressure, 4),
+                Cell::Fixed(c.cd_viscous, 4),
+                Cell::Fixed(nearest_cp(cp, 0.0), 4),
+                Cell::Fixed(nearest_cp(cp, PI), 4),
+            ]);
+        }
+    }
+    tables.push(Table {
+        name: "wall-fits".into(),
+        caption: format!(
+            "The forces of each run's final state by both wall fits (the flow is the same; Table 1 and the \
+             gates use `{}`).",
+            plan.wall_fit.name()
+        ),
+        columns: [
+            "run",
+            "wall fit",
+            "C_D",
+            "pressure",
+            "viscous",
+            "C_p(0)",
+            "C_p(pi)",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: fit_rows,
+    });
+    let excess: Vec<String> = runs
+        .iter()
+        .filter_map(|r| {
+            let e = first_point_excess(&r.stagnation_line)?;
+            Some(format!("{} {e:+.4}", label(r.riemann)))
+        })
+        .collect();
+    let stagnation_note = format!(
+        "Near the front stagnation point (the stagnation-line figure) the first particle off the wall holds a \
+         pressure above the straight line through the next two: C_p excess {}. The ghost fit, whose pressure \
+         ghosts are even, reads the wall pressure close to that first particle's; the one-sided fit extrapolates \
+         the excess to the wall.",
+        excess.join(", ")
+    );
+    let mut stagnation_series: Vec<Series> = runs
+        .iter()
+        .map(|r| Series {
+            label: format!("particles, {}", label(r.riemann)),
+            points: r.stagnation_line.clone(),
+            style: Style::LineMarkers,
+        })
+        .collect();
+    for r in runs {
+        let wall_values = std::iter::once((plan.wall_fit, r.cp_at(PI)))
+            .chain(r.other_fit.as_ref().map(|o| (o.fit, nearest_cp(&o.cp, PI))));
+        for (fit, cp) in wall_values {
+            stagnation_series.push(Series {
+                label: format!("wall, {} fit, {}", fit.name(), label(r.riemann)),
+                points: vec![(0.0, cp)],
+                style: Style::Markers,
+            });
+        }
+    }
     sections.push(Section {
         heading: "Table 1 and C_p (Fig. 16)".into(),
-        paragraphs: vec![parts.join(". ") + ".", note.into()],
+        paragraphs: vec![parts.join(". ") + ".", note.into(), stagnation_note],
         tables,
         figures: vec![
             Figure {
@@ -1312,6 +1461,21 @@ fn steady_report(
                             style: Style::Line,
                         })
                         .collect(),
+                    slope_triangles: Vec::new(),
+                }),
+            },
+            Figure {
+                name: "stagnation-line".into(),
+                caption: "C_p of the fluid particles on the upstream axis against their distance from the \
+                          wall, and the wall values C_p(pi) of both wall fits (at distance 0)."
+                    .into(),
+                plot: Plot::Lines(LinePlot {
+                    title: "C_p on the stagnation line".into(),
+                    x_label: "distance from the wall / D".into(),
+                    y_label: "C_p".into(),
+                    log_x: false,
+                    log_y: false,
+                    series: stagnation_series,
                     slope_triangles: Vec::new(),
                 }),
             },
@@ -1559,6 +1723,15 @@ mod tests {
         assert_eq!(Record::decode(&data[..data.len() - 1]), None);
         assert_eq!(Record::decode(&[5.0, 1.0]), None);
         assert!(!Record::default().converged());
+    }
+
+    #[test]
+    fn first_point_excess_is_zero_on_a_line_and_finds_a_raised_first_point() {
+        let line = [(0.01, 1.2), (0.03, 1.1), (0.06, 0.95), (0.1, 0.7)];
+        assert!(first_point_excess(&line).unwrap().abs() < 1e-12);
+        let raised = [(0.01, 1.3), (0.03, 1.1), (0.06, 0.95)];
+        assert!((first_point_excess(&raised).unwrap() - 0.1).abs() < 1e-12);
+        assert_eq!(first_point_excess(&line[..2]), None);
     }
 
     #[test]
