@@ -1206,7 +1206,8 @@ fn report(
              d², the odd mirror of the normal velocity misses twice its part quadratic in the wall distance d, so \
              the mass flux of the first ring is off by O(rho U (h/R)²); the Riemann mass dissipation, whose speed \
              is the sound speed in both fluxes, balances that with a density excess, which costs a pressure error \
-             of O(rho c U (h/R)²), large at low Mach. Two probes did not remove it: zero velocity on the face \
+             of O(rho c U (h/R)²), large at low Mach. In support: doubling the dissipation speed of the faithful \
+             flux (a probe, 60 around) halves the excess, 0.256 to 0.120, as that balance predicts. Two probes did not remove it: zero velocity on the face \
              between a particle and its own ghost (0.243 against 0.256), and even ghosts for the normal velocity \
              (the wall leaks: 0.076 U through the first ring). Both wall fits inherit the error: the ghost fit \
              reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of both \
