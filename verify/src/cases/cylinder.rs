@@ -1195,24 +1195,24 @@ fn report(
                  at rest: second order (2.25) on the same test. The flow is the same for both.",
                 plan.wall_fit.name()
             ),
-            "Known error at the wall [finding, not yet mended]: the first particle off the wall carries a pressure \
-             error, seen as the first-point excess on the stagnation line (the stagnation-line figure of the Re = 40 \
-             report). At Re = 40 on the \
-             paper-size clouds (Mach 0.1, commit 12cb631, report sets cylinder-40-n60 and -n90) it is, faithful / \
-             low-Mach flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 at 90 and 0.082 / 0.063 at 120: order 1.5 \
-             to 1.8, so it shrinks like h². It roughly halves at Mach 0.2 (faithful, 60 around: 0.143), and with a \
-             slip wall and no viscosity it changes sign (-0.173, where C_p(pi) reads 0.915 against 1 + M²/4 = \
-             1.0025). Our reading, still a hypothesis: on a curved wall, and on a no-slip wall where u_n grows like \
-             d², the odd mirror of the normal velocity misses twice its part quadratic in the wall distance d, so \
-             the mass flux of the first ring is off by O(rho U (h/R)²); the Riemann mass dissipation, whose speed \
-             is the sound speed in both fluxes, balances that with a density excess, which costs a pressure error \
-             of O(rho c U (h/R)²), large at low Mach. In support: doubling the dissipation speed of the faithful \
-             flux (a probe, 60 around) halves the excess, 0.256 to 0.120, as that balance predicts. Two probes did not remove it: zero velocity on the face \
+            "Known error at the wall [finding, not yet mended]: the first particle off the wall carries a \
+             pressure error, seen as the first-point excess on the stagnation line (the stagnation-line figure of \
+             the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
+             cylinder-40-n60 and -n90) it is, faithful / low-Mach flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
+             at 90 and 0.082 / 0.063 at 120: order 1.5 to 1.8, so it shrinks like h². It roughly halves at Mach \
+             0.2 (faithful, 60 around: 0.143), and with a slip wall and no viscosity it changes sign (-0.173, \
+             where C_p(pi) reads 0.915 against 1 + M²/4 = 1.0025). Our reading, still a hypothesis: on a curved \
+             wall, and on a no-slip wall where u_n grows like d², the odd mirror of the normal velocity misses \
+             twice its part quadratic in the wall distance d, so the mass flux of the first ring is off by O(rho \
+             U (h/R)²); the Riemann mass dissipation, whose speed is the sound speed in both fluxes, balances \
+             that with a density excess, which costs a pressure error of O(rho c U (h/R)²), large at low Mach. In \
+             support: doubling the dissipation speed of the faithful flux (a probe, 60 around) halves the excess, \
+             0.256 to 0.120, as that balance predicts. Two probes did not remove it: zero velocity on the face \
              between a particle and its own ghost (0.243 against 0.256), and even ghosts for the normal velocity \
              (the wall leaks: 0.076 U through the first ring). Both wall fits inherit the error: the ghost fit \
-             reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of both \
-             converges to the same limit (faithful flux, three-point Richardson over 60, 90, 120 around: ghost fit \
-             1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570."
+             reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of \
+             both converges to the same limit (faithful flux, three-point Richardson over 60, 90, 120 around: \
+             ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570."
                 .into(),
             format!(
                 "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
