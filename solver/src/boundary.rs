@@ -23,10 +23,19 @@
 //! (DESIGN.md 3 asks for one where the image is not a particle, as for ghosts
 //! placed independently of the fluid particles).
 //! Walls do not move: walls are for Eulerian simulations (w = 0).
+//!
+//! The odd no-slip ghost `u_g = 2 u_w - u_m` is the continuation of the
+//! velocity only to first order: along the normal line through the foot,
+//! `u(x_g) = 2 u_w - u_m + d² ∂_nn u + O(d⁴)` at the distance d of the partner
+//! from the wall. [`NoSlipGhosts::Taylor`] adds that term, with `∂_nn u` from a
+//! one-sided quadratic MLS fit at the foot over the fluid particles, the wall
+//! point held at `u_w` ([`Boundary::fit_wall_curvature`]). **[choice]**: the
+//! paper gives no ghost formula; DESIGN.md 3 gives the odd one.
 
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
+use crate::mls::{point_second_derivative, Basis, Weight};
 use crate::neighbours::Neighbours;
 use crate::physics::State;
 use std::sync::Arc;
@@ -44,13 +53,49 @@ pub const GHOST_DEPTH: f64 = 4.0;
 /// `dx = 2h/3`) fail.
 pub const MIN_REACH: f64 = 0.8;
 
+/// How a no-slip ghost continues the velocity of its partner across the wall.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NoSlipGhosts {
+    /// Odd about the wall velocity, `u_g = 2 u_w - u_m` (DESIGN.md 3): first
+    /// order wherever `∂_nn u` does not vanish (a curved wall, a pressure
+    /// gradient along the wall).
+    #[default]
+    Odd,
+    /// The odd ghost plus the Taylor term `d² ∂_nn u` at the foot: the
+    /// continuation of the velocity to `O(d⁴)` (see the module notes).
+    Taylor,
+}
+
+impl NoSlipGhosts {
+    /// `odd` or `taylor`.
+    pub fn name(self) -> &'static str {
+        match self {
+            NoSlipGhosts::Odd => "odd",
+            NoSlipGhosts::Taylor => "taylor",
+        }
+    }
+
+    /// The ghosts of a [`NoSlipGhosts::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "odd" => Some(NoSlipGhosts::Odd),
+            "taylor" => Some(NoSlipGhosts::Taylor),
+            _ => None,
+        }
+    }
+}
+
 /// What a wall imposes on the ghosts of its fluid particles (DESIGN.md 3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum WallKind<const D: usize> {
     /// A no-slip adiabatic wall moving tangentially with `velocity`: the ghost
-    /// velocity is odd about it, `u_g = 2 u_wall - u_m`; density, pressure and
-    /// temperature are even (zero normal heat flux).
-    NoSlip { velocity: Point<D> },
+    /// velocity is odd about it, `u_g = 2 u_wall - u_m`, plus the Taylor term
+    /// where `ghosts` says so; density, pressure and temperature are even
+    /// (zero normal heat flux).
+    NoSlip {
+        velocity: Point<D>,
+        ghosts: NoSlipGhosts,
+    },
     /// A slip (inviscid) wall: the normal velocity is reversed, the tangential
     /// velocity, density, pressure and temperature are even.
     Slip,
@@ -72,7 +117,7 @@ impl<const D: usize> WallKind<D> {
     /// outward unit normal `n`.
     pub fn ghost_state(&self, m: &State<D>, n: &Point<D>) -> State<D> {
         match self {
-            WallKind::NoSlip { velocity } => {
+            WallKind::NoSlip { velocity, .. } => {
                 let kinetic = |mom: &[f64; D]| 0.5 * mom.iter().map(|c| c * c).sum::<f64>() / m.rho;
                 let mom: [f64; D] = std::array::from_fn(|d| 2.0 * m.rho * velocity[d] - m.mom[d]);
                 State {
@@ -246,15 +291,19 @@ impl<const D: usize> Wall<D> {
     }
 }
 
-/// One ghost: its mirror partner, its wall, and the wall normal at the foot point.
+/// One ghost: its mirror partner, its wall, and the foot point of both.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ghost<const D: usize> {
     /// The fluid particle it mirrors.
     pub partner: usize,
     /// Index of its wall in [`Boundary::walls`].
     pub wall: usize,
+    /// The nearest wall point of the partner, midway between the two.
+    pub foot: Point<D>,
     /// Outward unit normal of the wall at the foot point.
     pub normal: Point<D>,
+    /// Distance of the partner (and the ghost) from the wall.
+    pub depth: f64,
 }
 
 /// The walls of a simulation and the ghosts they made on a fluid cloud.
@@ -263,6 +312,11 @@ pub struct Boundary<const D: usize> {
     walls: Vec<Wall<D>>,
     ghosts: Vec<Ghost<D>>,
     n_fluid: usize,
+    /// The Taylor terms of the ghosts (CSR): ghost k adds
+    /// `sum (u_j - u_w) a_j` over `taylor[taylor_start[k]..taylor_start[k + 1]]`,
+    /// the weights of `d² ∂_nn u` at its foot; empty for other ghosts.
+    taylor_start: Vec<usize>,
+    taylor: Vec<(usize, f64)>,
 }
 
 impl<const D: usize> Boundary<D> {
@@ -319,7 +373,7 @@ impl<const D: usize> Boundary<D> {
                         distance: signed,
                     });
                 }
-                if let WallKind::NoSlip { velocity } = &wall.kind {
+                if let WallKind::NoSlip { velocity, .. } = &wall.kind {
                     let normal: f64 = (0..D).map(|d| velocity[d] * foot.normal[d]).sum();
                     let speed = velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
                     if normal.abs() > 1e-12 * speed {
@@ -355,7 +409,9 @@ impl<const D: usize> Boundary<D> {
                 ghosts.push(Ghost {
                     partner: i,
                     wall: w,
+                    foot: foot.point,
                     normal: foot.normal,
+                    depth: -signed,
                 });
                 x.push(image);
                 volume.push(cloud.volume[i] * volume_ratio::<D>(foot.curvature, signed.abs()));
@@ -365,11 +421,105 @@ impl<const D: usize> Boundary<D> {
         Ok((
             Self {
                 walls,
+                taylor_start: vec![0; ghosts.len() + 1],
+                taylor: Vec::new(),
                 ghosts,
                 n_fluid,
             },
             full,
         ))
+    }
+
+    /// Builds the Taylor terms of the ghosts of the [`NoSlipGhosts::Taylor`]
+    /// walls on the mirrored cloud and its neighbours (once: walls and
+    /// particles do not move). For each such ghost, `∂_nn u` at its foot is
+    /// the second derivative along the normal of a quadratic MLS fit (cubic
+    /// spline) centred on the foot. The fit takes the fluid particles of the
+    /// support of the fluid particle nearest the foot, and the foot itself,
+    /// where the velocity is the wall's. Error: a fit too one-sided for the
+    /// quadratic basis, naming the ghost and its partner.
+    pub fn fit_wall_curvature(&mut self, cloud: &Cloud<D>, nb: &Neighbours<D>) -> Result<()> {
+        let basis = Basis::<D>::new(2)?;
+        let mut start = vec![0];
+        let mut terms = Vec::new();
+        for (k, g) in self.ghosts.iter().enumerate() {
+            if let WallKind::NoSlip {
+                ghosts: NoSlipGhosts::Taylor,
+                ..
+            } = self.walls[g.wall].kind
+            {
+                let near = self.nearest_fluid(cloud, nb, g.partner, &g.foot);
+                let to_near = cloud.domain.separation(&g.foot, &cloud.x[near]);
+                let (fluid, mut separations): (Vec<usize>, Vec<Point<D>>) = nb
+                    .of(near)
+                    .iter()
+                    .zip(nb.separations(near))
+                    .filter(|(&j, _)| (j as usize) < self.n_fluid)
+                    .map(|(&j, s)| (j as usize, std::array::from_fn(|d| s[d] + to_near[d])))
+                    .unzip();
+                separations.push([0.0; D]);
+                let h = cloud.h[near];
+                let weights = point_second_derivative(
+                    &basis,
+                    Weight::CubicSpline,
+                    &separations,
+                    h,
+                    &g.normal,
+                )
+                .map_err(|(term, pivot, weighted)| {
+                    SolverError::invalid(
+                        "wall_ghosts",
+                        self.n_fluid + k,
+                        format!(
+                            "the Taylor term of the ghost {} of fluid particle {} (wall {}, foot \
+                             {:?}): the one-sided quadratic fit over {weighted} points around \
+                             fluid particle {near} is singular (term {term}, relative pivot \
+                             {pivot:.1e})",
+                            self.n_fluid + k,
+                            g.partner,
+                            g.wall,
+                            g.foot
+                        ),
+                    )
+                })?;
+                // The foot's own weight multiplies u - u_w = 0 there.
+                let d2 = g.depth * g.depth;
+                terms.extend(fluid.iter().zip(&weights).map(|(&j, a)| (j, a * d2)));
+            }
+            start.push(terms.len());
+        }
+        self.taylor_start = start;
+        self.taylor = terms;
+        Ok(())
+    }
+
+    /// The fluid particle nearest `x`, by descent through the supports from
+    /// `from`: each step moves to the support's fluid particle nearest `x`.
+    fn nearest_fluid(
+        &self,
+        cloud: &Cloud<D>,
+        nb: &Neighbours<D>,
+        from: usize,
+        x: &Point<D>,
+    ) -> usize {
+        let dist2 = |i: usize| -> f64 {
+            let s = cloud.domain.separation(x, &cloud.x[i]);
+            s.iter().map(|c| c * c).sum()
+        };
+        let mut best = (from, dist2(from));
+        loop {
+            let step = nb
+                .of(best.0)
+                .iter()
+                .map(|&j| j as usize)
+                .filter(|&j| j < self.n_fluid)
+                .map(|j| (j, dist2(j)))
+                .fold(best, |a, b| if b.1 < a.1 { b } else { a });
+            if step.0 == best.0 {
+                return best.0;
+            }
+            best = step;
+        }
     }
 
     /// The walls, in the order their ghosts name them.
@@ -387,14 +537,30 @@ impl<const D: usize> Boundary<D> {
         self.n_fluid
     }
 
-    /// Sets every ghost state from its mirror partner (DESIGN.md 3); `states`
-    /// holds the fluid states followed by the ghost states.
+    /// Sets every ghost state from its mirror partner (DESIGN.md 3), and adds
+    /// the Taylor term of its velocity where [`Boundary::fit_wall_curvature`]
+    /// built one (the internal energy kept); `states` holds the fluid states
+    /// followed by the ghost states.
     pub fn refresh(&self, states: &mut [State<D>]) {
         let (fluid, ghost_states) = states.split_at_mut(self.n_fluid);
-        for (g, u) in self.ghosts.iter().zip(ghost_states) {
-            *u = self.walls[g.wall]
-                .kind
-                .ghost_state(&fluid[g.partner], &g.normal);
+        for (k, (g, u)) in self.ghosts.iter().zip(ghost_states).enumerate() {
+            let kind = &self.walls[g.wall].kind;
+            *u = kind.ghost_state(&fluid[g.partner], &g.normal);
+            let terms = &self.taylor[self.taylor_start[k]..self.taylor_start[k + 1]];
+            if let (WallKind::NoSlip { velocity, .. }, false) = (kind, terms.is_empty()) {
+                let mut taylor = [0.0; D];
+                for &(j, a) in terms {
+                    for (d, t) in taylor.iter_mut().enumerate() {
+                        *t += a * (fluid[j].mom[d] / fluid[j].rho - velocity[d]);
+                    }
+                }
+                let kinetic = |mom: &[f64; D]| 0.5 * mom.iter().map(|c| c * c).sum::<f64>() / u.rho;
+                let before = kinetic(&u.mom);
+                for (m, t) in u.mom.iter_mut().zip(taylor) {
+                    *m += u.rho * t;
+                }
+                u.energy += kinetic(&u.mom) - before;
+            }
         }
     }
 
@@ -539,6 +705,7 @@ mod tests {
         // No-slip: mean velocity of partner and ghost is the wall velocity.
         let g = WallKind::NoSlip {
             velocity: [0.8, 0.6],
+            ghosts: NoSlipGhosts::Odd,
         }
         .ghost_state(&m, &n);
         assert_eq!(g.rho, m.rho);
@@ -570,7 +737,10 @@ mod tests {
 
     fn no_slip(a: [f64; 2], b: [f64; 2]) -> Wall<2> {
         Wall::new(
-            WallKind::NoSlip { velocity: [0.0; 2] },
+            WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts: NoSlipGhosts::Odd,
+            },
             Segment::new(a, b).unwrap(),
         )
     }
@@ -659,6 +829,95 @@ mod tests {
         }
     }
 
+    /// The velocities of the no-slip ghosts of a boundary on `cloud` for the
+    /// fluid velocity field `u`, against `u` itself at the ghosts: the
+    /// largest error. The internal energy of every ghost is its partner's.
+    fn ghost_velocity_error(
+        walls: Vec<Wall<2>>,
+        cloud: &Cloud<2>,
+        u: impl Fn(&Point<2>) -> [f64; 2],
+    ) -> f64 {
+        let (mut boundary, full) = Boundary::mirror(walls, cloud).unwrap();
+        let nb = Neighbours::search_cells(&full).unwrap();
+        boundary.fit_wall_curvature(&full, &nb).unwrap();
+        let fluid: Vec<State<2>> = cloud.x.iter().map(|x| state(1.2, u(x), 5.0)).collect();
+        let states = boundary.with_ghost_states(&fluid);
+        let internal =
+            |s: &State<2>| s.energy - 0.5 * (s.mom[0].powi(2) + s.mom[1].powi(2)) / s.rho;
+        let mut worst = 0.0f64;
+        for (k, g) in states[boundary.n_fluid()..].iter().enumerate() {
+            let wall = &boundary.walls()[boundary.ghosts()[k].wall];
+            if !matches!(wall.kind, WallKind::NoSlip { .. }) {
+                continue;
+            }
+            let exact = u(&full.x[boundary.n_fluid() + k]);
+            for d in 0..2 {
+                worst = worst.max((g.mom[d] / g.rho - exact[d]).abs());
+            }
+            let partner = &fluid[boundary.ghosts()[k].partner];
+            assert!(
+                (internal(g) - internal(partner)).abs() < 1e-12,
+                "ghost {k}: internal energy"
+            );
+        }
+        worst
+    }
+
+    #[test]
+    fn taylor_ghosts_continue_a_quadratic_velocity_exactly() {
+        // A jittered channel: u = y (1 - y) (1, 0.3) vanishes on both walls;
+        // the odd ghost misses it by 2 d² at depth d.
+        let dom = Domain::new([0.0, 0.0], [0.5, 1.0], [true, false]).unwrap();
+        let cloud = Cloud::jittered(dom, [16, 32], 1.5, 0.5, 3).unwrap();
+        let parabola = |x: &Point<2>| [x[1] * (1.0 - x[1]), 0.3 * x[1] * (1.0 - x[1])];
+        let channel = |ghosts| {
+            let kind = WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts,
+            };
+            vec![
+                Wall::new(kind, Segment::new([0.0, 0.0], [0.5, 0.0]).unwrap()),
+                Wall::new(kind, Segment::new([0.5, 1.0], [0.0, 1.0]).unwrap()),
+            ]
+        };
+        let odd = ghost_velocity_error(channel(NoSlipGhosts::Odd), &cloud, parabola);
+        let taylor = ghost_velocity_error(channel(NoSlipGhosts::Taylor), &cloud, parabola);
+        println!("channel: odd ghosts {odd:.3e}, Taylor ghosts {taylor:.3e}");
+        assert!(odd > 1e-2, "the odd ghost misses 2 d²: {odd:e}");
+        assert!(taylor < 1e-12, "Taylor ghost error {taylor:e}");
+        // Outside a circle of radius R: u = (r² - R²) (1, -0.5), quadratic
+        // along every normal line (r = R + s).
+        let radius = 0.5;
+        let polar = crate::cloud::PolarCloud::new(48, radius, 2.0, 1.0).unwrap();
+        let ring = polar.build(1.5).unwrap();
+        let swirl = |x: &Point<2>| {
+            let q = x[0] * x[0] + x[1] * x[1] - radius * radius;
+            [q, -0.5 * q]
+        };
+        let body = |ghosts| {
+            vec![
+                Wall::new(
+                    WallKind::NoSlip {
+                        velocity: [0.0; 2],
+                        ghosts,
+                    },
+                    Circle::new([0.0, 0.0], radius, Side::Outside).unwrap(),
+                ),
+                Wall::new(
+                    WallKind::FarField {
+                        state: state(1.0, [0.0; 2], 1.0),
+                    },
+                    Circle::new([0.0, 0.0], polar.outer_radius(), Side::Inside).unwrap(),
+                ),
+            ]
+        };
+        let odd = ghost_velocity_error(body(NoSlipGhosts::Odd), &ring, swirl);
+        let taylor = ghost_velocity_error(body(NoSlipGhosts::Taylor), &ring, swirl);
+        println!("circle: odd ghosts {odd:.3e}, Taylor ghosts {taylor:.3e}");
+        assert!(odd > 1e-3, "the odd ghost misses 2 d²: {odd:e}");
+        assert!(taylor < 1e-12, "Taylor ghost error {taylor:e}");
+    }
+
     #[test]
     fn particles_behind_a_wall_and_periodic_cuts_are_refused() {
         let (_, cloud) = channel(16);
@@ -673,6 +932,7 @@ mod tests {
         let wall = Wall::new(
             WallKind::NoSlip {
                 velocity: [0.0, 1.0],
+                ghosts: NoSlipGhosts::Odd,
             },
             Segment::new([0.0, 0.0], [0.5, 0.0]).unwrap(),
         );

@@ -154,7 +154,7 @@ fn no_slip_velocity<const D: usize>(sim: &Simulation<D>, x: &Point<D>, h: f64) -
         .walls()
         .iter()
         .find_map(|wall| match wall.kind {
-            WallKind::NoSlip { velocity } => {
+            WallKind::NoSlip { velocity, .. } => {
                 let distance = wall.surface.signed_distance(x)?;
                 (distance.abs() <= 1e-9 * h).then_some(velocity)
             }

@@ -125,10 +125,12 @@ impl<const D: usize> Simulation<D> {
             ));
         }
         check_state(&options.gas, &cloud, &states, 0, 0.0)?;
-        let (boundary, full) = Boundary::mirror(walls, &cloud)?;
+        let (mut boundary, full) = Boundary::mirror(walls, &cloud)?;
         let states = boundary.with_ghost_states(&states);
         let mut sim = Self::new(full, states, options, transport)?;
         boundary.check_supports(&sim.cloud, &sim.geometry.neighbours)?;
+        boundary.fit_wall_curvature(&sim.cloud, &sim.geometry.neighbours)?;
+        boundary.refresh(&mut sim.states);
         sim.boundary = Some(boundary);
         Ok(sim)
     }

@@ -2,7 +2,7 @@
 //! Sections 4.4-4.5 (issue #5, DESIGN.md 3).
 
 use sphmls::ale::Transport;
-use sphmls::boundary::{Circle, Side, Wall, WallKind};
+use sphmls::boundary::{Circle, NoSlipGhosts, Side, Wall, WallKind};
 use sphmls::forces::{circle_points, WallFit, WallSampler};
 use sphmls::physics::Viscosity;
 use sphmls::{IdealGas, PolarCloud, Primitive, SchemeOptions, Simulation, State};
@@ -31,7 +31,14 @@ fn cylinder(n: usize, body: WallKind<2>, options: SchemeOptions) -> Simulation<2
 }
 
 fn no_slip() -> WallKind<2> {
-    WallKind::NoSlip { velocity: [0.0; 2] }
+    no_slip_with(NoSlipGhosts::Odd)
+}
+
+fn no_slip_with(ghosts: NoSlipGhosts) -> WallKind<2> {
+    WallKind::NoSlip {
+        velocity: [0.0; 2],
+        ghosts,
+    }
 }
 
 /// Sets every particle, ghosts included, to the primitive field `f(x)`.
@@ -231,15 +238,15 @@ fn quadratic_shear_force_is_exact(fit: WallFit) {
 
 /// The largest relative error of the wall shear stress of
 /// `u_theta = c (r - R) + e (r - R)²` at `n` points around, from the fluid
-/// state (the ghosts continued from it by the no-slip wall):
+/// state (the ghosts continued from it by the no-slip wall's `ghosts`):
 /// `tau_r_theta = mu c` at the wall.
-fn wall_shear_error(n: usize, c: f64, e: f64, fit: WallFit) -> f64 {
+fn wall_shear_error(n: usize, c: f64, e: f64, fit: WallFit, ghosts: NoSlipGhosts) -> f64 {
     let mu = 0.01;
     let options = SchemeOptions {
         viscosity: Some(Viscosity::constant(mu, 0.72).unwrap()),
         ..SchemeOptions::default()
     };
-    let mut sim = cylinder(n, no_slip(), options);
+    let mut sim = cylinder(n, no_slip_with(ghosts), options);
     let b = sim.boundary().unwrap().clone();
     let gas = sim.options.gas;
     let fluid: Vec<State<2>> = sim.cloud.x[..b.n_fluid()]
@@ -273,8 +280,8 @@ fn wall_shear_error(n: usize, c: f64, e: f64, fit: WallFit) -> f64 {
 #[test]
 fn wall_shear_stress_on_a_curved_wall_converges() {
     for fit in [WallFit::Ghosts, WallFit::OneSided] {
-        let coarse = wall_shear_error(48, 0.5, 0.0, fit);
-        let fine = wall_shear_error(96, 0.5, 0.0, fit);
+        let coarse = wall_shear_error(48, 0.5, 0.0, fit, NoSlipGhosts::Odd);
+        let fine = wall_shear_error(96, 0.5, 0.0, fit, NoSlipGhosts::Odd);
         println!("{fit:?}: wall shear stress error {coarse:.3e} at 48 around, {fine:.3e} at 96");
         assert!(coarse < 0.05, "{fit:?}: {coarse}");
         assert!(fine < coarse / 3.0, "{fit:?}: {coarse} -> {fine}");
@@ -286,15 +293,17 @@ fn wall_shear_stress_on_a_curved_wall_converges() {
 /// through the odd ghosts sees `a n + b n |n|` and gets the shear wrong by
 /// O(b h): first order (measured orders 1.04, 1.02 over 48-96-192 around, 29 %
 /// error at 48). The one-sided fit, which holds the wall point at the wall's
-/// velocity, stays second order (orders 2.25, 2.24; 1.7 % at 48).
+/// velocity, stays second order (orders 2.25, 2.24; 1.7 % at 48). So does
+/// the fit through the Taylor-corrected ghosts, which continue `b n²` as such.
 #[test]
 fn wall_shear_stress_of_a_curved_profile_converges_at_second_order() {
-    let errors = |fit| -> Vec<f64> {
+    let errors_with = |fit, ghosts| -> Vec<f64> {
         [48, 96, 192]
             .iter()
-            .map(|&n| wall_shear_error(n, 0.5, 2.0, fit))
+            .map(|&n| wall_shear_error(n, 0.5, 2.0, fit, ghosts))
             .collect()
     };
+    let errors = |fit| errors_with(fit, NoSlipGhosts::Odd);
     let orders = |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| (w[0] / w[1]).log2()).collect() };
     let (ghosts, one_sided) = (errors(WallFit::Ghosts), errors(WallFit::OneSided));
     let (p_ghosts, p_one_sided) = (orders(&ghosts), orders(&one_sided));
@@ -310,6 +319,14 @@ fn wall_shear_stress_of_a_curved_profile_converges_at_second_order() {
     assert!(
         p_ghosts.iter().all(|&p| (0.8..1.3).contains(&p)),
         "ghost orders {p_ghosts:?}"
+    );
+    let taylor = errors_with(WallFit::Ghosts, NoSlipGhosts::Taylor);
+    let p_taylor = orders(&taylor);
+    println!("curved profile: Taylor ghosts {taylor:.3?} (orders {p_taylor:.2?})");
+    assert!(taylor[0] < 0.05, "{taylor:?}");
+    assert!(
+        p_taylor.iter().all(|&p| p >= 1.8),
+        "Taylor ghost orders {p_taylor:?}"
     );
 }
 

@@ -3,7 +3,7 @@
 //! between no-slip walls, against the analytic start-up series.
 
 use sphmls::ale::Transport;
-use sphmls::boundary::{Segment, Wall, WallKind};
+use sphmls::boundary::{NoSlipGhosts, Segment, Wall, WallKind};
 use sphmls::physics::Viscosity;
 use sphmls::time::body_force;
 use sphmls::{
@@ -125,21 +125,37 @@ fn uniform_flow_along_slip_walls_stays_uniform() {
     }
 }
 
+/// The no-slip walls at rest (bottom) and moving at `top` (top).
+fn no_slip_walls(cloud: &Cloud<2>, top: f64, ghosts: NoSlipGhosts) -> Vec<Wall<2>> {
+    channel_walls(
+        cloud,
+        WallKind::NoSlip {
+            velocity: [0.0; 2],
+            ghosts,
+        },
+        WallKind::NoSlip {
+            velocity: [top, 0.0],
+            ghosts,
+        },
+    )
+}
+
 #[test]
 fn steady_couette_profile_is_held_to_round_off() {
+    for ghosts in [NoSlipGhosts::Odd, NoSlipGhosts::Taylor] {
+        steady_couette_is_held(ghosts);
+    }
+}
+
+fn steady_couette_is_held(ghosts: NoSlipGhosts) {
     // u = U y / H is linear, and so is its odd continuation into the ghosts
-    // of both walls: the quadratic fits reproduce it exactly. The adiabatic
-    // walls let the viscous heating raise the temperature uniformly, which
-    // leaves the velocity profile an exact solution.
+    // of both walls (the Taylor term of a linear profile is zero): the
+    // quadratic fits reproduce it exactly. The adiabatic walls let the
+    // viscous heating raise the temperature uniformly, which leaves the
+    // velocity profile an exact solution.
     let gas = IdealGas::default();
     let cloud = strip(16, 0.0);
-    let walls = channel_walls(
-        &cloud,
-        WallKind::NoSlip { velocity: [0.0; 2] },
-        WallKind::NoSlip {
-            velocity: [SPEED, 0.0],
-        },
-    );
+    let walls = no_slip_walls(&cloud, SPEED, ghosts);
     let u0 = states(&cloud, &gas, |y| SPEED * y / HEIGHT);
     let options = viscous_options(AreaForm::Symmetric);
     let mut sim = Simulation::with_walls(cloud, u0, options, Transport::Eulerian, walls).unwrap();
@@ -169,7 +185,7 @@ fn steady_couette_profile_is_held_to_round_off() {
     let work = mu * SPEED / HEIGHT * SPEED * sim.cloud.domain.hi[0] * sim.time;
     let gain = sim.totals().energy - e0;
     println!(
-        "steady Couette: max |u - U y/H| = {max:.2e}, max |v| = {vmax:.2e}; energy gain {gain:.6e} \
+        "steady Couette, {ghosts:?} ghosts: max |u - U y/H| = {max:.2e}, max |v| = {vmax:.2e}; energy gain {gain:.6e} \
          against wall work {work:.6e}"
     );
     assert!(max < 1e-12 * SPEED, "max u error {max:e}");
@@ -216,19 +232,13 @@ const T_VISC: f64 = 0.05;
 
 /// Runs a start-up flow at `n` particles across to `T_VISC`; returns the L2
 /// and max velocity errors over the fluid, relative to U.
-fn start_up(n: usize, couette_flow: bool, jitter: f64, area: AreaForm) -> (f64, f64) {
+fn start_up(n: usize, couette_flow: bool, ghosts: NoSlipGhosts) -> (f64, f64) {
     let gas = IdealGas::default();
-    let cloud = strip(n, jitter);
-    let options = viscous_options(area);
+    let cloud = strip(n, 0.0);
+    let options = viscous_options(AreaForm::Symmetric);
     let nu = options.viscosity.unwrap().mu0 / RHO;
     let top = if couette_flow { SPEED } else { 0.0 };
-    let walls = channel_walls(
-        &cloud,
-        WallKind::NoSlip { velocity: [0.0; 2] },
-        WallKind::NoSlip {
-            velocity: [top, 0.0],
-        },
-    );
+    let walls = no_slip_walls(&cloud, top, ghosts);
     let u0 = states(&cloud, &gas, |_| 0.0);
     let mut sim = Simulation::with_walls(cloud, u0, options, Transport::Eulerian, walls).unwrap();
     if !couette_flow {
@@ -252,17 +262,18 @@ fn orders(errors: &[(f64, f64)]) -> Vec<f64> {
         .collect()
 }
 
-fn check_orders(name: &str, couette_flow: bool, jitter: f64, area: AreaForm) {
+/// Checks that the L2 errors at 8, 16, 32 across converge at order 1.8 or better.
+fn check_orders(name: &str, couette_flow: bool, ghosts: NoSlipGhosts) {
     let sizes = [8, 16, 32];
     let errors: Vec<(f64, f64)> = sizes
         .iter()
-        .map(|&n| start_up(n, couette_flow, jitter, area))
+        .map(|&n| start_up(n, couette_flow, ghosts))
         .collect();
     let p = orders(&errors);
     for (n, (l2, max)) in sizes.iter().zip(&errors) {
-        println!("{name} n = {n}: L2 {l2:.3e}, max {max:.3e}");
+        println!("{name}, {ghosts:?} ghosts, n = {n}: L2 {l2:.3e}, max {max:.3e}");
     }
-    println!("{name}: orders {p:.2?}");
+    println!("{name}, {ghosts:?} ghosts: orders {p:.2?}");
     for o in &p {
         assert!(*o >= 1.8, "{name}: orders {p:?}, errors {errors:?}");
     }
@@ -270,12 +281,16 @@ fn check_orders(name: &str, couette_flow: bool, jitter: f64, area: AreaForm) {
 
 #[test]
 fn couette_start_up_converges_at_second_order() {
-    check_orders("Couette", true, 0.0, AreaForm::Symmetric);
+    for ghosts in [NoSlipGhosts::Odd, NoSlipGhosts::Taylor] {
+        check_orders("Couette", true, ghosts);
+    }
 }
 
 #[test]
 fn poiseuille_start_up_converges_at_second_order() {
-    check_orders("Poiseuille", false, 0.0, AreaForm::Symmetric);
+    for ghosts in [NoSlipGhosts::Odd, NoSlipGhosts::Taylor] {
+        check_orders("Poiseuille", false, ghosts);
+    }
 }
 
 #[test]
@@ -309,4 +324,32 @@ fn walls_refuse_moving_particles_and_open_boundaries() {
         matches!(e, SolverError::IncompleteSupport { .. }),
         "unexpected error {e}"
     );
+}
+
+/// The viscous momentum rate of the Poiseuille parabola `u = 4 U s (1 - s)`,
+/// `V mu u'' = -8 mu U V / H²`, at every particle: exact to round-off with the
+/// Taylor-corrected ghosts, which continue the parabola into the walls; the
+/// odd ghosts continue `-u` instead and get the rate of the rows near the
+/// walls wrong (measured: by up to 43 % at 16 across).
+#[test]
+fn taylor_ghosts_give_the_exact_viscous_rate_of_the_parabola() {
+    let gas = IdealGas::default();
+    let error = |ghosts| {
+        let cloud = strip(16, 0.0);
+        let walls = no_slip_walls(&cloud, 0.0, ghosts);
+        let u0 = states(&cloud, &gas, |y| {
+            4.0 * SPEED * y * (HEIGHT - y) / HEIGHT.powi(2)
+        });
+        let options = viscous_options(AreaForm::Symmetric);
+        let exact = -8.0 * options.viscosity.unwrap().mu0 * SPEED / HEIGHT.powi(2);
+        let sim = Simulation::with_walls(cloud, u0, options, Transport::Eulerian, walls).unwrap();
+        let (rates, _) = sim.rates();
+        (0..sim.n_fluid())
+            .map(|i| (rates.conserved[i].mom[0] / sim.cloud.volume[i] - exact).abs() / exact.abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (odd, taylor) = (error(NoSlipGhosts::Odd), error(NoSlipGhosts::Taylor));
+    println!("parabola: relative rate error, odd ghosts {odd:.3e}, Taylor ghosts {taylor:.3e}");
+    assert!(taylor < 1e-10, "Taylor ghosts: {taylor:e}");
+    assert!(odd > 0.1, "odd ghosts: {odd:e}");
 }

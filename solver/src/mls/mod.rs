@@ -6,5 +6,5 @@ mod operator;
 mod weight;
 
 pub use basis::{depends_on_axis, Basis, MAX_TERMS};
-pub use operator::{point_fit, MlsOperators, Refusal};
+pub use operator::{point_fit, point_second_derivative, MlsOperators, Refusal};
 pub use weight::Weight;

@@ -218,6 +218,41 @@ pub fn point_fit<const D: usize>(
         .collect())
 }
 
+/// The weights of the MLS fit of [`point_fit`] (eqs. 12-13) in the second
+/// derivative along the unit vector `n` at `x`, `n . H(f)(x) . n ~ sum_k a_k f_k`,
+/// from the values at `x + separations[k]`. Exact for the polynomials of
+/// `basis`, which must hold the quadratics for the derivative to be nonzero.
+/// Refuses a singular or badly conditioned moment matrix.
+pub fn point_second_derivative<const D: usize>(
+    basis: &Basis<D>,
+    weight: Weight,
+    separations: &[Point<D>],
+    h: f64,
+    n: &Point<D>,
+) -> std::result::Result<Vec<f64>, Refusal> {
+    let m = basis.len();
+    let mut columns = vec![0.0; separations.len() * m];
+    build_particle(basis, weight, separations, h, &mut columns)?;
+    // n . H . n = sum_{a, b} n_a n_b d_a d_b, by the derivatives of the basis at 0.
+    let mut row = [0.0; MAX_TERMS];
+    let mut term = [0.0; MAX_TERMS];
+    for a in 0..D {
+        for b in 0..D {
+            let mut alpha = [0u8; D];
+            alpha[a] += 1;
+            alpha[b] += 1;
+            basis.eval_derivative(&[0.0; D], alpha, &mut term[..m]);
+            for (r, t) in row[..m].iter_mut().zip(&term[..m]) {
+                *r += n[a] * n[b] * t / (h * h);
+            }
+        }
+    }
+    Ok(columns
+        .chunks_exact(m)
+        .map(|col| row[..m].iter().zip(col).map(|(r, c)| r * c).sum())
+        .collect())
+}
+
 /// Fills the columns of `B_i` for one particle, with the basis size fixed at
 /// compile time where it is one of the sizes the bases have.
 fn build_particle<const D: usize>(
@@ -442,6 +477,21 @@ mod tests {
             );
         }
         assert!(point_fit(&basis, Weight::CubicSpline, &separations[..4], h).is_err());
+        // The second derivative along a tilted direction, from the same side.
+        let n = [0.6, -0.8];
+        let curvature = point_second_derivative(&basis, Weight::CubicSpline, &separations, h, &n)
+            .unwrap()
+            .iter()
+            .zip(&separations)
+            .map(|(a, s)| a * at(s, [0, 0]))
+            .sum::<f64>();
+        let exact = n[0] * n[0] * at(&[0.0; 2], [2, 0])
+            + 2.0 * n[0] * n[1] * at(&[0.0; 2], [1, 1])
+            + n[1] * n[1] * at(&[0.0; 2], [0, 2]);
+        assert!(
+            (curvature - exact).abs() < 1e-9 * exact.abs().max(1.0),
+            "n . H . n: {curvature} vs {exact}"
+        );
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! sigma leaves enough neighbours for the basis degree.
 
 use anyhow::{anyhow, Result};
+use sphmls::boundary::NoSlipGhosts;
 use sphmls::{
     AreaForm, Cloud, Domain, Geometry, Reconstruction, RiemannSolver, SchemeOptions, SolverError,
 };
@@ -144,6 +145,26 @@ pub fn riemann() -> ParamSpec {
         },
         unset: Some("both"),
     }
+}
+
+/// `--set wall_ghosts`: how the no-slip ghosts continue the velocity.
+pub fn wall_ghosts() -> ParamSpec {
+    ParamSpec {
+        name: "wall_ghosts",
+        help: "no-slip ghost velocity: odd about the wall (DESIGN.md 3) or odd plus the Taylor term d² d_nn u (second order)",
+        kind: ParamKind::Choice {
+            default: "odd",
+            options: &["odd", "taylor"],
+        },
+        unset: None,
+    }
+}
+
+/// The no-slip ghosts of `--set wall_ghosts=...`, odd by default.
+pub fn wall_ghosts_choice(ctx: &Context) -> NoSlipGhosts {
+    ctx.choice("wall_ghosts")
+        .and_then(NoSlipGhosts::from_name)
+        .unwrap_or_default()
 }
 
 /// The Riemann solver `--set riemann=...` picks, if any.

@@ -15,7 +15,7 @@ use crate::harness::{
     ParamSpec, Plot, Section, Series, Size, Style, Table,
 };
 use anyhow::{anyhow, bail, Context as _};
-use sphmls::boundary::{Circle, Side, Wall, WallKind};
+use sphmls::boundary::{Circle, NoSlipGhosts, Side, Wall, WallKind};
 use sphmls::forces::{circle_points, BodyForce, WallFit, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
 use sphmls::time::VISCOUS_NUMBER;
@@ -118,6 +118,8 @@ struct Plan {
     jump_damping: f64,
     /// How the wall pressure and shear are fitted for the forces.
     wall_fit: WallFit,
+    /// How the no-slip ghosts continue the velocity.
+    wall_ghosts: NoSlipGhosts,
     /// Courant number of the time step (section 2.4; local steps when steady).
     cfl: f64,
     riemann: Vec<RiemannSolver>,
@@ -167,6 +169,7 @@ impl Plan {
                 .choice("wall_fit")
                 .and_then(WallFit::from_name)
                 .unwrap_or_default(),
+            wall_ghosts: common::wall_ghosts_choice(ctx),
             cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
             riemann,
         }
@@ -175,7 +178,7 @@ impl Plan {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} steps={} t_end={} cfl={}",
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} wall_ghosts={} steps={} t_end={} cfl={}",
             self.n_theta,
             self.outer_radius,
             self.n_rings.map_or("square".to_string(), |n| n.to_string()),
@@ -184,6 +187,7 @@ impl Plan {
             self.face_gradient.name(),
             self.jump_damping,
             self.wall_fit.name(),
+            self.wall_ghosts.name(),
             self.steps,
             self.t_end,
             self.cfl
@@ -267,7 +271,13 @@ fn set_up(
     };
     let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
     let walls = vec![
-        Wall::new(WallKind::NoSlip { velocity: [0.0; 2] }, body),
+        Wall::new(
+            WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts: plan.wall_ghosts,
+            },
+            body,
+        ),
         Wall::new(
             WallKind::FarField { state: inf },
             Circle::new([0.0, 0.0], polar.outer_radius(), Side::Inside)?,
@@ -1024,6 +1034,7 @@ impl Case for Cylinder {
                 unset: None,
             },
             common::riemann(),
+            common::wall_ghosts(),
             common::cfl(self.default_cfl()),
         ];
         if self.steady() {

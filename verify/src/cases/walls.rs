@@ -12,7 +12,7 @@ use crate::harness::{
     ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
 };
 use anyhow::{anyhow, bail};
-use sphmls::boundary::{Segment, Wall, WallKind};
+use sphmls::boundary::{NoSlipGhosts, Segment, Wall, WallKind};
 use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
 use sphmls::time::{body_force, VISCOUS_NUMBER};
@@ -72,6 +72,8 @@ struct Settings {
     scheme: Scheme,
     area: AreaForm,
     riemann: Vec<RiemannSolver>,
+    /// How the no-slip ghosts continue the velocity.
+    ghosts: NoSlipGhosts,
 }
 
 impl Settings {
@@ -90,6 +92,7 @@ impl Settings {
                 .and_then(AreaForm::from_name)
                 .unwrap_or(AreaForm::Symmetric),
             riemann: common::riemann_override(ctx).map_or(FLUXES.to_vec(), |r| vec![r]),
+            ghosts: common::wall_ghosts_choice(ctx),
         }
     }
 
@@ -101,13 +104,14 @@ impl Settings {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "re={} mach={} t_visc={} cfl={} {} area={}",
+            "re={} mach={} t_visc={} cfl={} {} area={} wall_ghosts={}",
             self.re,
             self.mach,
             self.t_visc,
             self.cfl,
             self.scheme.describe(),
-            self.area.name()
+            self.area.name(),
+            self.ghosts.name()
         )
     }
 
@@ -313,9 +317,13 @@ fn start_up(
     };
     let walls = |_| {
         [
-            WallKind::NoSlip { velocity: [0.0; 2] },
+            WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts: set.ghosts,
+            },
             WallKind::NoSlip {
                 velocity: [top, 0.0],
+                ghosts: set.ghosts,
             },
         ]
     };
@@ -361,9 +369,13 @@ fn steady_couette(set: &Settings, ctx: &Context) -> anyhow::Result<(f64, f64)> {
     let n = set.hold_n;
     let walls = |_| {
         [
-            WallKind::NoSlip { velocity: [0.0; 2] },
+            WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts: set.ghosts,
+            },
             WallKind::NoSlip {
                 velocity: [SPEED, 0.0],
+                ghosts: set.ghosts,
             },
         ]
     };
@@ -454,6 +466,7 @@ impl Case for Walls {
             },
             common::cfl(CFL),
             common::riemann(),
+            common::wall_ghosts(),
         ];
         p.extend(loop_parameters());
         p
