@@ -26,8 +26,18 @@ fn quick_context(tag: &str) -> Context {
 /// Runs case `name` at quick size, asserts no gate failed and no error, and
 /// returns the names of the files the case wrote.
 fn assert_quick_gates_pass(name: &str) -> Vec<String> {
+    assert_quick_gates_pass_with(name, &[])
+}
+
+/// [`assert_quick_gates_pass`] with the parameters `set` (`--set NAME=VALUE`).
+fn assert_quick_gates_pass_with(name: &str, set: &[(&str, &str)]) -> Vec<String> {
     let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
-    let ctx = quick_context(name);
+    let tag = set
+        .iter()
+        .fold(name.to_string(), |t, (k, v)| format!("{t}-{k}-{v}"));
+    let mut ctx = quick_context(&tag);
+    ctx.overrides
+        .extend(set.iter().map(|(k, v)| (k.to_string(), v.to_string())));
     let summary = run_cases(&[case.as_ref()], &ctx).expect("writing the reports");
     let dir = ctx.case_dir(name);
     let gates = std::fs::read_to_string(dir.join("summary.csv"))
@@ -82,6 +92,17 @@ fn cylinder_40_quick_gates_pass() {
     ] {
         assert!(files.iter().any(|f| f == stem), "{stem} missing: {files:?}");
     }
+}
+
+/// The same with the Taylor-corrected no-slip ghosts.
+#[test]
+fn cylinder_40_quick_gates_pass_with_taylor_ghosts() {
+    assert_quick_gates_pass_with("cylinder-40", &[("wall_ghosts", "taylor")]);
+}
+
+#[test]
+fn walls_quick_gates_pass_with_taylor_ghosts() {
+    assert_quick_gates_pass_with("walls", &[("wall_ghosts", "taylor")]);
 }
 
 #[test]

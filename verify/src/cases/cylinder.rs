@@ -1179,9 +1179,11 @@ fn report(
         choices: vec![
             "No-slip adiabatic wall and far field by mirror particles (DESIGN.md 3 [choice]): ghosts at the radial \
              reflection of every fluid particle within 4h of the wall, volumes scaled by the area element \
-             (R - d)/(R + d), state u_g = -u_m with rho, p, T even; far-field ghosts (reflections through the outer \
-             circle) hold the free stream (the paper: \"free-stream variables are fixed at the outer boundary\")."
+             (R - d)/(R + d), state u_g = -u_m (plus the Taylor term, next line) with rho, p, T even; far-field \
+             ghosts (reflections through the outer circle) hold the free stream (the paper: \"free-stream \
+             variables are fixed at the outer boundary\")."
                 .into(),
+            common::wall_ghosts_text(plan.wall_ghosts),
             "Cloud [choice]: the paper's 120 x 90 = 10800 particles (small: 60 x 45), outer radius 20 D; the \
              paper's Fig. 14 is not available to us and it gives no outer radius. With the count fixed, the radius \
              sets the radial spacing: square cells would reach R e^(3 pi/2) = 55.7 D, and 20 D makes the cells 0.78 \
@@ -1201,7 +1203,8 @@ fn report(
                  default and the only fit of reports of commit 24b9684 and earlier, evaluates the MLS fit of the \
                  nearest fluid particle, whose support holds the ghosts, on the wall; the odd ghosts get the wall \
                  shear wrong by O(h dp/ds), first order (solver test \
-                 wall_shear_stress_of_a_curved_profile_converges_at_second_order: orders 1.04, 1.02). `one-sided` \
+                 wall_shear_stress_of_a_curved_profile_converges_at_second_order: orders 1.04, 1.02), the \
+                 Taylor ghosts get it to second order (1.97, 2.02). `one-sided` \
                  fits the fluid particles alone, centred on the wall point, the velocity fit holding the wall point \
                  at rest: second order (2.25) on the same test. The flow is the same for both.",
                 plan.wall_fit.name()

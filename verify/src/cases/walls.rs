@@ -765,12 +765,13 @@ fn build_report(
                     .join(" and ")
             ),
             "Walls: mirror (ghost) particles of every fluid particle within 4h of a wall (two supports), \
-             same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m with rho, p, T even; slip: normal velocity reversed; \
+             same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m (plus the Taylor term, see the choices) with rho, p, T even; slip: normal velocity reversed; \
              far field: the free-stream state. Ghost states refreshed before every Runge-Kutta stage, never updated."
                 .into(),
         ],
         choices: vec![
             "Mirror particles for walls (DESIGN.md 3 [choice]; the paper gives no wall formula).".into(),
+            common::wall_ghosts_text(set.ghosts),
             format!(
                 "The compressible runs are compared with the incompressible analytic solutions: at Mach {} the \
                  compressibility and the viscous heating of the adiabatic walls perturb them by O(M²); the \
