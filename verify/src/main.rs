@@ -92,6 +92,8 @@ enum Command {
     },
     /// Runs every case and writes their reports.
     All,
+    /// Rewrites the index README.md of the `--out` folder from the case folders and report sets in it, running nothing (after copying a report set in).
+    Index,
     /// Prints the resolved parameters of a case (defaults, `--config`, `--set`) as a TOML case file.
     Show {
         /// Name of the case, as shown by `verify list`.
@@ -184,6 +186,11 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
     let selected = match &cli.command {
         Command::List => {
             list();
+            return Ok(ExitCode::SUCCESS);
+        }
+        Command::Index => {
+            verify::runner::rewrite_index(&cli.out)?;
+            println!("wrote {}", cli.out.join("README.md").display());
             return Ok(ExitCode::SUCCESS);
         }
         Command::All => cases::all(),

@@ -434,6 +434,13 @@ fn read_summary(path: &Path) -> Result<Vec<IndexRow>> {
         .collect())
 }
 
+/// Regenerates `out_dir/README.md` (see [`write_index`]) stamped with the
+/// current commit and date, without running a case (`verify index`).
+pub fn rewrite_index(out_dir: &Path) -> Result<()> {
+    let (commit, date) = commit_and_date();
+    write_index(out_dir, &commit, &date)
+}
+
 /// Regenerates `out_dir/README.md` from every case folder that holds a
 /// `summary.csv`, including cases not run this time, and links the report
 /// sets in sub-folders with an index of their own (`--out reports/paper`).

@@ -1146,3 +1146,34 @@ fn paper_size_prints_an_estimate_for_every_case() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `verify index` rewrites the index of an output folder from what is in it:
+/// the gates of its case folders and a link to each report set, running nothing.
+#[test]
+fn index_rewrites_the_readme_from_the_folders() {
+    let out = fresh_out("index");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(["--size", "quick", "--quiet", "--out"])
+        .arg(&out)
+        .args(["run", "mls-1d"])
+        .output()
+        .expect("running the verify binary");
+    assert!(run.status.success(), "{run:?}");
+    std::fs::remove_file(out.join("README.md")).unwrap();
+    std::fs::create_dir_all(out.join("a-set")).unwrap();
+    std::fs::write(out.join("a-set/README.md"), "# another set\n").unwrap();
+    let index = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+        .arg("--out")
+        .arg(&out)
+        .arg("index")
+        .output()
+        .expect("running the verify binary");
+    assert!(index.status.success(), "{index:?}");
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("[a-set](a-set/README.md)"), "{readme}");
+    assert!(
+        readme.contains("| [mls-1d](mls-1d/report.md) | quick |"),
+        "{readme}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

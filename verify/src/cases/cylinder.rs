@@ -1209,7 +1209,7 @@ fn report(
                  at rest: second order (2.25) on the same test. The flow is the same for both.",
                 plan.wall_fit.name()
             ),
-            "Known error at the wall [finding, not yet mended]: the first particle off the wall carries a \
+            "Known error at the wall [finding, mended in part by the Taylor ghosts]: the first particle off the wall carries a \
              pressure error, seen as the first-point excess on the stagnation line (the stagnation-line figure of \
              the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
              cylinder-40-n60 and -n90) it is, faithful / low-Mach flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
@@ -1226,7 +1226,14 @@ fn report(
              (the wall leaks: 0.076 U through the first ring). Both wall fits inherit the error: the ghost fit \
              reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of \
              both converges to the same limit (faithful flux, three-point Richardson over 60, 90, 120 around: \
-             ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570."
+             ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570. \
+             The numbers above are of the odd ghosts. The Taylor ghosts (`--set wall_ghosts=taylor`, commit \
+             3a29d5b, report set cylinder-40-taylor) continue the quadratic part of the velocity, and at 120 \
+             around the excess falls to 0.041 / 0.042, faithful / low-Mach (60 around, faithful: 0.179). C_D \
+             reads 1.5998 / 1.5467 and C_p(pi) 1.1993 / 1.1645 by the ghost fit, 1.6221 / 1.5674 and 1.2476 / \
+             1.2070 by the one-sided fit, and the viscous drag of both fits now agrees (0.534 / 0.533 against \
+             0.483 / 0.493 with odd ghosts, faithful flux). What remains of the excess is, we think, the \
+             curvature part of the normal velocity, which the slip-wall probe isolates."
                 .into(),
             format!(
                 "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
