@@ -450,13 +450,7 @@ impl<const D: usize> Boundary<D> {
             {
                 let near = self.nearest_fluid(cloud, nb, g.partner, &g.foot);
                 let to_near = cloud.domain.separation(&g.foot, &cloud.x[near]);
-                let (fluid, mut separations): (Vec<usize>, Vec<Point<D>>) = nb
-                    .of(near)
-                    .iter()
-                    .zip(nb.separations(near))
-                    .filter(|(&j, _)| (j as usize) < self.n_fluid)
-                    .map(|(&j, s)| (j as usize, std::array::from_fn(|d| s[d] + to_near[d])))
-                    .unzip();
+                let (fluid, mut separations) = nb.seen_from(near, &to_near, self.n_fluid);
                 separations.push([0.0; D]);
                 let h = cloud.h[near];
                 let weights = point_second_derivative(
@@ -546,8 +540,9 @@ impl<const D: usize> Boundary<D> {
         for (k, (g, u)) in self.ghosts.iter().zip(ghost_states).enumerate() {
             let kind = &self.walls[g.wall].kind;
             *u = kind.ghost_state(&fluid[g.partner], &g.normal);
+            // Only the ghosts of Taylor no-slip walls have terms.
             let terms = &self.taylor[self.taylor_start[k]..self.taylor_start[k + 1]];
-            if let (WallKind::NoSlip { velocity, .. }, false) = (kind, terms.is_empty()) {
+            if let (false, WallKind::NoSlip { velocity, .. }) = (terms.is_empty(), kind) {
                 let mut taylor = [0.0; D];
                 for &(j, a) in terms {
                     for (d, t) in taylor.iter_mut().enumerate() {

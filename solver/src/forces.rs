@@ -326,13 +326,7 @@ fn one_sided_fit<const D: usize>(
     let h = sim.cloud.h[k];
     // x_j - x_b = (x_j - x_k) + (x_k - x_b) for the fluid j around k.
     let to_k = sim.cloud.domain.separation(&p.x, &sim.cloud.x[k]);
-    let (fluid, mut separations): (Vec<usize>, Vec<Point<D>>) = nb
-        .of(k)
-        .iter()
-        .zip(nb.separations(k))
-        .filter(|(&j, _)| (j as usize) < sim.n_fluid())
-        .map(|(&j, s)| (j as usize, std::array::from_fn(|d| s[d] + to_k[d])))
-        .unzip();
+    let (fluid, mut separations) = nb.seen_from(k, &to_k, sim.n_fluid());
     let refusal = |(term, pivot, weighted): (usize, f64, usize)| {
         SolverError::invalid(
             "wall_points",

@@ -208,6 +208,24 @@ impl<const D: usize> Neighbours<D> {
         &self.separation[self.slots(i)]
     }
 
+    /// The neighbours j of particle i below index `below`, with `x_j - x`
+    /// for a point `x` given by `offset = x_i - x`: the stencil of a fit
+    /// centred on x over i's support (one-sided fits at a wall, whose
+    /// particles below `n_fluid` are the fluid ones).
+    pub fn seen_from(
+        &self,
+        i: usize,
+        offset: &Point<D>,
+        below: usize,
+    ) -> (Vec<usize>, Vec<Point<D>>) {
+        self.of(i)
+            .iter()
+            .zip(self.separations(i))
+            .filter(|(&j, _)| (j as usize) < below)
+            .map(|(&j, s)| (j as usize, std::array::from_fn(|d| s[d] + offset[d])))
+            .unzip()
+    }
+
     /// Slot of particle j in i's list, if j is in i's support.
     pub fn find(&self, i: usize, j: usize) -> Option<usize> {
         let list = self.of(i);

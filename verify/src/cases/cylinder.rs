@@ -1209,9 +1209,9 @@ fn report(
                  at rest: second order (2.25) on the same test. The flow is the same for both.",
                 plan.wall_fit.name()
             ),
-            "Known error at the wall [finding, mended in part by the Taylor ghosts]: the first particle off the wall carries a \
-             pressure error, seen as the first-point excess on the stagnation line (the stagnation-line figure of \
-             the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
+            "Known error at the wall [finding, mended in part by the Taylor ghosts]: the first particle off the \
+             wall carries a pressure error, seen as the first-point excess on the stagnation line (the \
+             stagnation-line figure of the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
              cylinder-40-n60 and -n90) it is, faithful / low-Mach flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
              at 90 and 0.082 / 0.063 at 120: order 1.5 to 1.8, so it shrinks like h². It roughly halves at Mach \
              0.2 (faithful, 60 around: 0.143), and with a slip wall and no viscosity it changes sign (-0.173, \
