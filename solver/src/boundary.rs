@@ -59,10 +59,11 @@ pub enum NoSlipGhosts {
     /// Odd about the wall velocity, `u_g = 2 u_w - u_m` (DESIGN.md 3): first
     /// order wherever `∂_nn u` does not vanish (a curved wall, a pressure
     /// gradient along the wall).
-    #[default]
     Odd,
     /// The odd ghost plus the Taylor term `d² ∂_nn u` at the foot: the
-    /// continuation of the velocity to `O(d⁴)` (see the module notes).
+    /// continuation of the velocity to `O(d⁴)` (see the module notes). The
+    /// default: the odd ghost costs the paper-size shedding drag 3-4 %.
+    #[default]
     Taylor,
 }
 

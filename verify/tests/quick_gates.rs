@@ -94,15 +94,16 @@ fn cylinder_40_quick_gates_pass() {
     }
 }
 
-/// The same with the Taylor-corrected no-slip ghosts.
+/// The same with the odd no-slip ghosts of DESIGN.md 3 (the default is the
+/// Taylor-corrected ghosts).
 #[test]
-fn cylinder_40_quick_gates_pass_with_taylor_ghosts() {
-    assert_quick_gates_pass_with("cylinder-40", &[("wall_ghosts", "taylor")]);
+fn cylinder_40_quick_gates_pass_with_odd_ghosts() {
+    assert_quick_gates_pass_with("cylinder-40", &[("wall_ghosts", "odd")]);
 }
 
 #[test]
-fn walls_quick_gates_pass_with_taylor_ghosts() {
-    assert_quick_gates_pass_with("walls", &[("wall_ghosts", "taylor")]);
+fn walls_quick_gates_pass_with_odd_ghosts() {
+    assert_quick_gates_pass_with("walls", &[("wall_ghosts", "odd")]);
 }
 
 #[test]

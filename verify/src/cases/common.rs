@@ -153,14 +153,14 @@ pub fn wall_ghosts() -> ParamSpec {
         name: "wall_ghosts",
         help: "no-slip ghost velocity: odd about the wall (DESIGN.md 3) or odd plus the Taylor term d² d_nn u (second order)",
         kind: ParamKind::Choice {
-            default: "odd",
+            default: "taylor",
             options: &["odd", "taylor"],
         },
         unset: None,
     }
 }
 
-/// The no-slip ghosts of `--set wall_ghosts=...`, odd by default.
+/// The no-slip ghosts of `--set wall_ghosts=...`, Taylor by default.
 pub fn wall_ghosts_choice(ctx: &Context) -> NoSlipGhosts {
     ctx.choice("wall_ghosts")
         .and_then(NoSlipGhosts::from_name)
@@ -171,7 +171,7 @@ pub fn wall_ghosts_choice(ctx: &Context) -> NoSlipGhosts {
 pub fn wall_ghosts_text(ghosts: NoSlipGhosts) -> String {
     let this = match ghosts {
         NoSlipGhosts::Odd => "this run: `odd`, the ghost of DESIGN.md 3",
-        NoSlipGhosts::Taylor => "this run: `taylor`, our fix",
+        NoSlipGhosts::Taylor => "this run: `taylor`, our fix and the default",
     };
     format!(
         "No-slip ghost velocity (`--set wall_ghosts=odd|taylor`; {this}): `odd` is u_g = 2 u_w - u_m, \
