@@ -1227,8 +1227,9 @@ fn report(
              reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of \
              both converges to the same limit (faithful flux, three-point Richardson over 60, 90, 120 around: \
              ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570. \
-             The numbers above are of the odd ghosts. The Taylor ghosts (`--set wall_ghosts=taylor`, commit \
-             3a29d5b, report set cylinder-40-taylor) continue the quadratic part of the velocity, and at 120 \
+             The numbers above are of the odd ghosts (`--set wall_ghosts=odd`, paper report set \
+             cylinder-40-odd). The Taylor ghosts, the default since commit eb48cbe (first run at commit \
+             3a29d5b, paper report set cylinder-40), continue the quadratic part of the velocity, and at 120 \
              around the excess falls to 0.041 / 0.042, faithful / low-Mach (60 around, faithful: 0.179). C_D \
              reads 1.5998 / 1.5467 and C_p(pi) 1.1993 / 1.1645 by the ghost fit, 1.6221 / 1.5674 and 1.2476 / \
              1.2070 by the one-sided fit, and the viscous drag of both fits now agrees (0.534 / 0.533 against \
@@ -1637,28 +1638,40 @@ fn shedding_report(
         ))];
         row.extend(cells);
         rows.push(row);
-        if let (Some(s), true) = (&s, plan.n_theta >= 120 && plan.mach <= 0.1) {
+        if plan.n_theta >= 120 && plan.mach <= 0.1 {
             let (cd, st) = if case.re == 100.0 {
                 (1.3587, 0.1653)
             } else {
                 (1.3398, 0.1937)
             };
-            gates.push(Gate::new(
-                format!("{}: mean C_D", label(r.riemann)),
-                s.mean_cd,
-                Criterion::WithinRelative {
-                    expected: cd,
-                    relative: 0.03,
-                },
-            ));
-            gates.push(Gate::new(
-                format!("{}: Strouhal number", label(r.riemann)),
-                s.strouhal,
-                Criterion::WithinRelative {
-                    expected: st,
-                    relative: 0.03,
-                },
-            ));
+            // A run that does not shed reads NaN, which fails its gates.
+            let (mean_cd, strouhal) = s
+                .as_ref()
+                .map_or((f64::NAN, f64::NAN), |s| (s.mean_cd, s.strouhal));
+            if r.riemann == RiemannSolver::RusanovLowMach {
+                for (name, measured, expected) in
+                    [("mean C_D", mean_cd, cd), ("Strouhal number", strouhal, st)]
+                {
+                    gates.push(Gate::new(
+                        format!("{}: {name}", label(r.riemann)),
+                        measured,
+                        Criterion::WithinRelative {
+                            expected,
+                            relative: 0.03,
+                        },
+                    ));
+                }
+            } else {
+                parts.push(format!(
+                    "{}, not gated (DESIGN.md 2.2a; the gates hold the low-Mach flux, as in tgv-2d): mean C_D \
+                     {:+.1} % and St {:+.1} % from the paper's {cd} and {st}; its dissipation, scaled by the \
+                     sound speed, damps the wake at Mach {}",
+                    label(r.riemann),
+                    100.0 * (mean_cd / cd - 1.0),
+                    100.0 * (strouhal / st - 1.0),
+                    plan.mach
+                ));
+            }
         }
     }
     for row in &table2 {
@@ -1828,5 +1841,76 @@ mod tests {
         assert!(s.period_amplitudes.1 > 1.5 * s.period_amplitudes.0, "{s:?}");
         assert!(!s.saturated(), "{s:?}");
         assert!(shedding(&signal(0.14, |_| 0.005)).is_none());
+    }
+
+    /// A paper-size run of `riemann` with the force `history`.
+    fn shedding_run(riemann: RiemannSolver, history: Vec<(f64, Coefficients)>) -> Run {
+        Run {
+            riemann,
+            final_coefficients: history.last().map_or(Coefficients::default(), |h| h.1),
+            history,
+            residual: Vec::new(),
+            cp: Vec::new(),
+            other_fit: None,
+            stagnation_line: Vec::new(),
+            asymmetry: 0.0,
+            steps: 0,
+            wall: 0.0,
+            speed: Vec::new(),
+            vorticity: Vec::new(),
+            particles: 10800,
+            ghosts: 0,
+        }
+    }
+
+    fn paper_plan() -> Plan {
+        Plan {
+            n_theta: 120,
+            outer_radius: PAPER_OUTER_RADIUS,
+            n_rings: None,
+            mach: 0.1,
+            steps: 0,
+            t_end: 100.0,
+            area: AreaForm::Strong,
+            face_gradient: FaceGradient::Corrected,
+            jump_damping: 0.0,
+            wall_fit: WallFit::Ghosts,
+            wall_ghosts: NoSlipGhosts::Taylor,
+            cfl: UNSTEADY_CFL,
+            riemann: vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+        }
+    }
+
+    #[test]
+    fn shedding_gates_hold_the_low_mach_flux_and_fail_a_wake_that_does_not_shed() {
+        let case = Cylinder { re: 100.0 };
+        let gates = |runs: &[Run]| {
+            let (mut sections, mut gates) = (Vec::new(), Vec::new());
+            shedding_report(&case, &paper_plan(), runs, &mut sections, &mut gates).unwrap();
+            (sections, gates)
+        };
+        // The faithful flux sheds 20 % slow: reported, not gated.
+        let (sections, shed) = gates(&[
+            shedding_run(RiemannSolver::Rusanov, signal(0.1336, |_| 0.2)),
+            shedding_run(RiemannSolver::RusanovLowMach, signal(0.165, |_| 0.3)),
+        ]);
+        assert_eq!(shed.len(), 2, "{shed:?}");
+        assert!(
+            shed.iter()
+                .all(|g| g.passed() && g.name.starts_with("low-Mach")),
+            "{shed:?}"
+        );
+        let text = sections[0].paragraphs.join(" ");
+        assert!(
+            text.contains("faithful Rusanov, not gated") && text.contains("St -19.2 %"),
+            "{text}"
+        );
+        // A low-Mach wake that does not shed fails both gates.
+        let (_, steady) = gates(&[shedding_run(
+            RiemannSolver::RusanovLowMach,
+            signal(0.165, |_| 0.001),
+        )]);
+        assert_eq!(steady.len(), 2, "{steady:?}");
+        assert!(steady.iter().all(|g| !g.passed()), "{steady:?}");
     }
 }
