@@ -644,6 +644,8 @@ fn walls_output_every_writes_fluid_particles_that_read_back() {
         "--set",
         "n=8",
         "--set",
+        "mach=0.1",
+        "--set",
         "riemann=rusanov",
     ];
     let files = vtu_outputs(&out, &args, "0.25", "couette-rusanov-8");
@@ -910,6 +912,8 @@ fn walls_resume_after_ctrl_c_is_bit_for_bit() {
         "--set",
         "n=8",
         "--set",
+        "mach=0.1",
+        "--set",
         "riemann=rusanov",
         "--checkpoint-every",
         "0.1",
@@ -1022,10 +1026,13 @@ fn walls_parameters_are_shown_and_checked() {
         "reconstruction = \"conservative\"",
         "area = \"symmetric\"",
         "re = 20.0",
-        "mach = 0.1",
+        "mach = 0.025",
         "t_end = 0.05",
         "cfl = 0.4",
         "# riemann = \"rusanov\"",
+        "wall_ghosts = \"taylor\"",
+        "face_gradient = \"corrected\"",
+        "jump_damping = 0.0",
         "# output_every = 1.0",
     ] {
         assert!(

@@ -186,6 +186,33 @@ pub fn wall_ghosts_text(ghosts: NoSlipGhosts) -> String {
     )
 }
 
+/// `--set face_gradient`: the face gradient of the viscous flux.
+pub fn face_gradient(default: &'static str) -> ParamSpec {
+    ParamSpec {
+        name: "face_gradient",
+        help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
+        kind: ParamKind::Choice {
+            default,
+            options: &["fit", "corrected"],
+        },
+        unset: None,
+    }
+}
+
+/// `--set jump_damping`: the odd-even damping alpha of the reconstruction.
+pub fn jump_damping(default: f64) -> ParamSpec {
+    ParamSpec {
+        name: "jump_damping",
+        help: "odd-even damping alpha of the reconstruction (0: the paper's scheme)",
+        kind: ParamKind::Float {
+            default,
+            min: 0.0,
+            max: 2.0,
+        },
+        unset: None,
+    }
+}
+
 /// The Riemann solver `--set riemann=...` picks, if any.
 pub fn riemann_override(ctx: &Context) -> Option<RiemannSolver> {
     ctx.choice("riemann").and_then(RiemannSolver::from_name)

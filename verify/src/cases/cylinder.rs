@@ -203,6 +203,11 @@ impl Plan {
     }
 }
 
+/// The odd-even damping of the reconstruction the cylinders use
+/// (`SchemeOptions::jump_damping`): without it the polar cloud, a lattice
+/// near the body, lets the Riemann solver feed the odd-even mode.
+const JUMP_DAMPING: f64 = 0.5;
+
 /// Whether a size runs the low-Mach flux alone by default: the small
 /// shedding runs. There the faithful flux damps the wake to a steady one (60
 /// points around, Mach 0.3, t U/D = 60: final C_L below 1e-4), and both
@@ -680,11 +685,6 @@ fn run_one(
     })
 }
 
-/// The odd-even damping of the reconstruction the cylinders use
-/// (`SchemeOptions::jump_damping`): without it the polar cloud, a lattice
-/// near the body, lets the Riemann solver feed the odd-even mode.
-const JUMP_DAMPING: f64 = 0.5;
-
 /// Relative density residual at which the steady runs stop early.
 const STEADY_TOLERANCE: f64 = 1e-6;
 
@@ -1005,15 +1005,7 @@ impl Case for Cylinder {
                 },
                 unset: None,
             },
-            ParamSpec {
-                name: "face_gradient",
-                help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
-                kind: ParamKind::Choice {
-                    default: "corrected",
-                    options: &["fit", "corrected"],
-                },
-                unset: None,
-            },
+            common::face_gradient("corrected"),
             ParamSpec {
                 name: "wall_fit",
                 help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
@@ -1023,16 +1015,7 @@ impl Case for Cylinder {
                 },
                 unset: None,
             },
-            ParamSpec {
-                name: "jump_damping",
-                help: "odd-even damping alpha of the reconstruction (0: the paper's scheme)",
-                kind: ParamKind::Float {
-                    default: JUMP_DAMPING,
-                    min: 0.0,
-                    max: 2.0,
-                },
-                unset: None,
-            },
+            common::jump_damping(JUMP_DAMPING),
             common::riemann(),
             common::wall_ghosts(),
             common::cfl(self.default_cfl()),

@@ -17,7 +17,8 @@ use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
 use sphmls::time::{body_force, VISCOUS_NUMBER};
 use sphmls::{
-    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, Simulation, State, Transport,
+    AreaForm, Cloud, Domain, FaceGradient, IdealGas, Primitive, RiemannSolver, Simulation, State,
+    Transport,
 };
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -26,13 +27,21 @@ use std::time::Instant;
 pub struct Walls;
 
 /// Channel height H, density, reference speed U (Couette wall speed,
-/// Poiseuille centre-line speed), and the default Mach number U/c and
-/// Reynolds number U H / nu.
+/// Poiseuille centre-line speed), and Reynolds number U H / nu.
 const HEIGHT: f64 = 1.0;
 const RHO: f64 = 1.0;
 const SPEED: f64 = 1.0;
-const MACH: f64 = 0.1;
 const RE: f64 = 10.0;
+/// Default Mach number U/c **[choice]**: low enough that the compressible
+/// start-up flows match the incompressible series they are compared with.
+/// A 1D compressible finite-volume solution of the Couette start-up
+/// (1600 cells, the same gas and adiabatic walls) differs from the series at
+/// nu t/H² = 0.05 by L2 9.4e-5 U at Mach 0.1 (the viscous heating thins the
+/// fluid at the moving wall), 6.3e-6 at 0.05 and 7.2e-7 at 0.025; at Mach
+/// 0.1 that floor held the errors at 128 across to 9.3e-5 (faithful flux)
+/// and 1.0e-4 (low-Mach flux), so the finer orders measured the physics, not
+/// the scheme. At 0.025 it is under 4 % of the error at 128 across.
+const MACH: f64 = 0.025;
 const PRANDTL: f64 = 0.72;
 const SIGMA: f64 = 1.5;
 const CFL: f64 = 0.4;
@@ -49,11 +58,18 @@ const HOLD_N: usize = 16;
 /// the unit of [`Walls::estimated_seconds`].
 const SMALL_SECONDS_2_THREADS: f64 = 2.41;
 
+/// Particles across the channel of the start-up runs **[choice]**: from 32
+/// up, where the errors are in their asymptotic range. Coarser channels hold
+/// no particle whose support misses the ghosts at 8 across (support 3 dx),
+/// and their orders are pre-asymptotic: at Mach 0.025, L2 orders of the
+/// low-Mach flux over 8, 16, 32, 64, 128 across are 1.51, 1.77, 1.91, 1.92
+/// (Couette) and 1.52, 1.71, 1.86, 1.93 (Poiseuille), commit 3d7f1bd with
+/// the corrected face gradient.
 fn levels(size: Size) -> Vec<usize> {
     match size {
-        Size::Quick => vec![8, 16],
-        Size::Small => vec![8, 16, 32],
-        Size::Paper => vec![8, 16, 32, 64, 128],
+        Size::Quick => vec![32, 64],
+        Size::Small => vec![32, 64, 128],
+        Size::Paper => vec![32, 64, 128, 256],
     }
 }
 
@@ -74,6 +90,10 @@ struct Settings {
     riemann: Vec<RiemannSolver>,
     /// How the no-slip ghosts continue the velocity.
     ghosts: NoSlipGhosts,
+    /// Face gradient of the viscous flux (eq. 17 or corrected).
+    face_gradient: FaceGradient,
+    /// Odd-even damping of the reconstruction.
+    jump_damping: f64,
 }
 
 impl Settings {
@@ -93,6 +113,11 @@ impl Settings {
                 .unwrap_or(AreaForm::Symmetric),
             riemann: common::riemann_override(ctx).map_or(FLUXES.to_vec(), |r| vec![r]),
             ghosts: common::wall_ghosts_choice(ctx),
+            face_gradient: ctx
+                .choice("face_gradient")
+                .and_then(FaceGradient::from_name)
+                .unwrap_or(FaceGradient::Corrected),
+            jump_damping: ctx.float("jump_damping").unwrap_or(0.0),
         }
     }
 
@@ -104,13 +129,15 @@ impl Settings {
     /// The settings in a run's checkpoint label.
     fn describe(&self) -> String {
         format!(
-            "re={} mach={} t_visc={} cfl={} {} area={} wall_ghosts={}",
+            "re={} mach={} t_visc={} cfl={} {} area={} face_gradient={} jump_damping={} wall_ghosts={}",
             self.re,
             self.mach,
             self.t_visc,
             self.cfl,
             self.scheme.describe(),
             self.area.name(),
+            self.face_gradient.name(),
+            self.jump_damping,
             self.ghosts.name()
         )
     }
@@ -256,6 +283,8 @@ fn channel_sim(
     let walls = channel(&cloud, bottom, top)?;
     let mut options = set.scheme.options(set.area);
     options.riemann = riemann;
+    options.face_gradient = set.face_gradient;
+    options.jump_damping = set.jump_damping;
     if viscous {
         options.viscosity = Some(Viscosity::constant(RHO * set.nu(), PRANDTL)?);
     }
@@ -467,6 +496,8 @@ impl Case for Walls {
             common::cfl(CFL),
             common::riemann(),
             common::wall_ghosts(),
+            common::face_gradient("corrected"),
+            common::jump_damping(0.0),
         ];
         p.extend(loop_parameters());
         p
@@ -750,13 +781,15 @@ fn build_report(
                 fmt_num(set.re)
             ),
             format!(
-                "Eulerian, basis degree {}, cubic spline, sigma = {}, {} area, {} reconstruction, \
-                 SSP-RK3 with CFL = {} and the viscous limit; the start-up flows with the {} flux, \
-                 the exact-state checks with the faithful one.",
+                "Eulerian, basis degree {}, cubic spline, sigma = {}, {} area, {} reconstruction, {} face \
+                 gradient of the viscous flux, odd-even damping alpha = {}, SSP-RK3 with CFL = {} and the \
+                 viscous limit; the start-up flows with the {} flux, the exact-state checks with the faithful one.",
                 set.scheme.degree,
                 fmt_num(set.scheme.sigma),
                 set.area.name(),
                 set.scheme.reconstruction.name(),
+                set.face_gradient.name(),
+                fmt_num(set.jump_damping),
                 fmt_num(set.cfl),
                 set.riemann
                     .iter()
@@ -773,10 +806,32 @@ fn build_report(
             "Mirror particles for walls (DESIGN.md 3 [choice]; the paper gives no wall formula).".into(),
             common::wall_ghosts_text(set.ghosts),
             format!(
-                "The compressible runs are compared with the incompressible analytic solutions: at Mach {} the \
-                 compressibility and the viscous heating of the adiabatic walls perturb them by O(M²); the \
-                 low-Mach correction is the Thornber one of DESIGN.md 2.2a.",
+                "Mach {} [choice]: the compressible runs are compared with the incompressible analytic \
+                 solutions, which the viscous heating of the adiabatic walls perturbs (the heated fluid at the \
+                 moving wall is thinner, so nu is larger there). A 1D compressible finite-volume solution of the \
+                 Couette start-up (verify/scripts/couette_compressible_1d.py, 1600 cells) differs from the series \
+                 at nu t/H² = 0.05 by L2 9.4e-5 U at Mach 0.1, 6.3e-6 at 0.05 and 7.2e-7 at 0.025. At Mach 0.1 \
+                 (the default of reports of commit 3d7f1bd and earlier) that floor held the errors at 128 across \
+                 to 9.3e-5 (faithful) and 1.0e-4 (low-Mach), so the finest orders measured the physics: 0.42 \
+                 for the low-Mach flux between 64 and 128. Against the 1D compressible solution the same runs \
+                 (Taylor ghosts, low-Mach flux, fits' face gradient) converge at 1.95 and 1.98 over 32, 64, 128 \
+                 across. Resolutions from 32 across: at 8 and 16 the orders are pre-asymptotic (Mach 0.025, \
+                 low-Mach flux, L2 orders over 8, 16, 32, 64, 128: Couette 1.51, 1.77, 1.91, 1.92, Poiseuille \
+                 1.52, 1.71, 1.86, 1.93). The low-Mach correction is the Thornber one of DESIGN.md 2.2a.",
                 fmt_num(set.mach)
+            ),
+            format!(
+                "Face gradient of the viscous flux: {} (`--set face_gradient=fit|corrected`; `fit` is eq. 17, \
+                 `corrected` our fix that the cylinders also use). With the fits' gradients the Taylor ghosts let \
+                 an odd-even mode grow at the walls with the faithful flux on fine channels at low Mach: at 128 \
+                 across and Mach 0.05 the Couette L2 error rose to 7.4e-4 (1.7e-4 at 64), a sawtooth of 5e-3 \
+                 at the first particles, and at Mach 0.025 the run stopped at step 6498 with a negative \
+                 pressure next to the moving wall. The corrected face gradient (1.6e-5 at 128 across, Mach \
+                 0.05), or the odd-even damping of the reconstruction alone (`--set jump_damping=0.5`, 1.3e-5), \
+                 removes it; the odd ghosts with the fits' gradients stayed stable to 128 across. The default \
+                 has no odd-even damping (alpha = {}): at low Mach its dissipation scales with the sound speed.",
+                set.face_gradient.name(),
+                fmt_num(set.jump_damping)
             ),
             "On jittered clouds the viscous scheme grows a slow mode even without walls (periodic shear wave, \
              +-0.2 dx, both area forms): this case stays on lattices; the cylinder's polar cloud is smooth, not jittered."
