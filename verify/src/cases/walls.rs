@@ -54,9 +54,9 @@ const HOLD_STEPS: usize = 100;
 /// Particles across the channel of the steady-Couette and slip-wall checks,
 /// unless `n` is set.
 const HOLD_N: usize = 16;
-/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
-/// the unit of [`Walls::estimated_seconds`].
-const SMALL_SECONDS_2_THREADS: f64 = 2.41;
+/// Wall time of the small size with 2 threads (commit 719c58b, reports/, in
+/// part next to a paper-size run): the unit of [`Walls::estimated_seconds`].
+const SMALL_SECONDS_2_THREADS: f64 = 150.0;
 
 /// Particles across the channel of the start-up runs **[choice]**: from 32
 /// up, where the errors are in their asymptotic range. Coarser channels hold
