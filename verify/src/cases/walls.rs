@@ -59,9 +59,9 @@ const HOLD_N: usize = 16;
 const SMALL_SECONDS_2_THREADS: f64 = 150.0;
 
 /// Particles across the channel of the start-up runs **[choice]**: from 32
-/// up, where the errors are in their asymptotic range. Coarser channels hold
-/// no particle whose support misses the ghosts at 8 across (support 3 dx),
-/// and their orders are pre-asymptotic: at Mach 0.025, L2 orders of the
+/// up, where the errors are in their asymptotic range. At 8 across only the
+/// two middle rows have supports (radius 3 dx) free of ghosts, and the
+/// orders of coarser channels are pre-asymptotic: at Mach 0.025, L2 orders of the
 /// low-Mach flux over 8, 16, 32, 64, 128 across are 1.51, 1.77, 1.91, 1.92
 /// (Couette) and 1.52, 1.71, 1.86, 1.93 (Poiseuille), commit 3d7f1bd with
 /// the corrected face gradient.
