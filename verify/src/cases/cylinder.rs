@@ -212,8 +212,8 @@ const JUMP_DAMPING: f64 = 0.5;
 /// shedding runs. There the faithful flux damps the wake to a steady one (60
 /// points around, Mach 0.3, t U/D = 60: final C_L below 1e-4), and both
 /// fluxes would not fit the small size's 5 minutes. The paper size runs both
-/// (DESIGN.md 2.2a: the faithful number is the paper's scheme), ~2 h each at
-/// [`UNSTEADY_CFL`] on 2 threads.
+/// (DESIGN.md 2.2a: the faithful number is the paper's scheme), about 55 min
+/// each at [`UNSTEADY_CFL`] on 2 threads alone (55 min 48 s, Re = 100).
 fn low_mach_only(size: Size, steady: bool) -> bool {
     size == Size::Small && !steady
 }
