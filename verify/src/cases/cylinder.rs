@@ -1644,7 +1644,8 @@ fn shedding_report(
                         },
                     ));
                 }
-            } else {
+            } else if s.is_some() {
+                // A faithful run that does not shed says so above.
                 parts.push(format!(
                     "{}, not gated (DESIGN.md 2.2a; the gates hold the low-Mach flux, as in tgv-2d): mean C_D \
                      {:+.1} % and St {:+.1} % from the paper's {cd} and {st}; its dissipation, scaled by the \
@@ -1888,12 +1889,18 @@ mod tests {
             text.contains("faithful Rusanov, not gated") && text.contains("St -19.2 %"),
             "{text}"
         );
-        // A low-Mach wake that does not shed fails both gates.
-        let (_, steady) = gates(&[shedding_run(
-            RiemannSolver::RusanovLowMach,
-            signal(0.165, |_| 0.001),
-        )]);
+        // A low-Mach wake that does not shed fails both gates; a faithful
+        // one is reported without a NaN deviation.
+        let (sections, steady) = gates(&[
+            shedding_run(RiemannSolver::Rusanov, signal(0.165, |_| 0.001)),
+            shedding_run(RiemannSolver::RusanovLowMach, signal(0.165, |_| 0.001)),
+        ]);
         assert_eq!(steady.len(), 2, "{steady:?}");
         assert!(steady.iter().all(|g| !g.passed()), "{steady:?}");
+        let text = sections[0].paragraphs.join(" ");
+        assert!(
+            text.contains("no shedding period") && !text.contains("NaN"),
+            "{text}"
+        );
     }
 }
