@@ -166,6 +166,95 @@ impl<const D: usize> Cloud<D> {
         Self::new(domain, x, vec![v; total], sigma)
     }
 
+    /// An irregular cloud by construction: `prod_d n_d` particles drawn
+    /// uniformly at random in a periodic box (seeded ChaCha8), then relaxed by
+    /// `sweeps` Jacobi sweeps of a soft pair repulsion of reach 2 dx, each
+    /// displacement at most 0.1 dx, so that no two particles stay closer than
+    /// a fraction of the spacing while the cloud keeps no lattice order (a
+    /// blue-noise cloud). Every particle gets the mean volume.
+    pub fn relaxed_random(
+        domain: Domain<D>,
+        n: [usize; D],
+        sigma: f64,
+        sweeps: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        if let Some(d) = (0..D).find(|&d| !domain.periodic[d]) {
+            return Err(SolverError::invalid(
+                "domain",
+                format!("axis {d}"),
+                "a relaxed random cloud needs a periodic box",
+            ));
+        }
+        let total: usize = n.iter().product();
+        if total < 2 {
+            return Err(SolverError::invalid(
+                "n",
+                total,
+                "at least 2 particles are needed",
+            ));
+        }
+        let lengths = domain.lengths();
+        let volume = lengths.iter().product::<f64>() / total as f64;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let x: Vec<Point<D>> = (0..total)
+            .map(|_| std::array::from_fn(|d| domain.lo[d] + rng.random_range(0.0..lengths[d])))
+            .collect();
+        // sigma = 1: the support 2h reaches 2 dx, the repulsion's reach.
+        let mut cloud = Self::new(domain, x, vec![volume; total], 1.0)?;
+        let dx = volume.powf(1.0 / D as f64);
+        for _ in 0..sweeps {
+            cloud.repel(dx)?;
+        }
+        cloud.sigma = sigma;
+        cloud.update_smoothing_lengths();
+        Ok(cloud)
+    }
+
+    /// One sweep of the repulsion of [`Cloud::relaxed_random`].
+    fn repel(&mut self, dx: f64) -> Result<()> {
+        let neighbours = crate::neighbours::Neighbours::search_cells(self)?;
+        let reach = 2.0 * dx;
+        let moves: Vec<Point<D>> = (0..self.len())
+            .map(|i| {
+                let mut push = [0.0; D];
+                for s in neighbours.separations(i) {
+                    let r = s.iter().map(|c| c * c).sum::<f64>().sqrt();
+                    if r > 0.0 && r < reach {
+                        let f = 0.5 * dx * (1.0 - r / reach).powi(2) / r;
+                        for d in 0..D {
+                            push[d] -= f * s[d];
+                        }
+                    }
+                }
+                let size = push.iter().map(|c| c * c).sum::<f64>().sqrt();
+                let cap = (0.1 * dx / size).min(1.0);
+                std::array::from_fn(|d| push[d] * if size > 0.0 { cap } else { 0.0 })
+            })
+            .collect();
+        for (x, m) in self.x.iter_mut().zip(moves) {
+            let moved: Point<D> = std::array::from_fn(|d| x[d] + m[d]);
+            *x = self.domain.wrap(&moved);
+        }
+        Ok(())
+    }
+
+    /// The smallest distance between two particles, over the spacing of the
+    /// first (`r_min / dx`), found within the supports.
+    pub fn closest_pair(&self) -> Result<f64> {
+        let neighbours = crate::neighbours::Neighbours::search_cells(self)?;
+        let mut closest = f64::INFINITY;
+        for i in 0..self.len() {
+            for s in neighbours.separations(i) {
+                let r = s.iter().map(|c| c * c).sum::<f64>().sqrt();
+                if r > 0.0 {
+                    closest = closest.min(r / self.spacing(i));
+                }
+            }
+        }
+        Ok(closest)
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.x.len()

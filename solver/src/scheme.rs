@@ -4,6 +4,7 @@
 //! transport (DESIGN.md 2.3).
 
 use crate::cloud::{Cloud, Point};
+use crate::conservative_area;
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::mls::{depends_on_axis, Basis, MlsOperators, Weight, MAX_TERMS};
@@ -26,25 +27,43 @@ pub enum AreaForm {
     /// The collocation (Finite Point Method) limit `A_ij = 2 V_i g_ij`:
     /// consistent on any cloud but not pairwise conservative.
     Strong,
+    /// The paper's areas corrected, by the least change, onto the closure
+    /// `sum_j A_ij = 0` on any cloud, antisymmetry kept
+    /// ([`crate::conservative_area`]): exactly conservative and free-stream
+    /// preserving without the per-particle term of eq. (10), and stable on
+    /// jittered clouds, but first order in its truncation error off the
+    /// lattice. Periodic domains only.
+    Conservative,
 }
 
 impl AreaForm {
-    /// Parses `symmetric` or `strong`.
+    /// Every form, in the order the reports list them.
+    pub const ALL: [Self; 3] = [Self::Symmetric, Self::Strong, Self::Conservative];
+
+    /// Parses a [`AreaForm::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "symmetric" => Some(Self::Symmetric),
-            "strong" => Some(Self::Strong),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|a| a.name() == name)
     }
 
     /// The name [`AreaForm::from_name`] accepts.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Symmetric => "symmetric",
             Self::Strong => "strong",
+            Self::Conservative => "conservative",
         }
     }
+
+    /// Every [`AreaForm::name`], for parameter lists.
+    pub const NAMES: [&'static str; 3] = {
+        let mut names = [""; 3];
+        let mut k = 0;
+        while k < names.len() {
+            names[k] = Self::ALL[k].name();
+            k += 1;
+        }
+        names
+    };
 }
 
 /// Which variables the MLS fits reconstruct at the midpoints (eq. 16).
@@ -219,7 +238,10 @@ impl<const D: usize> Geometry<D> {
             ));
         }
         let reverse = Reverse::of(&neighbours);
-        let pairs = Pairs::build(cloud, options, &neighbours, &operators, &reverse);
+        let mut pairs = Pairs::build(cloud, options, &neighbours, &operators, &reverse);
+        if options.area == AreaForm::Conservative {
+            pairs.conserve(cloud)?;
+        }
         let (faces, slot_face) = pairs.faces();
         let Pairs {
             offsets: pair_offsets,
@@ -537,6 +559,40 @@ impl<const D: usize> Pairs<D> {
         }
     }
 
+    /// Replaces the paper's areas by the conservative ones of
+    /// [`conservative_area`], with their normals and magnitudes; their sums
+    /// `sum_j A_ij` vanish to the solve's tolerance and are set to zero, so
+    /// that the pair form conserves exactly.
+    fn conserve(&mut self, cloud: &Cloud<D>) -> Result<()> {
+        if let Some(d) = (0..D).find(|&d| !cloud.domain.periodic[d]) {
+            return Err(SolverError::invalid(
+                "area",
+                "conservative",
+                format!("the conservative area needs a domain periodic along every axis (axis {d} is bounded)"),
+            ));
+        }
+        let graph = conservative_area::PairGraph {
+            offsets: &self.offsets,
+            partner: &self.index,
+        };
+        conservative_area::correct(&graph, &mut self.area)?;
+        for ((a, n), m) in self
+            .area
+            .iter()
+            .zip(&mut self.normal)
+            .zip(&mut self.magnitude)
+        {
+            *m = a.iter().map(|c| c * c).sum::<f64>().sqrt();
+            *n = if *m > 0.0 {
+                std::array::from_fn(|d| a[d] / *m)
+            } else {
+                [0.0; D]
+            };
+        }
+        self.area_sum.iter_mut().for_each(|s| *s = [0.0; D]);
+        Ok(())
+    }
+
     /// Each unordered pair once, in the order of the particles and their
     /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
     /// both sides have it. Also the face and side of every pair slot.
@@ -659,7 +715,7 @@ impl<'a, const D: usize> PairSlices<'a, D> {
                 };
                 let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
                 let area: Point<D> = match options.area {
-                    AreaForm::Symmetric => {
+                    AreaForm::Symmetric | AreaForm::Conservative => {
                         let g_ji = slot_ji.map_or([0.0; D], |r| operators.gradient_weight(ju, r));
                         std::array::from_fn(|d| {
                             cloud.volume[i] * g_ij[d] - cloud.volume[ju] * g_ji[d]

@@ -58,7 +58,27 @@ const STAGES: [(f64, f64); 3] = [(0.0, 1.0), (0.75, 0.25), (1.0 / 3.0, 2.0 / 3.0
 
 impl<const D: usize> Simulation<D> {
     /// A simulation of `states` on `cloud`; the initial state is checked.
+    /// Every axis of the domain must be periodic: a bounded axis needs walls
+    /// or a far field ([`Simulation::with_walls`]), without which the supports
+    /// at its edges are cut and the scheme is inconsistent there.
     pub fn new(
+        cloud: Cloud<D>,
+        states: Vec<State<D>>,
+        options: SchemeOptions,
+        transport: Transport<D>,
+    ) -> Result<Self> {
+        if let Some(d) = (0..D).find(|&d| !cloud.domain.periodic[d]) {
+            return Err(SolverError::invalid(
+                "domain",
+                format!("axis {d}"),
+                "a bounded axis needs walls or a far field on it (Simulation::with_walls); make it periodic or add them",
+            ));
+        }
+        Self::assemble(cloud, states, options, transport)
+    }
+
+    /// [`Simulation::new`] without the periodicity check.
+    fn assemble(
         cloud: Cloud<D>,
         states: Vec<State<D>>,
         options: SchemeOptions,
@@ -127,7 +147,7 @@ impl<const D: usize> Simulation<D> {
         check_state(&options.gas, &cloud, &states, 0, 0.0)?;
         let (mut boundary, full) = Boundary::mirror(walls, &cloud)?;
         let states = boundary.with_ghost_states(&states);
-        let mut sim = Self::new(full, states, options, transport)?;
+        let mut sim = Self::assemble(full, states, options, transport)?;
         boundary.check_supports(&sim.cloud, &sim.geometry.neighbours)?;
         boundary.fit_wall_curvature(&sim.cloud, &sim.geometry.neighbours)?;
         boundary.refresh(&mut sim.states);

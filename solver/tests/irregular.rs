@@ -1,0 +1,234 @@
+//! Irregular clouds (DESIGN.md 2.2b): the linear stability audit of each
+//! area form with and without jump damping, the conservative area's closure,
+//! conservation and free-stream preservation, the relaxed random cloud, and the
+//! refusal of a bounded axis without walls.
+
+use sphmls::diagnostics::totals;
+use sphmls::stability::growth_rate;
+use sphmls::{
+    AreaForm, Cloud, Domain, Geometry, IdealGas, Primitive, SchemeOptions, Simulation, State,
+    Transport,
+};
+
+fn options(area: AreaForm, jump_damping: f64) -> SchemeOptions {
+    SchemeOptions {
+        area,
+        jump_damping,
+        ..SchemeOptions::default()
+    }
+}
+
+fn unit_box() -> Domain<2> {
+    Domain::periodic([0.0, 0.0], [1.0, 1.0]).unwrap()
+}
+
+fn uniform(u: [f64; 2]) -> State<2> {
+    let gas = IdealGas::default();
+    gas.conservative(&Primitive {
+        rho: 1.0,
+        u,
+        p: 1.0 / gas.gamma,
+    })
+}
+
+/// Largest growth rate, per unit time, of the linearised scheme about u = (2, 0)
+/// (Mach 2) on a 12² cloud of the unit box jittered by `jitter` dx.
+fn moving_growth(area: AreaForm, jump_damping: f64, jitter: f64) -> f64 {
+    let cloud = Cloud::jittered(unit_box(), [12, 12], 1.5, jitter, 7).unwrap();
+    growth_rate(&options(area, jump_damping), &cloud, uniform([2.0, 0.0]))
+        .unwrap()
+        .rate
+}
+
+/// The paper's reading grows on jittered clouds (and its odd-even mode on the
+/// lattice); jump damping 0.5 removes every growing mode for each area form up
+/// to +-0.5 dx, and the conservative area alone from +-0.25 dx. Measured
+/// (per unit time): symmetric 0.18 / 1.2 / 6.6 / 19 at 0 / 0.1 / 0.25 / 0.5 dx,
+/// strong 0.18 / 0.21 / 1.5 / 5.8, conservative 0.18 / 0.14 / 4e-10 / -3e-11;
+/// with damping all below 3e-8, the finite-difference Jacobian's noise.
+#[test]
+fn jump_damping_makes_every_area_form_stable_on_jittered_clouds() {
+    for jitter in [0.0, 0.1, 0.25, 0.5] {
+        for area in AreaForm::ALL {
+            let damped = moving_growth(area, 0.5, jitter);
+            assert!(
+                damped < 1e-6,
+                "{} damped, jitter {jitter}: growth {damped:e}",
+                area.name()
+            );
+        }
+    }
+    for jitter in [0.0, 0.25, 0.5] {
+        let paper = moving_growth(AreaForm::Symmetric, 0.0, jitter);
+        assert!(
+            paper > 0.1,
+            "paper reading, jitter {jitter}: growth {paper:e}"
+        );
+    }
+    for jitter in [0.25, 0.5] {
+        let conservative = moving_growth(AreaForm::Conservative, 0.0, jitter);
+        assert!(
+            conservative < 1e-6,
+            "conservative, jitter {jitter}: {conservative:e}"
+        );
+    }
+}
+
+/// At rest the same holds on a jittered cloud.
+#[test]
+fn damped_strong_area_is_stable_at_rest_on_a_jittered_cloud() {
+    let cloud = Cloud::jittered(unit_box(), [12, 12], 1.5, 0.35, 3).unwrap();
+    let rest = uniform([0.0, 0.0]);
+    let damped = growth_rate(&options(AreaForm::Strong, 0.5), &cloud, rest).unwrap();
+    assert!(damped.rate < 1e-6, "growth {:e}", damped.rate);
+    let paper = growth_rate(&options(AreaForm::Symmetric, 0.0), &cloud, rest).unwrap();
+    assert!(paper.rate > 0.1, "growth {:e}", paper.rate);
+}
+
+/// The conservative area is antisymmetric and closed to round-off on a
+/// jittered cloud, where the paper's sums reach a sizeable part of an area.
+#[test]
+fn conservative_area_is_antisymmetric_and_closed() {
+    let cloud = Cloud::jittered(unit_box(), [20, 20], 1.5, 0.35, 5).unwrap();
+    let geometry = Geometry::build(&cloud, &options(AreaForm::Conservative, 0.0)).unwrap();
+    let paper = Geometry::build(&cloud, &options(AreaForm::Symmetric, 0.0)).unwrap();
+    let largest = (0..cloud.len())
+        .flat_map(|i| geometry.areas(i).iter().map(|a| a[0].hypot(a[1])))
+        .fold(0.0, f64::max);
+    let mut worst_closure: f64 = 0.0;
+    let mut paper_closure: f64 = 0.0;
+    for i in 0..cloud.len() {
+        let (pairs, areas) = (geometry.pairs(i), geometry.areas(i));
+        let sum = areas
+            .iter()
+            .fold([0.0; 2], |s, a| [s[0] + a[0], s[1] + a[1]]);
+        worst_closure = worst_closure.max(sum[0].hypot(sum[1]));
+        let p = paper.area_sum(i);
+        paper_closure = paper_closure.max(p[0].hypot(p[1]));
+        for (&j, a) in pairs.iter().zip(areas) {
+            let back = geometry
+                .pairs(j as usize)
+                .iter()
+                .position(|&k| k as usize == i);
+            let a_ji = geometry.areas(j as usize)[back.expect("pairs are mutual")];
+            assert!(
+                a_ji[0] == -a[0] && a_ji[1] == -a[1],
+                "A_ji != -A_ij at ({i}, {j})"
+            );
+        }
+        assert_eq!(geometry.area_sum(i), [0.0, 0.0]);
+    }
+    assert!(
+        worst_closure < 1e-12 * largest,
+        "closure {worst_closure:e} of {largest:e}"
+    );
+    assert!(
+        paper_closure > 0.1 * largest,
+        "paper's closure {paper_closure:e}"
+    );
+}
+
+/// Totals conserved to round-off, Eulerian and Lagrangian, on a jittered cloud
+/// with the conservative area; a uniform flow stays uniform.
+#[test]
+fn conservative_area_conserves_totals_and_free_stream() {
+    let gas = IdealGas::default();
+    for transport in [Transport::Eulerian, Transport::Lagrangian] {
+        let cloud = Cloud::jittered(unit_box(), [16, 16], 1.5, 0.35, 9).unwrap();
+        let states: Vec<State<2>> = cloud
+            .x
+            .iter()
+            .map(|x| {
+                let s = (2.0 * std::f64::consts::PI * x[0]).sin();
+                gas.conservative(&Primitive {
+                    rho: 1.0 + 0.1 * s,
+                    u: [0.3 + 0.1 * s, 0.2],
+                    p: 1.0,
+                })
+            })
+            .collect();
+        let mut sim = Simulation::new(
+            cloud,
+            states,
+            options(AreaForm::Conservative, 0.5),
+            transport.clone(),
+        )
+        .unwrap();
+        let start = totals(&sim.cloud, &sim.states);
+        for _ in 0..50 {
+            let dt = sim.stable_dt(0.4);
+            sim.step(dt).unwrap();
+        }
+        let end = totals(&sim.cloud, &sim.states);
+        let drift = [
+            (end.mass - start.mass) / start.mass,
+            (end.momentum[0] - start.momentum[0]) / start.mass,
+            (end.momentum[1] - start.momentum[1]) / start.mass,
+            (end.energy - start.energy) / start.energy,
+        ];
+        for d in drift {
+            assert!(d.abs() < 1e-13, "{} drift {d:e}", transport.name());
+        }
+    }
+    let cloud = Cloud::jittered(unit_box(), [16, 16], 1.5, 0.5, 2).unwrap();
+    let free = uniform([0.7, -0.4]);
+    let n = cloud.len();
+    let mut sim = Simulation::new(
+        cloud,
+        vec![free; n],
+        options(AreaForm::Conservative, 0.0),
+        Transport::Lagrangian,
+    )
+    .unwrap();
+    for _ in 0..20 {
+        let dt = sim.stable_dt(0.4);
+        sim.step(dt).unwrap();
+    }
+    for u in &sim.states {
+        assert!((u.rho - free.rho).abs() < 1e-12 && (u.energy - free.energy).abs() < 1e-12);
+    }
+}
+
+/// The relaxed random cloud keeps particles apart, has no lattice order, and
+/// the same draw gives the same cloud.
+#[test]
+fn relaxed_random_cloud_is_seeded_and_spread() {
+    let a = Cloud::relaxed_random(unit_box(), [24, 24], 1.5, 40, 11).unwrap();
+    let b = Cloud::relaxed_random(unit_box(), [24, 24], 1.5, 40, 11).unwrap();
+    assert_eq!(a, b);
+    let closest = a.closest_pair().unwrap();
+    assert!(closest > 0.5, "closest pair {closest} dx");
+    let raw = Cloud::relaxed_random(unit_box(), [24, 24], 1.5, 0, 11).unwrap();
+    assert!(raw.closest_pair().unwrap() < 0.2);
+    let lattice = Cloud::lattice(unit_box(), [24, 24], 1.5).unwrap();
+    let off_lattice =
+        a.x.iter()
+            .filter(|x| {
+                lattice
+                    .x
+                    .iter()
+                    .all(|y| (x[0] - y[0]).hypot(x[1] - y[1]) > 0.1 / 24.0)
+            })
+            .count();
+    assert!(off_lattice > a.len() / 2, "{off_lattice} off the lattice");
+}
+
+/// A bounded axis without walls is refused, naming the axis; the conservative
+/// area refuses a bounded domain.
+#[test]
+fn bounded_axis_without_walls_is_refused() {
+    let open = Domain::new([0.0, 0.0], [1.0, 1.0], [true, false]).unwrap();
+    let cloud = Cloud::lattice(open.clone(), [16, 16], 1.5).unwrap();
+    let n = cloud.len();
+    let err = Simulation::new(
+        cloud.clone(),
+        vec![uniform([0.0, 0.0]); n],
+        SchemeOptions::default(),
+        Transport::Eulerian,
+    )
+    .err()
+    .expect("refused");
+    assert!(err.to_string().contains("axis 1"), "{err}");
+    let err = Geometry::build(&cloud, &options(AreaForm::Conservative, 0.0)).expect_err("refused");
+    assert!(err.to_string().contains("periodic"), "{err}");
+}
