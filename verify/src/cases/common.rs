@@ -100,7 +100,7 @@ pub fn area(help: &'static str, unset: Option<&'static str>) -> ParamSpec {
         help,
         kind: ParamKind::Choice {
             default: "symmetric",
-            options: &["symmetric", "strong"],
+            options: &AreaForm::NAMES,
         },
         unset,
     }

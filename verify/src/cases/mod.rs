@@ -2,6 +2,7 @@
 
 use crate::harness::Case;
 
+mod clouds;
 mod common;
 mod cylinder;
 mod history;
@@ -28,6 +29,7 @@ pub fn all() -> Vec<Box<dyn Case>> {
         Box::new(c185),
         Box::new(tgv_3d::TaylorGreen3d),
         Box::new(hit::Hit),
+        Box::new(clouds::Clouds),
     ]
 }
 

@@ -15,7 +15,7 @@ use std::time::Instant;
 /// The isentropic vortex of the paper.
 pub struct Vortex;
 
-const L: f64 = 10.0;
+pub(super) const L: f64 = 10.0;
 const K: f64 = 5.0;
 const ALPHA: f64 = 1.0;
 /// Default end time and CFL number; the gates on absolute errors hold for these.
@@ -71,7 +71,7 @@ impl Settings {
 
 /// The exact solution (Section 4.2) at x and t for free-stream velocity `u_inf`,
 /// with the vortex centre taken at its nearest periodic image.
-fn exact(gas: &IdealGas, x: &[f64; 2], t: f64, u_inf: [f64; 2]) -> Primitive<2> {
+pub(super) fn exact(gas: &IdealGas, x: &[f64; 2], t: f64, u_inf: [f64; 2]) -> Primitive<2> {
     let wrap = |s: f64| s - L * (s / L).round();
     let xh = wrap(x[0] - 5.0 - u_inf[0] * t);
     let yh = wrap(x[1] - 5.0 - u_inf[1] * t);

@@ -1,0 +1,570 @@
+//! Case `clouds` (beyond the paper, DESIGN.md 2.2b): the isentropic vortex on
+//! clouds that are not lattices (jittered by +-0.25, 0.35, 0.5 dx, and a
+//! relaxed random cloud), the linear stability audit of every area form with
+//! and without jump damping, conservation, and Lagrangian particles without
+//! shifting.
+
+use super::common::{self, Scheme};
+use super::vortex::{exact, L};
+use crate::convergence::convergence;
+use crate::drive::{loop_parameters, Driver, End, Outcome};
+use crate::harness::{
+    fmt_num, Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamSpec, Plot,
+    Section, Series, Size, Style, Table,
+};
+use sphmls::diagnostics::{l2_norm, totals};
+use sphmls::stability::growth_rate;
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, SchemeOptions, Simulation, State, Transport};
+
+/// The isentropic vortex on irregular clouds.
+pub struct Clouds;
+
+const T_END: f64 = 5.0;
+const CFL: f64 = 0.4;
+const SIGMA: f64 = 1.5;
+const SEED: u64 = 4242;
+/// Jump damping of the schemes run with it (the cylinders' value).
+const DAMPING: f64 = 0.5;
+/// Sweeps of the relaxed random cloud's repulsion.
+const SWEEPS: usize = 40;
+/// Jitter amplitudes of the stability audit, in dx; the audit cloud's size.
+const AUDIT_JITTERS: [f64; 5] = [0.0, 0.1, 0.25, 0.35, 0.5];
+const AUDIT_N: usize = 12;
+
+/// A cloud of the runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum CloudKind {
+    Jittered(f64),
+    Relaxed,
+}
+
+impl CloudKind {
+    const RUN: [Self; 5] = [
+        Self::Jittered(0.0),
+        Self::Jittered(0.25),
+        Self::Jittered(0.35),
+        Self::Jittered(0.5),
+        Self::Relaxed,
+    ];
+
+    fn label(self) -> String {
+        match self {
+            Self::Jittered(a) if a == 0.0 => "lattice".into(),
+            Self::Jittered(a) => format!("jittered +-{a} dx"),
+            Self::Relaxed => "relaxed random".into(),
+        }
+    }
+
+    fn build(self, n: usize, sigma: f64) -> anyhow::Result<Cloud<2>> {
+        let domain = Domain::periodic([0.0, 0.0], [L, L])?;
+        let seed = SEED + n as u64;
+        Ok(match self {
+            Self::Jittered(a) => Cloud::jittered(domain, [n, n], sigma, a, seed)?,
+            Self::Relaxed => Cloud::relaxed_random(domain, [n, n], sigma, SWEEPS, seed)?,
+        })
+    }
+}
+
+/// A scheme of the comparison: an area form and a jump damping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Reading {
+    area: AreaForm,
+    damping: f64,
+}
+
+impl Reading {
+    /// The default on irregular clouds: stable and second order, not conservative.
+    const DEFAULT: Self = Self {
+        area: AreaForm::Strong,
+        damping: DAMPING,
+    };
+    const PAPER: Self = Self {
+        area: AreaForm::Symmetric,
+        damping: 0.0,
+    };
+    const CONSERVATIVE: Self = Self {
+        area: AreaForm::Conservative,
+        damping: DAMPING,
+    };
+
+    fn label(self) -> String {
+        match (self.area, self.damping) {
+            (AreaForm::Symmetric, d) if d == 0.0 => "paper (symmetric area, no fix)".into(),
+            (area, d) if d == 0.0 => format!("{} area", area.name()),
+            (area, d) => format!("{} area + jump damping {d}", area.name()),
+        }
+    }
+
+    fn options(self, scheme: &Scheme) -> SchemeOptions {
+        SchemeOptions {
+            jump_damping: self.damping,
+            ..scheme.options(self.area)
+        }
+    }
+}
+
+fn levels(size: Size) -> Vec<usize> {
+    match size {
+        Size::Quick => vec![16, 32],
+        Size::Small => vec![32, 64, 128],
+        Size::Paper => vec![32, 64, 128, 256],
+    }
+}
+
+/// One run's outcome.
+struct Run {
+    /// Why it stopped early, if it did.
+    failure: Option<String>,
+    error: f64,
+    /// Largest relative drift of mass, momentum (over the mass) and energy.
+    drift: f64,
+    /// Smallest particle distance over dx seen during the run (Lagrangian).
+    closest: f64,
+}
+
+fn run_one(
+    ctx: &Context,
+    scheme: &Scheme,
+    reading: Reading,
+    cloud_kind: CloudKind,
+    n: usize,
+    lagrangian: bool,
+) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let u_inf = if lagrangian { [0.0, 0.0] } else { [2.0, 0.0] };
+    let cloud = cloud_kind.build(n, scheme.sigma)?;
+    let states: Vec<State<2>> = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&exact(&gas, x, 0.0, u_inf)))
+        .collect();
+    let transport = if lagrangian {
+        Transport::Lagrangian
+    } else {
+        Transport::Eulerian
+    };
+    let mut sim = Simulation::new(cloud, states, reading.options(scheme), transport)?;
+    let start = totals(&sim.cloud, &sim.states);
+    let motion = if lagrangian { "lagrangian" } else { "eulerian" };
+    let stem = format!(
+        "{}-{}-{}-{motion}-{n}",
+        reading.area.name(),
+        reading.damping,
+        cloud_kind.label().replace([' ', '+'], "")
+    );
+    let label = format!(
+        "clouds {stem} {} t_end={T_END} cfl={CFL}",
+        scheme.describe()
+    );
+    let (mut driver, _) = Driver::start(ctx, "clouds", &stem, label, &mut sim, End::Time(T_END))?;
+    let mut closest = f64::INFINITY;
+    let outcome = driver.advance_observed(&mut sim, T_END, CFL, &Vec::<f64>::new, |sim| {
+        if lagrangian && sim.steps % 10 == 0 {
+            closest = closest.min(sim.cloud.closest_pair().unwrap_or(f64::NAN));
+        }
+    })?;
+    if let Outcome::BlewUp(err) = outcome {
+        return Ok(Run {
+            failure: Some(format!("t = {:.3}: {err}", sim.time)),
+            error: f64::NAN,
+            drift: f64::NAN,
+            closest,
+        });
+    }
+    driver.finish(&sim, &[])?;
+    let end = totals(&sim.cloud, &sim.states);
+    let error = l2_norm(
+        sim.cloud
+            .x
+            .iter()
+            .zip(&sim.states)
+            .map(|(x, u)| u.rho - exact(&gas, x, T_END, u_inf).rho),
+    );
+    let drift = [
+        (end.mass - start.mass) / start.mass,
+        (end.momentum[0] - start.momentum[0]) / start.mass,
+        (end.momentum[1] - start.momentum[1]) / start.mass,
+        (end.energy - start.energy) / start.energy,
+    ]
+    .iter()
+    .fold(0.0_f64, |m, d| m.max(d.abs()));
+    Ok(Run {
+        failure: None,
+        error,
+        drift,
+        closest,
+    })
+}
+
+impl Case for Clouds {
+    fn name(&self) -> &'static str {
+        "clouds"
+    }
+
+    fn title(&self) -> &'static str {
+        "Irregular clouds: stability, accuracy and conservation off the lattice"
+    }
+
+    fn paper_section(&self) -> &'static str {
+        "beyond the paper (DESIGN.md 2.2b)"
+    }
+
+    fn describe_size(&self, size: Size) -> String {
+        let l: Vec<String> = levels(size).iter().map(|n| format!("{n}²")).collect();
+        format!(
+            "convected vortex, N = {}, on a lattice, clouds jittered by +-0.25/0.35/0.5 dx and a relaxed random cloud; stability audit at {AUDIT_N}²",
+            l.join(", ")
+        )
+    }
+
+    fn parameters(&self) -> Vec<ParamSpec> {
+        let mut p = vec![common::sigma(SIGMA), common::degree()];
+        p.extend(loop_parameters());
+        p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        Scheme::new(ctx, SIGMA).check_neighbours()
+    }
+
+    fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
+        let scheme = Scheme::new(ctx, SIGMA);
+        let levels = levels(ctx.size);
+        let coarse = &levels[..levels.len() - 1];
+        let mut runs = Vec::new();
+        for kind in CloudKind::RUN {
+            for &n in &levels {
+                runs.push((Reading::DEFAULT, kind, n, false));
+            }
+        }
+        for kind in [CloudKind::Jittered(0.35), CloudKind::Relaxed] {
+            for reading in [Reading::PAPER, Reading::CONSERVATIVE] {
+                for &n in coarse {
+                    runs.push((reading, kind, n, false));
+                }
+            }
+        }
+        for reading in [Reading::DEFAULT, Reading::PAPER, Reading::CONSERVATIVE] {
+            for &n in coarse {
+                runs.push((reading, CloudKind::Jittered(0.0), n, true));
+            }
+        }
+        let results = runs
+            .iter()
+            .map(|&(reading, kind, n, lag)| {
+                Ok((
+                    (reading, kind, n, lag),
+                    run_one(ctx, &scheme, reading, kind, n, lag)?,
+                ))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let audit = stability_audit(&scheme)?;
+        Ok(report(&levels, &results, &audit, &scheme))
+    }
+}
+
+type Key = (Reading, CloudKind, usize, bool);
+
+/// Growth rates per reading and audit cloud (the last column: relaxed random),
+/// about u = (2, 0) (Mach 2) on a 12² unit box.
+fn stability_audit(scheme: &Scheme) -> anyhow::Result<Vec<(Reading, Vec<f64>)>> {
+    let gas = IdealGas::default();
+    let base = gas.conservative(&sphmls::Primitive {
+        rho: 1.0,
+        u: [2.0, 0.0],
+        p: 1.0 / gas.gamma,
+    });
+    let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
+    let mut clouds = AUDIT_JITTERS
+        .iter()
+        .map(|&a| Cloud::jittered(domain.clone(), [AUDIT_N; 2], scheme.sigma, a, 7))
+        .collect::<Result<Vec<_>, _>>()?;
+    clouds.push(Cloud::relaxed_random(
+        domain,
+        [AUDIT_N; 2],
+        scheme.sigma,
+        SWEEPS,
+        7,
+    )?);
+    let mut out = Vec::new();
+    for area in AreaForm::ALL {
+        for damping in [0.0, DAMPING] {
+            let reading = Reading { area, damping };
+            let rates = clouds
+                .iter()
+                .map(|c| Ok(growth_rate(&reading.options(scheme), c, base)?.rate))
+                .collect::<anyhow::Result<Vec<f64>>>()?;
+            out.push((reading, rates));
+        }
+    }
+    Ok(out)
+}
+
+fn find<'a>(results: &'a [(Key, Run)], key: Key) -> Option<&'a Run> {
+    results.iter().find(|(k, _)| *k == key).map(|(_, r)| r)
+}
+
+fn report(
+    levels: &[usize],
+    results: &[(Key, Run)],
+    audit: &[(Reading, Vec<f64>)],
+    scheme: &Scheme,
+) -> CaseReport {
+    let mut gates = Vec::new();
+    let h: Vec<f64> = levels.iter().map(|&n| L / n as f64).collect();
+    let finest = *levels.last().unwrap_or(&0);
+    let errors = |reading: Reading, kind: CloudKind| -> Vec<f64> {
+        levels
+            .iter()
+            .filter_map(|&n| find(results, (reading, kind, n, false)).map(|r| r.error))
+            .collect()
+    };
+    let lattice = errors(Reading::DEFAULT, CloudKind::Jittered(0.0));
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for kind in CloudKind::RUN {
+        let e = errors(Reading::DEFAULT, kind);
+        let conv = convergence(&h, &e, 2);
+        let mut row = vec![Cell::Text(kind.label())];
+        row.extend(e.iter().map(|v| Cell::Sci(*v)));
+        row.extend(conv.eoc.iter().map(|o| Cell::Fixed(*o, 2)));
+        let ratio =
+            e.last().copied().unwrap_or(f64::NAN) / lattice.last().copied().unwrap_or(f64::NAN);
+        row.push(Cell::Fixed(ratio, 2));
+        rows.push(row);
+        series.push(Series {
+            label: kind.label(),
+            points: h.iter().copied().zip(e.iter().copied()).collect(),
+            style: Style::LineMarkers,
+        });
+        if kind != CloudKind::Jittered(0.0) {
+            gates.push(Gate::new(
+                format!(
+                    "default, {}: error at {finest}² over the lattice's",
+                    kind.label()
+                ),
+                ratio,
+                Criterion::AtMost(1.5),
+            ));
+            gates.push(Gate::new(
+                format!("default, {}: order on the two finest levels", kind.label()),
+                conv.eoc.last().copied().unwrap_or(f64::NAN),
+                Criterion::AtLeast(1.8),
+            ));
+        }
+    }
+    let failures: Vec<String> = results
+        .iter()
+        .filter_map(|((reading, kind, n, lag), r)| {
+            r.failure.as_ref().map(|f| {
+                format!(
+                    "{}, {}, {}, {n}²: {f}",
+                    reading.label(),
+                    kind.label(),
+                    if *lag { "Lagrangian" } else { "Eulerian" }
+                )
+            })
+        })
+        .collect();
+    let default_failures = results
+        .iter()
+        .filter(|((reading, ..), r)| *reading == Reading::DEFAULT && r.failure.is_some())
+        .count();
+    gates.push(Gate::new(
+        "runs of the default scheme that blew up",
+        default_failures as f64,
+        Criterion::AtMost(0.0),
+    ));
+    let mut columns = vec!["cloud".to_string()];
+    columns.extend(levels.iter().map(|n| format!("L2(rho) {n}²")));
+    columns.extend(
+        levels
+            .windows(2)
+            .map(|w| format!("order {}²-{}²", w[0], w[1])),
+    );
+    columns.push(format!("error / lattice's at {finest}²"));
+    let accuracy = Section {
+        heading: format!("Convected vortex on irregular clouds, default scheme ({})", Reading::DEFAULT.label()),
+        paragraphs: vec![
+            "The isentropic vortex of the `vortex` case convected one period (u_inf = (2, 0), t = 5), Eulerian, on \
+             clouds of N² particles: a lattice, the lattice jittered uniformly by +-a dx per axis (volumes of the \
+             lattice), and a relaxed random cloud (uniform random points relaxed by a soft repulsion, every particle \
+             the mean volume)."
+                .into(),
+            if failures.is_empty() {
+                format!("Every run reached t = {}.", fmt_num(T_END))
+            } else {
+                format!("Runs that stopped on a non-physical state: {}.", failures.join("; "))
+            },
+        ],
+        tables: vec![Table {
+            name: "errors".into(),
+            caption: format!("L2^N norm of the density error at t = {} and pairwise orders.", fmt_num(T_END)),
+            columns,
+            rows,
+        }],
+        figures: vec![Figure {
+            name: "errors".into(),
+            caption: "L2 density error against dx, default scheme, one curve per cloud.".into(),
+            plot: Plot::Lines(LinePlot {
+                title: "convected vortex on irregular clouds".into(),
+                x_label: "dx".into(),
+                y_label: "L2(rho - rho_exact)".into(),
+                log_x: true,
+                log_y: true,
+                series,
+                slope_triangles: Vec::new(),
+            }),
+        }],
+    };
+    CaseReport {
+        setup: vec![
+            format!(
+                "Resolutions {}; basis degree {}, sigma = {}, cubic-spline weight, {} reconstruction, Rusanov flux, \
+                 SSP-RK3 with CFL = {}.",
+                levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+                scheme.degree,
+                fmt_num(scheme.sigma),
+                scheme.reconstruction.name(),
+                fmt_num(CFL)
+            ),
+            format!(
+                "Readings: {}; {}; {}.",
+                Reading::DEFAULT.label(),
+                Reading::PAPER.label(),
+                Reading::CONSERVATIVE.label()
+            ),
+        ],
+        choices: vec![
+            "Conservative area: the paper's areas corrected by the least change onto sum_j A_ij = 0, antisymmetry \
+             kept (solver `conservative_area`, after Chiu, Wang, Hu and Jameson 2012); linear exactness is not \
+             imposed."
+                .into(),
+        ],
+        sections: vec![
+            accuracy,
+            comparison_section(levels, results),
+            audit_section(audit, &mut gates),
+        ],
+        gates,
+    }
+}
+
+/// The paper's reading and the conservative area beside the default, with the
+/// conservation audit, Eulerian on two clouds and Lagrangian without shifting.
+fn comparison_section(levels: &[usize], results: &[(Key, Run)]) -> Section {
+    let coarse = &levels[..levels.len() - 1];
+    let mut rows = Vec::new();
+    for ((reading, kind, n, lag), r) in results {
+        if !coarse.contains(n) || (!*lag && *kind == CloudKind::Jittered(0.0)) {
+            continue;
+        }
+        rows.push(vec![
+            Cell::Text(reading.label()),
+            Cell::Text(kind.label()),
+            Cell::Text(
+                if *lag {
+                    "Lagrangian (stationary)"
+                } else {
+                    "Eulerian (convected)"
+                }
+                .into(),
+            ),
+            Cell::Int(*n as i64),
+            Cell::Sci(r.error),
+            Cell::Sci(r.drift),
+            if *lag {
+                Cell::Fixed(r.closest, 3)
+            } else {
+                Cell::Text("-".into())
+            },
+            Cell::Text(r.failure.clone().unwrap_or_default()),
+        ]);
+    }
+    Section {
+        heading: "Readings compared: accuracy, conservation, Lagrangian motion".into(),
+        paragraphs: vec![
+            "Drift: the largest of the relative drifts of mass and energy and of the momentum over the mass, from t = 0 \
+             to the end of the run. Only the conservative area conserves off the lattice; the strong area is a \
+             collocation and the paper's symmetric area carries the per-particle term F_H(U_i) . sum_j A_ij, which \
+             vanishes only on a lattice. Lagrangian runs: the stationary vortex, w = u, no shifting; closest: the \
+             smallest particle distance over dx seen every 10 steps."
+                .into(),
+        ],
+        tables: vec![Table {
+            name: "readings".into(),
+            caption: format!("L2(rho) at t = {}, largest drift, closest pair.", fmt_num(T_END)),
+            columns: ["reading", "cloud", "motion", "N", "L2(rho)", "drift", "closest / dx", "stopped"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        }],
+        figures: Vec::new(),
+    }
+}
+
+/// The growth-rate table and figure, and the stability gates of the default.
+fn audit_section(audit: &[(Reading, Vec<f64>)], gates: &mut Vec<Gate>) -> Section {
+    let mut columns = vec!["reading".to_string()];
+    columns.extend(AUDIT_JITTERS.iter().map(|a| format!("+-{a} dx")));
+    columns.push("relaxed random".into());
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for (reading, rates) in audit {
+        let mut row = vec![Cell::Text(reading.label())];
+        row.extend(rates.iter().map(|r| Cell::Sci(*r)));
+        rows.push(row);
+        series.push(Series {
+            label: reading.label(),
+            points: AUDIT_JITTERS
+                .iter()
+                .copied()
+                .zip(rates.iter().map(|r| r.max(1e-12)))
+                .collect(),
+            style: if reading.damping > 0.0 {
+                Style::DashedLine
+            } else {
+                Style::LineMarkers
+            },
+        });
+        if *reading == Reading::DEFAULT {
+            let worst = rates.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            gates.push(Gate::new(
+                "default: largest growth rate, every audit cloud (per unit time)",
+                worst,
+                Criterion::AtMost(1e-3),
+            ));
+        }
+    }
+    Section {
+        heading: "Linear stability audit (2D)".into(),
+        paragraphs: vec![format!(
+            "Largest real part of the eigenvalues of the residual linearised about a uniform flow u = (2, 0), \
+             rho = 1, p = 1/gamma (Mach 2) on fixed particles, {AUDIT_N}² in the unit box (dense finite-difference \
+             Jacobian, solver `stability::growth_rate`). Values below about 1e-7 are the Jacobian's noise. The 3D \
+             audit and the audit at rest on the lattice (where the QR iteration stalls on repeated eigenvalues) are \
+             not in this report."
+        )],
+        tables: vec![Table {
+            name: "growth-rates".into(),
+            caption: "Largest growth rate per unit time, by reading and cloud.".into(),
+            columns,
+            rows,
+        }],
+        figures: vec![Figure {
+            name: "growth-rates".into(),
+            caption: "Largest growth rate against the jitter amplitude (floored at 1e-12 for the log axis); dashed: \
+                      with jump damping."
+                .into(),
+            plot: Plot::Lines(LinePlot {
+                title: format!("stability audit, {AUDIT_N}², u = (2, 0)"),
+                x_label: "jitter amplitude / dx".into(),
+                y_label: "largest Re(lambda)".into(),
+                log_x: false,
+                log_y: true,
+                series,
+                slope_triangles: Vec::new(),
+            }),
+        }],
+    }
+}
