@@ -5,18 +5,21 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{anyhow, bail, Context as _, Result};
+use anyhow::{anyhow, bail, Result};
 
 use crate::harness::{Case, Context, ParamKind, ParamSpec};
+use crate::outdir::read_limited;
+
+/// The largest case file read (1 MiB); one holds a few `name = value` lines.
+const CONFIG_LIMIT: u64 = 1 << 20;
 
 /// Reads the TOML file at `path` into parameter overrides (name to value as
 /// text, as `--set` gives them). A value whose TOML type does not fit the
-/// parameter of a selected case is refused here, naming the key, the type
+/// parameter of a selected case is refused here, as is a file over 1 MiB, naming the key, the type
 /// found and what is allowed; names no case declares and values out of range
 /// are left to [`check_overrides`](crate::runner::check_overrides).
 pub fn read_config(path: &Path, cases: &[&dyn Case]) -> Result<BTreeMap<String, String>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read config file {}", path.display()))?;
+    let text = read_limited(path, CONFIG_LIMIT, "config file")?;
     let table: toml::Table = text
         .parse()
         .map_err(|e| anyhow!("config file {} is not valid TOML: {e}", path.display()))?;

@@ -30,7 +30,13 @@ use sphmls::checkpoint::Checkpoint;
 use sphmls::diagnostics::extremes;
 use sphmls::{Simulation, SolverError};
 
-use crate::harness::{Context, ParamKind, ParamSpec, Verbosity};
+use crate::harness::{Context, ParamKind, ParamSpec, RunControl, Verbosity};
+use crate::outdir::write_atomic;
+use crate::report::COMMIT;
+
+/// What separates a run's label from the commit of the binary that wrote
+/// its checkpoint; a checkpoint of another commit still resumes.
+const COMMIT_SEPARATOR: &str = " · verify ";
 
 /// The parameters every case with a time loop accepts.
 pub fn loop_parameters() -> Vec<ParamSpec> {
@@ -157,6 +163,8 @@ pub struct Driver {
     last_line: Instant,
     first_step: usize,
     particles: usize,
+    /// Counts the run and its blow-up for the runner.
+    control: RunControl,
 }
 
 impl Driver {
@@ -196,16 +204,26 @@ impl Driver {
             last_line: Instant::now(),
             first_step: 0,
             particles: sim.n_fluid(),
+            control: ctx.control.clone(),
         };
+        ctx.control.count_run();
         let mut extra = None;
         if let Some(root) = &ctx.control.resume_from {
             let path = root
                 .join(case)
                 .join("checkpoints")
                 .join(format!("{stem}.ckpt"));
+            if path.exists() && !path.is_file() {
+                bail!("{} is not a checkpoint file", path.display());
+            }
             if path.exists() {
                 let saved = Checkpoint::<D>::read(&path)?;
-                if saved.label != driver.label {
+                let saved_label = saved
+                    .label
+                    .split(COMMIT_SEPARATOR)
+                    .next()
+                    .unwrap_or_default();
+                if saved_label != driver.label {
                     bail!(
                         "checkpoint {} belongs to `{}`, not to this run `{}`: resume with the \
                          parameters it was written with, or run without --resume",
@@ -217,6 +235,7 @@ impl Driver {
                 let data = saved.extra.clone();
                 saved.restore_into(sim, &path)?;
                 extra = Some(driver.take_own_data(&data, &path)?);
+                driver.bring_outputs(&root.join(case).join("vtu"))?;
             }
         }
         driver.first_step = sim.steps;
@@ -276,6 +295,37 @@ impl Driver {
             self.next_checkpoint = *next_checkpoint;
         }
         Ok(data[4 + count..].to_vec())
+    }
+
+    /// Makes the outputs a resumed run lists exist in its own `vtu/`
+    /// folder, copying those of `from` (the resumed folder's), and writes
+    /// its `.pvd`; refused when one is missing from both, so a `.pvd` never
+    /// lists a file that does not exist.
+    fn bring_outputs(&self, from: &Path) -> Result<()> {
+        if self.output_every.is_none() || self.outputs.is_empty() {
+            return Ok(());
+        }
+        for (_, name) in &self.outputs {
+            let to = self.vtu_dir.join(name);
+            if to.is_file() {
+                continue;
+            }
+            let source = from.join(name);
+            let bytes = std::fs::read(&source).with_context(|| {
+                format!(
+                    "resuming needs {}, an output the checkpoint lists, and cannot read it",
+                    source.display()
+                )
+            })?;
+            if let Some(parent) = to.parent() {
+                std::fs::create_dir_all(parent)
+                    .with_context(|| format!("creating {}", parent.display()))?;
+            }
+            write_atomic(&to, &bytes)?;
+        }
+        let pvd = self.vtu_dir.join(format!("{}.pvd", self.stem));
+        sphmls::vtu::write_pvd(&pvd, &self.outputs)
+            .with_context(|| format!("writing {}", pvd.display()))
     }
 
     fn vtu_name(&self, k: usize) -> String {
@@ -369,7 +419,8 @@ impl Driver {
             std::fs::create_dir_all(parent)
                 .with_context(|| format!("creating {}", parent.display()))?;
         }
-        Checkpoint::of(sim, self.label.clone(), data).write(&self.checkpoint)?;
+        let label = format!("{}{COMMIT_SEPARATOR}{COMMIT}", self.label);
+        Checkpoint::of(sim, label, data).write(&self.checkpoint)?;
         Ok(())
     }
 
@@ -509,6 +560,7 @@ impl Driver {
                 .into())
             }
             Err(e) => {
+                self.control.count_blow_up(&e.to_string());
                 match (self.bar.take(), self.verbosity) {
                     (Some(bar), _) => bar.abandon_with_message(format!("stopped: {e}")),
                     (None, Verbosity::Quiet) => {}

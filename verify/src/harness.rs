@@ -83,6 +83,23 @@ pub struct RunControl {
     /// checkpoints: each resumed run adds its own ([`crate::drive::Driver`]),
     /// and the runner takes the sum after each case for its report.
     pub resumed_wall: Arc<Mutex<f64>>,
+    /// The runs of the current case and those that blew up, counted by
+    /// [`crate::drive::Driver`]; the runner takes them after each case.
+    pub tally: Arc<Mutex<RunTally>>,
+    /// Whether `--force` lets verify write into folders it did not make
+    /// (see [`crate::outdir`]).
+    pub force: bool,
+}
+
+/// The simulations a case started and those that blew up.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunTally {
+    /// Simulations started (or loaded whole from a checkpoint).
+    pub runs: usize,
+    /// Simulations the solver stopped on a non-physical state.
+    pub blown_up: usize,
+    /// The solver's message for the first of them.
+    pub first_blow_up: Option<String>,
 }
 
 impl RunControl {
@@ -90,6 +107,26 @@ impl RunControl {
     pub fn take_resumed_wall(&self) -> f64 {
         let mut total = self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner());
         std::mem::take(&mut *total)
+    }
+
+    /// The runs counted since the last call; resets the count.
+    pub fn take_tally(&self) -> RunTally {
+        let mut tally = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+        std::mem::take(&mut *tally)
+    }
+
+    /// Counts a simulation that starts.
+    pub fn count_run(&self) {
+        self.tally.lock().unwrap_or_else(|e| e.into_inner()).runs += 1;
+    }
+
+    /// Counts a simulation that blew up with `message`.
+    pub fn count_blow_up(&self, message: &str) {
+        let mut tally = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+        tally.blown_up += 1;
+        tally
+            .first_blow_up
+            .get_or_insert_with(|| message.to_string());
     }
 }
 

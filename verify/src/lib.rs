@@ -7,6 +7,7 @@ pub mod config;
 pub mod convergence;
 pub mod drive;
 pub mod harness;
+pub mod outdir;
 pub mod plot;
 pub mod report;
 pub mod runner;

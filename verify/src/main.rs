@@ -56,6 +56,10 @@ struct Cli {
     #[arg(long, global = true, value_name = "T")]
     checkpoint_every: Option<String>,
 
+    /// Writes into output folders that verify did not make (no `.verify` marker) or that hold files it did not write, and replaces an index README.md it did not write; other files are left where they are. Without it such a folder is refused, naming its first foreign file.
+    #[arg(long, global = true)]
+    force: bool,
+
     /// Continues the runs from the checkpoints under DIR, an earlier `--out` folder (usually the same as `--out`); runs without a checkpoint there start afresh.
     #[arg(long, global = true, value_name = "DIR")]
     resume: Option<PathBuf>,
@@ -102,6 +106,13 @@ enum Command {
     },
 }
 
+/// The most worker threads per core `--threads` may ask for.
+const MAX_THREADS_PER_CORE: usize = 8;
+
+/// The longest word of an error message shown whole; longer ones (a value
+/// pasted by mistake, say) are cut.
+const MAX_WORD: usize = 200;
+
 /// An error with the exit code it should end the process with.
 struct Failure {
     message: String,
@@ -142,8 +153,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(failure) => {
-            let message: Vec<&str> = failure.message.split_whitespace().collect();
-            eprintln!("error: {}", message.join(" "));
+            eprintln!("error: {}", clipped(&failure.message));
             ExitCode::from(failure.code)
         }
     }
@@ -189,7 +199,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             return Ok(ExitCode::SUCCESS);
         }
         Command::Index => {
-            verify::runner::rewrite_index(&cli.out)?;
+            verify::runner::rewrite_index(&cli.out, cli.force)?;
             println!("wrote {}", cli.out.join("README.md").display());
             return Ok(ExitCode::SUCCESS);
         }
@@ -223,6 +233,12 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
 
     let reference_dir = match cli.reference_dir {
         Some(dir) if dir.is_dir() => Some(dir),
+        Some(dir) if dir.exists() => {
+            return Err(Failure::usage(format!(
+                "reference directory {} is not a directory",
+                dir.display()
+            )))
+        }
         Some(dir) => {
             return Err(Failure::usage(format!(
                 "reference directory {} does not exist",
@@ -231,11 +247,18 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         }
         None => Some(PathBuf::from("../shared/reference")).filter(|dir| dir.is_dir()),
     };
-    let threads = cli.threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let threads = cli.threads.unwrap_or(cores);
+    if threads > MAX_THREADS_PER_CORE * cores {
+        return Err(Failure::usage(format!(
+            "--threads {threads} is more than {MAX_THREADS_PER_CORE} times the {cores} core(s) \
+             here (at most {}): the extra threads only wait for one another, and a stop \
+             (Ctrl-C, SIGTERM) waits for every one of them",
+            MAX_THREADS_PER_CORE * cores
+        )));
+    }
     if let Some(dir) = &cli.resume {
         check_resume_dir(dir, &refs)?;
     }
@@ -254,7 +277,8 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             verbosity,
             resume_from: cli.resume,
             stop: Arc::new(AtomicBool::new(false)),
-            resumed_wall: Default::default(),
+            force: cli.force,
+            ..Default::default()
         },
     };
     for case in &refs {
@@ -317,6 +341,23 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
     Err(Failure { message, code: 1 })
 }
 
+/// `message` on one line, each word longer than [`MAX_WORD`] characters cut
+/// to its start and its length.
+fn clipped(message: &str) -> String {
+    let words: Vec<String> = message
+        .split_whitespace()
+        .map(|word| match word.char_indices().nth(MAX_WORD) {
+            Some((end, _)) => format!(
+                "{}... ({} characters in all)",
+                &word[..end],
+                word.chars().count()
+            ),
+            None => word.to_string(),
+        })
+        .collect();
+    words.join(" ")
+}
+
 /// Text on one line: runs of blanks and line breaks become one space.
 fn one_line(text: &str) -> String {
     text.split_whitespace().collect::<Vec<_>>().join(" ")
@@ -333,9 +374,10 @@ fn check_resume_dir(dir: &Path, cases: &[&dyn Case]) -> Result<(), Failure> {
     }
     let has_checkpoints = |case: &&dyn Case| {
         std::fs::read_dir(dir.join(case.name()).join("checkpoints")).is_ok_and(|entries| {
-            entries
-                .filter_map(|e| e.ok())
-                .any(|e| e.path().extension().is_some_and(|x| x == "ckpt"))
+            entries.filter_map(|e| e.ok()).any(|e| {
+                e.path().extension().is_some_and(|x| x == "ckpt")
+                    && e.file_type().is_ok_and(|t| t.is_file())
+            })
         })
     };
     if !cases.iter().any(has_checkpoints) {

@@ -1,18 +1,22 @@
 //! Markdown rendering of a case report.
 
 use std::fmt::{self, Write as _};
-use std::process::Command;
 use std::time::SystemTime;
 
 use crate::harness::{fmt_num, Case, CaseReport, Gate, Size, Table};
 use crate::tables::cell_text;
+
+/// The commit the binary was built from (`git rev-parse --short HEAD` at
+/// build time, `-dirty` when the tree had changes, `unknown` without git;
+/// see `verify/build.rs`).
+pub const COMMIT: &str = env!("VERIFY_COMMIT");
 
 /// Facts about the run that produced a report, shown under its heading.
 #[derive(Clone, Debug)]
 pub struct RunMeta {
     /// Size the case ran at.
     pub size: Size,
-    /// Short commit hash of the working tree, `-dirty` if it had changes.
+    /// The commit the binary was built from ([`COMMIT`]).
     pub commit: String,
     /// UTC date and time of the run, `YYYY-MM-DD HH:MM UTC`.
     pub date: String,
@@ -148,23 +152,10 @@ pub fn fmt_duration(seconds: f64) -> String {
     }
 }
 
-/// The commit of the working tree (`git rev-parse --short HEAD`, with
-/// `-dirty` appended when `git status --porcelain` lists changes, `unknown`
-/// when git fails) and the current UTC date-time as `YYYY-MM-DD HH:MM UTC`.
+/// The commit the binary was built from ([`COMMIT`]) and the current UTC
+/// date-time as `YYYY-MM-DD HH:MM UTC`.
 pub fn commit_and_date() -> (String, String) {
-    let git = |args: &[&str]| -> Option<String> {
-        let out = Command::new("git").args(args).output().ok()?;
-        out.status
-            .success()
-            .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
-    };
-    let commit = match git(&["rev-parse", "--short", "HEAD"]) {
-        Some(hash) if !hash.is_empty() => match git(&["status", "--porcelain"]) {
-            Some(changes) if !changes.is_empty() => format!("{hash}-dirty"),
-            _ => hash,
-        },
-        _ => "unknown".to_string(),
-    };
+    let commit = COMMIT.to_string();
     // RFC 3339 reads `2024-05-01T12:34:56Z`.
     let stamp = humantime::format_rfc3339_seconds(SystemTime::now()).to_string();
     let date = match (stamp.get(..10), stamp.get(11..16)) {

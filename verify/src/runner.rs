@@ -1,7 +1,10 @@
 //! Runs cases and writes their reports: per case `report.md`, the CSV of every
 //! table, the PNG and CSV of every figure and a `summary.csv` of its gates;
 //! across cases an index `README.md` in the output folder. Before anything
-//! runs, [`check_overrides`] validates the `--set` parameters against the cases.
+//! runs, [`check_overrides`] validates the `--set` parameters against the cases
+//! and [`run_cases`] locks the output folder and checks that every case folder
+//! is verify's ([`crate::outdir`]); a case's new report is written beside the
+//! old one and swapped in only when complete.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -13,7 +16,8 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context as _, Result};
 use polars::prelude::*;
 
-use crate::harness::{Case, CaseReport, Context, Gate};
+use crate::harness::{Case, CaseReport, Context, Gate, RunTally};
+use crate::outdir::{CaseFolder, OutRoot, INDEX_HEADING};
 use crate::plot;
 use crate::report::{
     commit_and_date, fmt_duration, fmt_measured, render_markdown, status, RunMeta,
@@ -86,18 +90,27 @@ pub fn check_overrides(cases: &[&dyn Case], overrides: &BTreeMap<String, String>
 /// Runs `cases` one after another in `ctx` and writes their reports under
 /// `ctx.out_dir`, printing one line per gate and per error to stdout.
 ///
-/// A case that fails (error or panic) is reported as `ERROR` and counted; the
-/// other cases still run. Returns an error only if the output folder or its
-/// index cannot be written.
+/// The output folder is locked for the run, and every case folder checked
+/// before anything is deleted. A case that fails (error or panic) is
+/// reported as `ERROR` and counted; the other cases still run. Returns an
+/// error only if the output folder is refused or its index cannot be written.
 pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
-    fs::create_dir_all(&ctx.out_dir)
-        .with_context(|| format!("creating {}", ctx.out_dir.display()))?;
+    let root = OutRoot::open(&ctx.out_dir, ctx.control.force)?;
+    let folders = cases
+        .iter()
+        .map(|case| root.case_folder(case.name()))
+        .collect::<Result<Vec<_>>>()?;
     let (commit, date) = commit_and_date();
     let start = Instant::now();
     let mut summary = RunSummary::default();
     let mut rows = Vec::new();
-    for &case in cases {
-        let outcome = run_case(case, ctx, &commit, &date);
+    let mut kept = Vec::new();
+    for (&case, folder) in cases.iter().zip(&folders) {
+        if ctx.control.stop.load(Ordering::SeqCst) {
+            summary.interrupted = true;
+            break;
+        }
+        let outcome = run_case(case, ctx, folder, &commit, &date);
         summary.passed_gates += outcome.passed;
         summary.failed_gates += outcome.failed;
         rows.push((
@@ -107,6 +120,9 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
             outcome.failed,
             outcome.error.is_some(),
         ));
+        if let (Some(error), true) = (&outcome.error, outcome.kept_previous) {
+            kept.push((case.name().to_string(), error.clone()));
+        }
         summary.errors.extend(outcome.error);
         if ctx.control.stop.load(Ordering::SeqCst) {
             summary.interrupted = true;
@@ -124,7 +140,7 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
         summary.failed_gates,
         summary.errors.len()
     );
-    write_index(&ctx.out_dir, &commit, &date)?;
+    write_index(&root, &ctx.out_dir, &commit, &date, &kept)?;
     Ok(summary)
 }
 
@@ -161,14 +177,25 @@ struct CaseOutcome {
     failed: usize,
     /// `<case>: <message>` if the case failed.
     error: Option<String>,
+    /// Whether the case failed and its folder keeps the report of an
+    /// earlier run whole.
+    kept_previous: bool,
 }
 
-fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOutcome {
+fn run_case(
+    case: &dyn Case,
+    ctx: &Context,
+    folder: &CaseFolder,
+    commit: &str,
+    date: &str,
+) -> CaseOutcome {
     let name = case.name();
-    let dir = ctx.case_dir(name);
     let start = Instant::now();
     ctx.control.take_resumed_wall();
-    let result = fresh_dir(&dir, resumes_in_place(ctx)).and_then(|()| run_guarded(case, ctx));
+    ctx.control.take_tally();
+    let result = folder
+        .prepare(resumes_in_place(ctx))
+        .and_then(|()| run_guarded(case, ctx));
     let wall = start.elapsed().as_secs_f64();
     let earlier = ctx.control.take_resumed_wall();
     let meta = RunMeta {
@@ -180,16 +207,97 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
         threads: ctx.threads,
         overrides: overrides(case, ctx),
     };
-
-    let (gates, mut error) = match result {
+    let tally = ctx.control.take_tally();
+    let (gates, error, kept_previous) = match result {
         Ok(mut report) => {
             report.setup.extend(overrides_bullet(&meta.overrides));
-            let written = write_outputs(case, &report, &meta, &dir);
-            (report.gates, written.err())
+            let blew_up = all_blew_up(&tally);
+            match publish_report(case, &report, &meta, folder, blew_up.as_ref()) {
+                Ok(()) => (report.gates, blew_up, false),
+                Err(e) => {
+                    let kept = publish_error(case, &meta, folder, &e);
+                    (report.gates, Some(e), kept)
+                }
+            }
         }
-        Err(e) => (vec![], Some(e)),
+        Err(e) => {
+            let kept = publish_error(case, &meta, folder, &e);
+            (vec![], Some(e), kept)
+        }
     };
-    for gate in &gates {
+    print_outcome(name, &gates, error.as_ref(), wall);
+    let passed = gates.iter().filter(|g| g.passed()).count();
+    CaseOutcome {
+        wall,
+        passed,
+        failed: gates.len() - passed,
+        error: error.map(|e| format!("{name}: {}", one_line_error(&e))),
+        kept_previous,
+    }
+}
+
+/// The error of a case whose every simulation blew up, if it is one.
+fn all_blew_up(tally: &RunTally) -> Option<anyhow::Error> {
+    (tally.runs > 0 && tally.blown_up == tally.runs).then(|| {
+        anyhow!(
+            "every run blew up ({} of {}); the first: {}",
+            tally.blown_up,
+            tally.runs,
+            tally.first_blow_up.as_deref().unwrap_or("no message")
+        )
+    })
+}
+
+/// Writes the report, its files and `summary.csv` (with an `ERROR` row
+/// when `error`) beside the earlier report, then swaps them in.
+fn publish_report(
+    case: &dyn Case,
+    report: &CaseReport,
+    meta: &RunMeta,
+    folder: &CaseFolder,
+    error: Option<&anyhow::Error>,
+) -> Result<()> {
+    folder.replace_report(|staging| {
+        write_outputs(case, report, meta, staging)?;
+        write_summary(staging, case.name(), meta, &report.gates, error)
+    })
+}
+
+/// Leaves a report that says what happened to a case that failed: a short
+/// `report.md` and a `summary.csv` with its `ERROR` row, unless the folder
+/// holds an earlier report, which it then keeps whole. Returns whether it did.
+fn publish_error(
+    case: &dyn Case,
+    meta: &RunMeta,
+    folder: &CaseFolder,
+    error: &anyhow::Error,
+) -> bool {
+    let name = case.name();
+    let kept = folder.has_report();
+    let written = if kept {
+        folder.write_marker()
+    } else {
+        let md = format!(
+            "# {name}: {}\n\n**ERROR** after {}: {}\n",
+            case.title(),
+            fmt_duration(meta.wall_seconds - meta.earlier_wall_seconds),
+            one_line_error(error)
+        );
+        folder.replace_report(|staging| {
+            let path = staging.join("report.md");
+            fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+            write_summary(staging, name, meta, &[], Some(error))
+        })
+    };
+    if let Err(e) = written {
+        eprintln!("warning: {name}: could not record the error: {e:#}");
+    }
+    kept
+}
+
+/// Prints the case's gate lines, its error and its closing line.
+fn print_outcome(name: &str, gates: &[Gate], error: Option<&anyhow::Error>, wall: f64) {
+    for gate in gates {
         println!(
             "{}  {}  {}  measured={}  {}",
             status(gate),
@@ -199,26 +307,8 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
             gate.criterion.describe()
         );
     }
-    if let Some(e) = &error {
+    if let Some(e) = error {
         println!("ERROR {name}: {}", one_line_error(e));
-        // Leave a report behind so the index and the folder say what happened.
-        let md = format!(
-            "# {name}: {}\n\n**ERROR** after {}: {}\n",
-            case.title(),
-            fmt_duration(wall),
-            one_line_error(e)
-        );
-        if let Err(e) = fs::write(dir.join("report.md"), md) {
-            eprintln!("warning: {name}: could not write report.md: {e}");
-        }
-    }
-    if let Err(e) = write_summary(&dir, name, &meta, &gates, error.as_ref()) {
-        if error.is_none() {
-            println!("ERROR {name}: {}", one_line_error(&e));
-            error = Some(e);
-        } else {
-            eprintln!("warning: {name}: could not write {SUMMARY}: {e:#}");
-        }
     }
     let passed = gates.iter().filter(|g| g.passed()).count();
     println!(
@@ -228,12 +318,6 @@ fn run_case(case: &dyn Case, ctx: &Context, commit: &str, date: &str) -> CaseOut
         gates.len(),
         gates.len() - passed
     );
-    CaseOutcome {
-        wall,
-        passed,
-        failed: gates.len() - passed,
-        error: error.map(|e| format!("{name}: {}", one_line_error(&e))),
-    }
 }
 
 /// The parameters of `case` that `--set` or `--config` overrode, as
@@ -258,9 +342,6 @@ fn overrides_bullet(set: &[String]) -> Option<String> {
     })
 }
 
-/// Sub-folders of a case folder that a run resumed in place continues.
-const KEPT_ON_RESUME: [&str; 2] = ["checkpoints", "vtu"];
-
 /// Whether `--resume` names the output folder itself, so the checkpoints
 /// and ParaView files of the case folders must survive the fresh start.
 fn resumes_in_place(ctx: &Context) -> bool {
@@ -272,30 +353,6 @@ fn resumes_in_place(ctx: &Context) -> bool {
         .resume_from
         .as_deref()
         .is_some_and(|dir| same(dir, &ctx.out_dir))
-}
-
-/// Empties (or creates) a case folder so no file of an earlier run is left,
-/// except, when `keep_resumable`, the folders a resumed run continues.
-fn fresh_dir(dir: &Path, keep_resumable: bool) -> Result<()> {
-    if dir.exists() {
-        let clear = |path: &Path| -> Result<()> {
-            if path.is_dir() {
-                fs::remove_dir_all(path)
-            } else {
-                fs::remove_file(path)
-            }
-            .with_context(|| format!("clearing {}", path.display()))
-        };
-        for entry in fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
-            let entry = entry.with_context(|| format!("reading {}", dir.display()))?;
-            let keep =
-                keep_resumable && KEPT_ON_RESUME.iter().any(|name| entry.file_name() == *name);
-            if !keep {
-                clear(&entry.path())?;
-            }
-        }
-    }
-    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
 }
 
 /// Runs the case, turning a panic into an error.
@@ -317,7 +374,8 @@ fn one_line_error(e: &anyhow::Error) -> String {
         .join(" ")
 }
 
-/// Writes `report.md`, the tables' CSV files and the figures' PNG and CSV files.
+/// Writes `report.md`, the tables' CSV files and the figures' PNG and CSV
+/// files into `dir`.
 fn write_outputs(case: &dyn Case, report: &CaseReport, meta: &RunMeta, dir: &Path) -> Result<()> {
     let md = render_markdown(case, report, meta);
     let path = dir.join("report.md");
@@ -435,16 +493,30 @@ fn read_summary(path: &Path) -> Result<Vec<IndexRow>> {
 }
 
 /// Regenerates `out_dir/README.md` (see [`write_index`]) stamped with the
-/// current commit and date, without running a case (`verify index`).
-pub fn rewrite_index(out_dir: &Path) -> Result<()> {
+/// current commit and date, without running a case (`verify index`); the
+/// folder is locked meanwhile, and an index verify did not write is refused
+/// unless `force`.
+pub fn rewrite_index(out_dir: &Path, force: bool) -> Result<()> {
+    if !out_dir.is_dir() {
+        bail!("--out {} is not a directory", out_dir.display());
+    }
+    let root = OutRoot::open(out_dir, force)?;
     let (commit, date) = commit_and_date();
-    write_index(out_dir, &commit, &date)
+    write_index(&root, out_dir, &commit, &date, &[])
 }
 
 /// Regenerates `out_dir/README.md` from every case folder that holds a
 /// `summary.csv`, including cases not run this time, and links the report
 /// sets in sub-folders with an index of their own (`--out reports/paper`).
-fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
+/// `kept` lists `(case, error)` of the cases this run failed whose folders
+/// keep an earlier report: each gets a row with the error.
+fn write_index(
+    root: &OutRoot,
+    out_dir: &Path,
+    commit: &str,
+    date: &str,
+    kept: &[(String, String)],
+) -> Result<()> {
     let mut entries: Vec<_> = fs::read_dir(out_dir)
         .with_context(|| format!("reading {}", out_dir.display()))?
         .filter_map(|entry| entry.ok())
@@ -471,10 +543,21 @@ fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
             ),
         }
     }
+    rows.extend(kept.iter().map(|(case, error)| IndexRow {
+        case: case.clone(),
+        size: String::new(),
+        gate: "(this run failed; the folder keeps the earlier report)".to_string(),
+        measured: String::new(),
+        criterion: error.clone(),
+        status: "ERROR".to_string(),
+        commit: commit.to_string(),
+        date: date.to_string(),
+    }));
+    // Each case's rows together, the error of this run after its report's.
+    rows.sort_by(|a, b| a.case.cmp(&b.case));
     let count = |s: &str| rows.iter().filter(|r| r.status == s).count();
     let mut md = format!(
-        "# Verification reports\n\n\
-         Index regenerated {date} at commit `{commit}`. Each case folder holds its \
+        "{INDEX_HEADING}{date} at commit `{commit}`. Each case folder holds its \
          `report.md`, the figures as PNG and the data behind every table and figure as CSV.\n\n\
          {} gate(s) passed, {} failed; {} case error(s).\n\n",
         count("PASS"),
@@ -513,9 +596,7 @@ fn write_index(out_dir: &Path, commit: &str, date: &str) -> Result<()> {
     if rows.is_empty() {
         md.push_str("\nNo case has been run yet.\n");
     }
-    let path = out_dir.join("README.md");
-    fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    root.write_index(&md)
 }
 
 #[cfg(test)]
