@@ -442,6 +442,17 @@ impl Case for Hit {
         p
     }
 
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        match ctx.int("n") {
+            Some(n) if n / 2 <= K0 as i64 => anyhow::bail!(
+                "n = {n} leaves no wavenumber shell k0 <= k < n/2 (k0 = {K0}) for the spectrum \
+                 gates; use n >= {}",
+                2 * K0 as i64 + 2
+            ),
+            _ => Ok(()),
+        }
+    }
+
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
         let scale = work(&plan_for(ctx)) / work(&plan(Size::Small));
         Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)

@@ -578,9 +578,9 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
                  The paper reports a perfect match with the exact decay. With the faithful Rusanov flux at {main}² and t = {t_gate} \
                  the kinetic-energy errors are: {faithful_note}. {}",
                 if faithful_note.contains('-') {
-                    "The faithful scheme therefore misses the paper's claim: the Rusanov dissipation, which scales with the sound speed, removes kinetic energy at Mach 0.1 (DESIGN.md 2.2a); the low-Mach rows show the project's fix."
+                    format!("The faithful scheme therefore misses the paper's claim: the Rusanov dissipation, which scales with the sound speed, removes kinetic energy at Mach {} (DESIGN.md 2.2a); the low-Mach rows show the project's fix.", plan.mach)
                 } else {
-                    ""
+                    String::new()
                 }
             ),
         ],
@@ -680,20 +680,32 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         ],
         choices: vec![
             "The paper writes the domain as [0, 2 pi]² with the decay rates exp(-8 pi² t/Re) and exp(-16 pi² t/Re), which fit the unit square with wavenumber 2 pi: we use [0, 1]² (DESIGN.md 4).".into(),
-            format!("Mach {MACH} (DESIGN.md 4 [choice]; the paper does not give it)."),
+            format!("Mach {} ({}; the paper does not give it).", plan.mach, chosen(plan.mach, MACH, "DESIGN.md 4")),
             "Low-Mach correction of the Riemann states after Thornber et al. 2008 (DESIGN.md 2.2a, beyond the paper).".into(),
             format!(
-                "Particle shifting w = u + C U_max sum_j (rbar_i/r_ij)² e_ji with C = {SHIFT} (DESIGN.md 2.3 [choice]). DESIGN.md \
+                "Particle shifting w = u + C U_max sum_j (rbar_i/r_ij)² e_ji with C = {} ({}). DESIGN.md \
                  suggests 0.01-0.05; with this normalisation C = 0.02 let particles clump below half the spacing by t = 0.2 at 20² \
                  (pure Lagrangian motion compresses the lattice at the hyperbolic points), C = 0.05 let the kinetic energy grow by 55% \
                  at 25². Measured at commit e35b1e6 (low-Mach, t = 1, sampled every 0.25): C = 0.1 gave Ek errors -0.34% at 25² and +0.64% at 50² (the \
                  error grows with resolution: too little shifting leaves an anti-dissipative disorder), C = 0.15 +0.50% at 50², \
-                 C = 0.2 -1.17% at 25² and +0.19% at 50²; we use C = 0.2, the smallest value whose error falls with resolution."
+                 C = 0.2 -1.17% at 25² and +0.19% at 50²; we use C = 0.2, the smallest value whose error falls with resolution.",
+                plan.shift,
+                chosen(plan.shift, SHIFT, "DESIGN.md 2.3"),
             ),
             "Kinetic energy is volume-averaged, sum_i V_i rho_i |u_i|²/2 / sum_i V_i; max speed is the largest particle speed.".into(),
         ],
         sections: vec![errors, convergence_section, maps_section],
         gates,
+    }
+}
+
+/// Where a parameter's value comes from: `<design> [choice]` for the
+/// default, the command line (naming the default) otherwise.
+fn chosen(value: f64, default: f64, design: &str) -> String {
+    if value == default {
+        format!("{design} [choice]")
+    } else {
+        format!("set on the command line; {design} chooses {default}")
     }
 }
 

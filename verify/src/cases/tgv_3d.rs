@@ -340,15 +340,23 @@ fn dns_series(ctx: &Context) -> anyhow::Result<Option<Vec<[f64; 4]>>> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let mut rows = Vec::new();
-    for line in text
+    for (k, line) in text
         .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty())
     {
         let v: Vec<f64> = line
             .split_whitespace()
             .map(str::parse)
             .collect::<Result<_, _>>()
             .with_context(|| format!("{}: bad line `{line}`", path.display()))?;
+        if v.iter().any(|x| !x.is_finite()) {
+            bail!(
+                "{}: line {}: a value is not finite in `{line}`",
+                path.display(),
+                k + 1
+            );
+        }
         let [t, e, d, z] = v[..] else {
             bail!("{}: expected 4 columns in `{line}`", path.display());
         };
