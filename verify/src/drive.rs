@@ -30,7 +30,7 @@ use sphmls::checkpoint::Checkpoint;
 use sphmls::diagnostics::extremes;
 use sphmls::{Simulation, SolverError};
 
-use crate::harness::{Context, ParamKind, ParamSpec, RunControl, Verbosity};
+use crate::harness::{Busy, Context, ParamKind, ParamSpec, RunControl, Verbosity};
 use crate::outdir::write_atomic;
 use crate::report::COMMIT;
 
@@ -514,6 +514,7 @@ impl Driver {
             &mut dyn FnMut(&Simulation<D>) -> ControlFlow<()>,
         ) -> sphmls::Result<bool>,
     ) -> Result<Outcome> {
+        let _busy = Busy::start();
         let mut failed: Option<anyhow::Error> = None;
         let stopped = |driver: &Self| driver.stop.load(Ordering::SeqCst);
         let result = if stopped(self) {

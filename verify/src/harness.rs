@@ -15,7 +15,7 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// How much work a case does: `quick` for tests and CI, `small` for `verify all`,
@@ -53,6 +53,35 @@ pub struct Context {
     pub overrides: BTreeMap<String, String>,
     /// Progress, resume and interruption of the time loops (see [`crate::drive`]).
     pub control: RunControl,
+}
+
+/// How many parts of the process under way must end before it stops:
+/// time loops, which save a checkpoint when asked to stop, and the writing
+/// of reports. The Ctrl-C / SIGTERM handler ends the process at once when
+/// none is under way (set-up and analysis have nothing to save).
+static BUSY: AtomicUsize = AtomicUsize::new(0);
+
+/// Marks, while it lives, a part of the process that must end before it
+/// stops (see [`Busy::any`]).
+pub struct Busy(());
+
+impl Busy {
+    /// Marks such a part until the value is dropped.
+    pub fn start() -> Self {
+        BUSY.fetch_add(1, Ordering::SeqCst);
+        Busy(())
+    }
+
+    /// Whether a time loop or the writing of a report is under way.
+    pub fn any() -> bool {
+        BUSY.load(Ordering::SeqCst) > 0
+    }
+}
+
+impl Drop for Busy {
+    fn drop(&mut self) {
+        BUSY.fetch_sub(1, Ordering::SeqCst);
+    }
 }
 
 /// How much a run prints while it runs.

@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand};
 
 use verify::cases;
 use verify::config::{read_config, show};
-use verify::harness::{Case, Context, RunControl, Size, Verbosity};
+use verify::harness::{Busy, Case, Context, RunControl, Size, Verbosity};
 use verify::report::fmt_duration;
 use verify::runner::{check_overrides, run_cases};
 
@@ -304,7 +304,16 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         }
     }
     let stop = ctx.control.stop.clone();
+    let out = ctx.out_dir.clone();
     ctrlc::set_handler(move || {
+        if !Busy::any() {
+            // Set-up or analysis: nothing to save, so no reason to wait.
+            eprintln!(
+                "error: interrupted; the checkpoints written so far are under {0}; continue with the same command and `--resume {0}`",
+                out.display()
+            );
+            std::process::exit(130);
+        }
         if stop.swap(true, Ordering::SeqCst) {
             // A second Ctrl-C: the checkpoints on disk are whole (they are
             // renamed into place), so leaving at once loses nothing saved.

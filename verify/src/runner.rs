@@ -16,7 +16,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context as _, Result};
 use polars::prelude::*;
 
-use crate::harness::{Case, CaseReport, Context, Gate, RunTally};
+use crate::harness::{Busy, Case, CaseReport, Context, Gate, RunTally};
 use crate::outdir::{CaseFolder, OutRoot, INDEX_HEADING};
 use crate::plot;
 use crate::report::{
@@ -208,6 +208,7 @@ fn run_case(
         overrides: overrides(case, ctx),
     };
     let tally = ctx.control.take_tally();
+    let _busy = Busy::start();
     let (gates, error, kept_previous) = match result {
         Ok(mut report) => {
             report.setup.extend(overrides_bullet(&meta.overrides));
@@ -517,6 +518,7 @@ fn write_index(
     date: &str,
     kept: &[(String, String)],
 ) -> Result<()> {
+    let _busy = Busy::start();
     let mut entries: Vec<_> = fs::read_dir(out_dir)
         .with_context(|| format!("reading {}", out_dir.display()))?
         .filter_map(|entry| entry.ok())

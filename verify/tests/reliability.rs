@@ -588,6 +588,35 @@ fn sigterm_stops_a_run_at_the_largest_thread_count_allowed() {
         "{:?}",
         sent.elapsed()
     );
+
+    // During a long set-up (a 48³ cloud) there is nothing to save: it ends
+    // at once rather than at the first step.
+    let args = [
+        "--size",
+        "quick",
+        "--out",
+        path_str(&out),
+        "-q",
+        "run",
+        "tgv-3d",
+        "--set",
+        "n=48",
+    ];
+    let child = verify_cmd(&args).stderr(Stdio::piped()).spawn().unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
+    let status = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130), "{output:?}");
+    assert!(
+        sent.elapsed() < Duration::from_secs(2),
+        "{:?}",
+        sent.elapsed()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
