@@ -321,7 +321,18 @@ pub trait Case: Send + Sync {
     fn estimated_seconds(&self, _ctx: &Context) -> Option<f64> {
         None
     }
+    /// Roughly the most memory, in bytes, one simulation of [`Case::run`]
+    /// in `ctx` holds; a case that would need more than the machine has
+    /// available is refused before anything runs. `None` when unknown.
+    fn estimated_bytes(&self, _ctx: &Context) -> Option<f64> {
+        None
+    }
 }
+
+/// Memory per particle of a 3D periodic run with its neighbour lists and
+/// MLS operators: the peak resident size at 32³ was 36 KB per particle for
+/// tgv-3d and 32 KB for hit; rounded up.
+pub const BYTES_PER_3D_PARTICLE: f64 = 40e3;
 
 /// Everything a case reports; rendered to `report.md` by the runner.
 #[derive(Clone, Debug, Default)]

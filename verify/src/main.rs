@@ -290,6 +290,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         print!("{}", show(refs[0], &ctx));
         return Ok(ExitCode::SUCCESS);
     }
+    check_memory(&refs, &ctx)?;
     if ctx.size == Size::Paper && verbosity != Verbosity::Quiet {
         let estimates: Vec<String> = refs
             .iter()
@@ -365,6 +366,38 @@ fn clipped(message: &str) -> String {
         })
         .collect();
     words.join(" ")
+}
+
+/// Refuses a case whose largest run would need more memory than the
+/// machine has available, naming both.
+fn check_memory(cases: &[&dyn Case], ctx: &Context) -> Result<(), Failure> {
+    let Some(available) = available_memory() else {
+        return Ok(());
+    };
+    for case in cases {
+        match case.estimated_bytes(ctx) {
+            Some(needed) if needed > available => {
+                return Err(Failure::usage(format!(
+                    "{}: its largest run needs about {:.1} GB of memory, more than the {:.1} GB \
+                     available here; choose a smaller resolution (--set n=N)",
+                    case.name(),
+                    needed / 1e9,
+                    available / 1e9
+                )))
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The memory available to a new process, in bytes (`MemAvailable` of
+/// `/proc/meminfo`); `None` where that is not known.
+fn available_memory() -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
 }
 
 /// Text on one line: runs of blanks and line breaks become one space.

@@ -509,6 +509,40 @@ fn inputs_are_bounded_before_any_work() {
 }
 
 #[test]
+fn a_run_that_needs_more_memory_than_available_is_refused_with_its_estimate() {
+    let dir = scratch("memory");
+    let out = dir.join("out");
+    let args = [
+        "--size",
+        "quick",
+        "--out",
+        path_str(&out),
+        "run",
+        "tgv-3d",
+        "--set",
+        "n=128",
+    ];
+    // 128³ particles at about 40 KB each: 84 GB.
+    let available = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|info| {
+            let line = info
+                .lines()
+                .find(|l| l.starts_with("MemAvailable:"))?
+                .to_string();
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        });
+    if available.is_some_and(|kib| kib * 1024.0 < 80e9) {
+        refused(
+            &args,
+            &["tgv-3d", "needs about 83.9 GB of memory", "available here"],
+        );
+        assert!(!out.exists(), "nothing was written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_reference_file_with_a_nan_row_is_refused_naming_file_and_row() {
     let dir = scratch("nan");
     let refs = dir.join("refs");

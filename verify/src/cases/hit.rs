@@ -458,6 +458,11 @@ impl Case for Hit {
         Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
     }
 
+    fn estimated_bytes(&self, ctx: &Context) -> Option<f64> {
+        let n = plan_for(ctx).levels.into_iter().max()? as f64;
+        Some(n * n * n * crate::harness::BYTES_PER_3D_PARTICLE)
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let plan = plan_for(ctx);
         let mut runs = Vec::new();
