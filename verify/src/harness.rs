@@ -15,7 +15,7 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// How much work a case does: `quick` for tests and CI, `small` for `verify all`,
@@ -55,6 +55,35 @@ pub struct Context {
     pub control: RunControl,
 }
 
+/// How many parts of the process under way must end before it stops:
+/// time loops, which save a checkpoint when asked to stop, and the writing
+/// of reports. The Ctrl-C / SIGTERM handler ends the process at once when
+/// none is under way (set-up and analysis have nothing to save).
+static BUSY: AtomicUsize = AtomicUsize::new(0);
+
+/// Marks, while it lives, a part of the process that must end before it
+/// stops (see [`Busy::any`]).
+pub struct Busy(());
+
+impl Busy {
+    /// Marks such a part until the value is dropped.
+    pub fn start() -> Self {
+        BUSY.fetch_add(1, Ordering::SeqCst);
+        Busy(())
+    }
+
+    /// Whether a time loop or the writing of a report is under way.
+    pub fn any() -> bool {
+        BUSY.load(Ordering::SeqCst) > 0
+    }
+}
+
+impl Drop for Busy {
+    fn drop(&mut self) {
+        BUSY.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
 /// How much a run prints while it runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Verbosity {
@@ -83,6 +112,23 @@ pub struct RunControl {
     /// checkpoints: each resumed run adds its own ([`crate::drive::Driver`]),
     /// and the runner takes the sum after each case for its report.
     pub resumed_wall: Arc<Mutex<f64>>,
+    /// The runs of the current case and those that blew up, counted by
+    /// [`crate::drive::Driver`]; the runner takes them after each case.
+    pub tally: Arc<Mutex<RunTally>>,
+    /// Whether `--force` lets verify write into folders it did not make
+    /// (see [`crate::outdir`]).
+    pub force: bool,
+}
+
+/// The simulations a case started and those that blew up.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunTally {
+    /// Simulations started (or loaded whole from a checkpoint).
+    pub runs: usize,
+    /// Simulations the solver stopped on a non-physical state.
+    pub blown_up: usize,
+    /// The solver's message for the first of them.
+    pub first_blow_up: Option<String>,
 }
 
 impl RunControl {
@@ -90,6 +136,26 @@ impl RunControl {
     pub fn take_resumed_wall(&self) -> f64 {
         let mut total = self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner());
         std::mem::take(&mut *total)
+    }
+
+    /// The runs counted since the last call; resets the count.
+    pub fn take_tally(&self) -> RunTally {
+        let mut tally = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+        std::mem::take(&mut *tally)
+    }
+
+    /// Counts a simulation that starts.
+    pub fn count_run(&self) {
+        self.tally.lock().unwrap_or_else(|e| e.into_inner()).runs += 1;
+    }
+
+    /// Counts a simulation that blew up with `message`.
+    pub fn count_blow_up(&self, message: &str) {
+        let mut tally = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+        tally.blown_up += 1;
+        tally
+            .first_blow_up
+            .get_or_insert_with(|| message.to_string());
     }
 }
 
@@ -255,7 +321,18 @@ pub trait Case: Send + Sync {
     fn estimated_seconds(&self, _ctx: &Context) -> Option<f64> {
         None
     }
+    /// Roughly the most memory, in bytes, one simulation of [`Case::run`]
+    /// in `ctx` holds; a case that would need more than the machine has
+    /// available is refused before anything runs. `None` when unknown.
+    fn estimated_bytes(&self, _ctx: &Context) -> Option<f64> {
+        None
+    }
 }
+
+/// Memory per particle of a 3D periodic run with its neighbour lists and
+/// MLS operators: the peak resident size at 32³ was 36 KB per particle for
+/// tgv-3d and 32 KB for hit; rounded up.
+pub const BYTES_PER_3D_PARTICLE: f64 = 40e3;
 
 /// Everything a case reports; rendered to `report.md` by the runner.
 #[derive(Clone, Debug, Default)]

@@ -340,15 +340,23 @@ fn dns_series(ctx: &Context) -> anyhow::Result<Option<Vec<[f64; 4]>>> {
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let mut rows = Vec::new();
-    for line in text
+    for (k, line) in text
         .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty())
     {
         let v: Vec<f64> = line
             .split_whitespace()
             .map(str::parse)
             .collect::<Result<_, _>>()
             .with_context(|| format!("{}: bad line `{line}`", path.display()))?;
+        if v.iter().any(|x| !x.is_finite()) {
+            bail!(
+                "{}: line {}: a value is not finite in `{line}`",
+                path.display(),
+                k + 1
+            );
+        }
         let [t, e, d, z] = v[..] else {
             bail!("{}: expected 4 columns in `{line}`", path.display());
         };
@@ -406,6 +414,11 @@ impl Case for TaylorGreen3d {
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
         let scale = work(&plan_for(ctx)) / work(&plan(Size::Small));
         Some(SMALL_SECONDS_2_THREADS * 2.0 * scale / ctx.threads.max(1) as f64)
+    }
+
+    fn estimated_bytes(&self, ctx: &Context) -> Option<f64> {
+        let n = plan_for(ctx).levels.into_iter().max()? as f64;
+        Some(n * n * n * crate::harness::BYTES_PER_3D_PARTICLE)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
