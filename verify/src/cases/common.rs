@@ -3,9 +3,7 @@
 
 use anyhow::{anyhow, Result};
 use sphmls::boundary::NoSlipGhosts;
-use sphmls::{
-    AreaForm, Cloud, Domain, Geometry, Reconstruction, RiemannSolver, SchemeOptions, SolverError,
-};
+use sphmls::{AreaForm, Cloud, Domain, Geometry, Reconstruction, RiemannSolver, SchemeOptions};
 
 use crate::harness::{Context, ParamKind, ParamSpec};
 
@@ -227,24 +225,32 @@ pub struct Scheme {
 }
 
 impl Scheme {
-    /// The overrides of `ctx`, or the defaults (`sigma` as given, quadratic
-    /// basis, conservative reconstruction).
-    pub fn new(ctx: &Context, default_sigma: f64) -> Self {
+    /// The defaults: `sigma` as given, quadratic basis, conservative
+    /// reconstruction.
+    pub fn defaults(sigma: f64) -> Self {
         Scheme {
-            sigma: ctx.float("sigma").unwrap_or(default_sigma),
-            degree: ctx.int("degree").map_or(2, |k| k as usize),
+            sigma,
+            degree: 2,
+            reconstruction: Reconstruction::Conservative,
+        }
+    }
+
+    /// The overrides of `ctx`, or the [`Scheme::defaults`].
+    pub fn new(ctx: &Context, default_sigma: f64) -> Self {
+        let defaults = Self::defaults(default_sigma);
+        Scheme {
+            sigma: ctx.float("sigma").unwrap_or(defaults.sigma),
+            degree: ctx.int("degree").map_or(defaults.degree, |k| k as usize),
             reconstruction: ctx
                 .choice("reconstruction")
                 .and_then(Reconstruction::from_name)
-                .unwrap_or_default(),
+                .unwrap_or(defaults.reconstruction),
         }
     }
 
     /// Whether these are the paper's settings with sigma `default_sigma`.
     pub fn is_default(&self, default_sigma: f64) -> bool {
-        self.sigma == default_sigma
-            && self.degree == 2
-            && self.reconstruction == Reconstruction::Conservative
+        *self == Self::defaults(default_sigma)
     }
 
     /// `sigma = .., degree = .., reconstruction = ..`, for labels.
@@ -267,35 +273,72 @@ impl Scheme {
         }
     }
 
-    /// Refuses a sigma too small for the degree: the MLS operators must be
-    /// buildable on a 2D lattice and on two 32² lattices jittered by a
-    /// quarter of the spacing (as the vortex case's) at this sigma. The error
-    /// names the smallest sigma, in steps of 0.05, that works on all of them.
-    /// A run can still meet a cloud this check did not (particles that moved,
-    /// another seed); the solver then stops it naming the particle.
+    /// The settings that differ from the defaults (`sigma` = `default_sigma`,
+    /// degree 2, conservative reconstruction), each as ` name=value`: what
+    /// the checkpoint label of a case that once had none of them adds, so
+    /// that runs of other settings never resume each other's checkpoints
+    /// while the default runs keep their labels.
+    pub fn changes(&self, default_sigma: f64) -> String {
+        let defaults = Self::defaults(default_sigma);
+        let mut out = String::new();
+        if self.sigma != defaults.sigma {
+            out += &format!(" sigma={}", self.sigma);
+        }
+        if self.degree != defaults.degree {
+            out += &format!(" degree={}", self.degree);
+        }
+        if self.reconstruction != defaults.reconstruction {
+            out += &format!(" reconstruction={}", self.reconstruction.name());
+        }
+        out
+    }
+
+    /// Refuses a sigma too small for the degree on the 2D clouds a case may
+    /// meet: the MLS operators must be buildable on a 2D lattice and on two
+    /// 32² lattices jittered by a quarter of the spacing (as the vortex
+    /// case's). See [`Scheme::check_sigma`].
     pub fn check_neighbours(&self) -> Result<()> {
-        let builds = |sigma: f64| -> std::result::Result<(), SolverError> {
-            let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
-            for (n, amplitude, seed) in [(10, 0.0, 0), (32, 0.25, 1), (32, 0.25, 2)] {
-                let cloud = Cloud::jittered(domain.clone(), [n, n], sigma, amplitude, seed)?;
-                Geometry::build(&cloud, &self.options(AreaForm::Symmetric))?;
-            }
+        self.check_sigma(|s| s.lattices_2d())
+    }
+
+    /// Refuses a sigma too small for the degree on a periodic 3D lattice
+    /// (the clouds of tgv-3d and hit: 123 neighbours at sigma 1.5, for the
+    /// 20 terms of the cubic basis). See [`Scheme::check_sigma`].
+    pub fn check_neighbours_3d(&self) -> Result<()> {
+        self.check_sigma(|s| {
+            let domain = Domain::periodic([0.0; 3], [1.0; 3])?;
+            let cloud = Cloud::lattice(domain, [8; 3], s.sigma)?;
+            Geometry::build(&cloud, &s.options(AreaForm::Symmetric))?;
             Ok(())
-        };
-        let why = match builds(self.sigma) {
+        })
+    }
+
+    /// The 2D clouds of [`Scheme::check_neighbours`].
+    pub fn lattices_2d(&self) -> anyhow::Result<()> {
+        let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
+        for (n, amplitude, seed) in [(10, 0.0, 0), (32, 0.25, 1), (32, 0.25, 2)] {
+            let cloud = Cloud::jittered(domain.clone(), [n, n], self.sigma, amplitude, seed)?;
+            Geometry::build(&cloud, &self.options(AreaForm::Symmetric))?;
+        }
+        Ok(())
+    }
+
+    /// Refuses a sigma too small for the degree: `builds`, given these
+    /// settings with a sigma, sets up the case's clouds (and walls, and
+    /// whatever fits them) and fails where an MLS fit is singular. The error
+    /// names the smallest sigma, in steps of 0.05 up to 4, for which `builds`
+    /// succeeds. A run can still meet a cloud `builds` did not (particles
+    /// that moved, another seed); the solver then stops it naming the
+    /// particle.
+    pub fn check_sigma(&self, builds: impl Fn(&Scheme) -> anyhow::Result<()>) -> Result<()> {
+        let at = |sigma: f64| builds(&Scheme { sigma, ..*self });
+        let why = match at(self.sigma) {
             Ok(()) => return Ok(()),
-            Err(SolverError::SingularMoments {
-                neighbours,
-                basis_terms,
-                ..
-            }) => format!(
-                "a particle has {neighbours} neighbour(s) with nonzero weight for {basis_terms} basis terms"
-            ),
-            Err(e) => e.to_string(),
+            Err(e) => format!("{e:#}"),
         };
         let smallest = (2..=80)
             .map(|k| k as f64 * 0.05)
-            .find(|&s| s > self.sigma && builds(s).is_ok());
+            .find(|&s| s > self.sigma && at(s).is_ok());
         Err(anyhow!(
             "`sigma` = {} leaves too few neighbours for a degree-{} basis ({why}); allowed: sigma >= {} for degree {}",
             self.sigma,

@@ -8,7 +8,7 @@
 //! [`crate::drive`]; the clock of a steady run, which its output and
 //! checkpoint times count, advances by the smallest local step.
 
-use super::common;
+use super::common::{self, Scheme};
 use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, FieldPlot, Figure, Gate, LinePlot, ParamKind,
@@ -123,6 +123,8 @@ struct Plan {
     /// Courant number of the time step (section 2.4; local steps when steady).
     cfl: f64,
     riemann: Vec<RiemannSolver>,
+    /// Sigma and the basis degree (`--set sigma=`, `--set degree=`).
+    scheme: Scheme,
 }
 
 impl Plan {
@@ -172,13 +174,16 @@ impl Plan {
             wall_ghosts: common::wall_ghosts_choice(ctx),
             cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
             riemann,
+            scheme: Scheme::new(ctx, SIGMA),
         }
     }
 
-    /// The settings in a run's checkpoint label.
+    /// The settings in a run's checkpoint label (sigma and the degree only
+    /// where they are not the defaults, which keeps the labels of earlier
+    /// checkpoints).
     fn describe(&self) -> String {
         format!(
-            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} wall_ghosts={} steps={} t_end={} cfl={}",
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} wall_ghosts={} steps={} t_end={} cfl={}{}",
             self.n_theta,
             self.outer_radius,
             self.n_rings.map_or("square".to_string(), |n| n.to_string()),
@@ -190,7 +195,8 @@ impl Plan {
             self.wall_ghosts.name(),
             self.steps,
             self.t_end,
-            self.cfl
+            self.cfl,
+            self.scheme.changes(SIGMA)
         )
     }
 
@@ -229,7 +235,7 @@ fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
         (plan.steps as f64).min(STEADY_STEPS_PAPER)
     } else {
         let gas = IdealGas::default();
-        let dx = polar.build(SIGMA)?.spacing(0);
+        let dx = polar.build(plan.scheme.sigma)?.spacing(0);
         let nu = SPEED * 2.0 * RADIUS / case.re;
         let diffusivity = nu * (gas.gamma / PRANDTL).max(1.0);
         let acoustic = plan.cfl * dx / (SPEED + SPEED / plan.mach);
@@ -261,10 +267,9 @@ fn set_up(
 ) -> anyhow::Result<(Simulation<2>, WallSampler<2>, PolarCloud)> {
     let gas = IdealGas::default();
     let polar = plan.polar()?;
-    let cloud = polar.build(SIGMA)?;
+    let cloud = polar.build(plan.scheme.sigma)?;
     let inf = free_stream(&gas, plan.mach);
     let options = SchemeOptions {
-        area: plan.area,
         face_gradient: plan.face_gradient,
         jump_damping: plan.jump_damping,
         riemann,
@@ -272,7 +277,7 @@ fn set_up(
             RHO * SPEED * 2.0 * RADIUS / re,
             PRANDTL,
         )?),
-        ..SchemeOptions::default()
+        ..plan.scheme.options(plan.area)
     };
     let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
     let walls = vec![
@@ -956,6 +961,8 @@ impl Case for Cylinder {
 
     fn parameters(&self) -> Vec<ParamSpec> {
         let mut p = vec![
+            common::sigma(SIGMA),
+            common::degree(),
             ParamSpec {
                 name: "n_theta",
                 help: "points around the cylinder (the paper: 120)",
@@ -1036,6 +1043,25 @@ impl Case for Cylinder {
         }
         p.extend(loop_parameters());
         p
+    }
+
+    /// Refuses a sigma too small for the degree on this size's cloud: the
+    /// set-up builds the polar cloud, its ghosts, the MLS fits of all of
+    /// them, the Taylor terms of the no-slip ghosts and the wall fits of the
+    /// forces.
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        let plan = Plan::new(self, ctx);
+        plan.scheme.check_sigma(|scheme| {
+            let plan = Plan {
+                scheme: *scheme,
+                ..plan.clone()
+            };
+            let (sim, sampler, _) = set_up(self.re, &plan, plan.riemann[0], false)?;
+            for fit in [WallFit::Ghosts, WallFit::OneSided] {
+                WallSampler::new(&sim, sampler.points().to_vec(), fit)?;
+            }
+            Ok(())
+        })
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
@@ -1133,13 +1159,15 @@ fn report(
                 plan.mach, case.re
             ),
             format!(
-                "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; quadratic MLS, \
-                 cubic spline, sigma = {SIGMA}, {} area, conservative reconstruction, SSP-RK3 at CFL {} with the \
+                "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; MLS basis degree {}, \
+                 cubic spline, sigma = {}, {} area, conservative reconstruction, SSP-RK3 at CFL {} with the \
                  viscous limit.",
                 polar.n_theta,
                 polar.n_rings,
                 polar.len(),
                 polar.outer_radius(),
+                plan.scheme.degree,
+                plan.scheme.sigma,
                 plan.area.name(),
                 plan.cfl
             ),
@@ -1862,6 +1890,7 @@ mod tests {
             wall_ghosts: NoSlipGhosts::Taylor,
             cfl: UNSTEADY_CFL,
             riemann: vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+            scheme: Scheme::defaults(SIGMA),
         }
     }
 

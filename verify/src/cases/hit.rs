@@ -5,7 +5,7 @@
 //! the density and temperature fluctuations of eq. (31), and the viscosity
 //! that gives Re_lambda0 = 2157 (eq. 28); faithful Rusanov and low-Mach flux.
 
-use super::common;
+use super::common::{self, Scheme};
 use super::history::{self, Sample};
 use crate::drive::{loop_parameters, Driver, End, Outcome, StepSize};
 use crate::harness::{
@@ -15,8 +15,8 @@ use crate::harness::{
 use sphmls::physics::{Viscosity, ViscosityLaw};
 use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
 use sphmls::{
-    Cloud, Domain, IdealGas, Point, Primitive, RiemannSolver, SchemeOptions, Simulation, State,
-    Transport,
+    AreaForm, Cloud, Domain, IdealGas, Point, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    State, Transport,
 };
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -86,6 +86,8 @@ struct Plan {
     quick_steps: Option<usize>,
     riemann: Vec<RiemannSolver>,
     seed: u64,
+    /// Sigma and the basis degree (`--set sigma=`, `--set degree=`).
+    scheme: Scheme,
 }
 
 fn plan(size: Size) -> Plan {
@@ -101,6 +103,7 @@ fn plan(size: Size) -> Plan {
         quick_steps,
         riemann: vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
         seed: SEED,
+        scheme: Scheme::defaults(SIGMA),
     }
 }
 
@@ -119,6 +122,7 @@ fn plan_for(ctx: &Context) -> Plan {
     if let Some(riemann) = common::riemann_override(ctx) {
         p.riemann = vec![riemann];
     }
+    p.scheme = Scheme::new(ctx, SIGMA);
     p
 }
 
@@ -143,11 +147,16 @@ fn work(plan: &Plan) -> f64 {
     plan.riemann.len() as f64 * per_flux
 }
 
-/// The initial cloud and state at n³: velocity, density and temperature
-/// fields from independent seeds derived from `seed`.
-pub(crate) fn initial_state(n: usize, seed: u64) -> anyhow::Result<(Cloud<3>, Vec<State<3>>)> {
+/// The initial cloud at n³ with smoothing lengths `sigma V^(1/3)` and the
+/// state: velocity, density and temperature fields from independent seeds
+/// derived from `seed`.
+pub(crate) fn initial_state(
+    n: usize,
+    sigma: f64,
+    seed: u64,
+) -> anyhow::Result<(Cloud<3>, Vec<State<3>>)> {
     let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
-    let cloud = Cloud::lattice(domain, [n; 3], SIGMA)?;
+    let cloud = Cloud::lattice(domain, [n; 3], sigma)?;
     let lattice = Lattice::cube(&cloud, n)?;
     let u = lattice.isotropic_velocity(K0, CHI, seed)?;
     let rho = lattice.isotropic_scalar(K0, seed.wrapping_add(1))?;
@@ -279,7 +288,7 @@ impl Gathered {
 
 fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let n = variant.n;
-    let (cloud, states) = initial_state(n, plan.seed)?;
+    let (cloud, states) = initial_state(n, plan.scheme.sigma, plan.seed)?;
     let lattice = Lattice::cube(&cloud, n)?;
     let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
     let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
@@ -295,7 +304,7 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
         riemann: variant.riemann,
         viscosity: Some(viscosity),
         gas: gas(),
-        ..SchemeOptions::default()
+        ..plan.scheme.options(AreaForm::Symmetric)
     };
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let per_tau = steps_per_tau(n);
@@ -313,7 +322,11 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
         ..Gathered::default()
     };
     let stem = variant.stem();
-    let label = format!("hit {stem} seed={} steps={total} dt={dt:e}", plan.seed);
+    let label = format!(
+        "hit {stem} seed={} steps={total} dt={dt:e}{}",
+        plan.seed,
+        plan.scheme.changes(SIGMA)
+    );
     let (mut driver, saved) = Driver::start(ctx, "hit", &stem, label, &mut sim, End::Steps(total))?;
     if let Some(data) = saved {
         run = Gathered::decode(&data).ok_or_else(|| {
@@ -436,10 +449,16 @@ impl Case for Hit {
                 },
                 unset: None,
             },
+            common::sigma(SIGMA),
+            common::degree(),
             common::riemann(),
         ];
         p.extend(loop_parameters());
         p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        plan_for(ctx).scheme.check_neighbours_3d()
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
@@ -682,12 +701,14 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
             ),
             format!(
                 "Eddy turnover time tau = lambda0 / u_rms0 = {:.4}; fixed dt = tau/{} at 32³, with the CFL number kept at \
-                 other resolutions (dt = tau/{} at 16³); resolutions {}; quadratic basis, sigma = {SIGMA}, symmetric \
+                 other resolutions (dt = tau/{} at 16³); resolutions {}; MLS basis degree {}, sigma = {}, symmetric \
                  area, conservative reconstruction, SSP-RK3.",
                 tau(),
                 STEPS_PER_TAU_32,
                 steps_per_tau(16),
-                plan.levels.iter().map(|n| format!("{n}³")).collect::<Vec<_>>().join(", ")
+                plan.levels.iter().map(|n| format!("{n}³")).collect::<Vec<_>>().join(", "),
+                plan.scheme.degree,
+                plan.scheme.sigma
             ),
             format!(
                 "Fluxes: {}.",
@@ -876,7 +897,7 @@ mod tests {
     #[test]
     fn initial_conditions_have_the_prescribed_spectrum_and_fluctuations() {
         let n = 16;
-        let (cloud, states) = initial_state(n, SEED).unwrap();
+        let (cloud, states) = initial_state(n, SIGMA, SEED).unwrap();
         let lattice = Lattice::cube(&cloud, n).unwrap();
         let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
         let spectrum = lattice.spectrum(&velocity).unwrap();
@@ -905,12 +926,12 @@ mod tests {
         );
         // Seeded: the same seed gives the same state, another seed another one.
         assert_eq!(
-            initial_state(8, 5).unwrap().1,
-            initial_state(8, 5).unwrap().1
+            initial_state(8, SIGMA, 5).unwrap().1,
+            initial_state(8, SIGMA, 5).unwrap().1
         );
         assert_ne!(
-            initial_state(8, 5).unwrap().1,
-            initial_state(8, 6).unwrap().1
+            initial_state(8, SIGMA, 5).unwrap().1,
+            initial_state(8, SIGMA, 6).unwrap().1
         );
     }
 }

@@ -4,7 +4,7 @@
 //! correction (DESIGN.md 2.2a). The Re = 1600 runs are compared with the
 //! 512³ spectral DNS read from the reference directory.
 
-use super::common;
+use super::common::{self, Scheme};
 use super::history::{self, Sample};
 use crate::drive::{loop_parameters, Driver, End, Outcome};
 use crate::harness::{
@@ -15,7 +15,8 @@ use anyhow::{bail, Context as _};
 use sphmls::physics::Viscosity;
 use sphmls::turbulence::{q_criterion, velocity_gradients};
 use sphmls::{
-    Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation, Transport,
+    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    Transport,
 };
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -131,6 +132,8 @@ struct Plan {
     sample: f64,
     cfl: f64,
     riemann: Vec<RiemannSolver>,
+    /// Sigma and the basis degree (`--set sigma=`, `--set degree=`).
+    scheme: Scheme,
 }
 
 fn plan(size: Size) -> Plan {
@@ -147,6 +150,7 @@ fn plan(size: Size) -> Plan {
         sample,
         cfl: CFL,
         riemann: vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+        scheme: Scheme::defaults(SIGMA),
     }
 }
 
@@ -165,6 +169,7 @@ fn plan_for(ctx: &Context) -> Plan {
     if let Some(riemann) = common::riemann_override(ctx) {
         p.riemann = vec![riemann];
     }
+    p.scheme = Scheme::new(ctx, SIGMA);
     p
 }
 
@@ -231,7 +236,7 @@ fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>)> {
 fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let gas = variant.flow.gas();
     let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
-    let cloud = Cloud::lattice(domain, [n; 3], SIGMA)?;
+    let cloud = Cloud::lattice(domain, [n; 3], plan.scheme.sigma)?;
     let states = cloud
         .x
         .iter()
@@ -246,15 +251,18 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         riemann: variant.riemann,
         viscosity,
         gas,
-        ..SchemeOptions::default()
+        ..plan.scheme.options(AreaForm::Symmetric)
     };
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
     let mut k = 1;
     let stem = format!("{}-{n}", variant.stem());
     let label = format!(
-        "tgv-3d {stem} t_end={} sample={} cfl={}",
-        plan.t_end, plan.sample, plan.cfl
+        "tgv-3d {stem} t_end={} sample={} cfl={}{}",
+        plan.t_end,
+        plan.sample,
+        plan.cfl,
+        plan.scheme.changes(SIGMA)
     );
     let end = End::Time(plan.t_end);
     let (mut driver, saved) = Driver::start(ctx, "tgv-3d", &stem, label, &mut sim, end)?;
@@ -396,11 +404,17 @@ impl Case for TaylorGreen3d {
                 T_END,
                 Some("the size's end time (quick 0.1, small and paper 10)"),
             ),
+            common::sigma(SIGMA),
+            common::degree(),
             common::cfl(CFL),
             common::riemann(),
         ];
         p.extend(loop_parameters());
         p
+    }
+
+    fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
+        plan_for(ctx).scheme.check_neighbours_3d()
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
@@ -675,9 +689,11 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
                  rho = gamma M0² p (T = 1), M0 = {M0}, gamma = 1.4, Pr = {PRANDTL}, constant mu = 1/{RE}."
             ),
             format!(
-                "Resolutions {}; quadratic basis, cubic-spline weight, sigma = {SIGMA}, symmetric area, conservative \
+                "Resolutions {}; MLS basis degree {}, cubic-spline weight, sigma = {}, symmetric area, conservative \
                  reconstruction, SSP-RK3 with CFL = {} and the viscous limit; t = 0..{}.",
                 plan.levels.iter().map(|n| format!("{n}³")).collect::<Vec<_>>().join(", "),
+                plan.scheme.degree,
+                plan.scheme.sigma,
                 plan.cfl,
                 plan.t_end
             ),

@@ -11,7 +11,7 @@ use crate::harness::{
     fmt_num, Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind,
     ParamSpec, Plot, Section, Series, Size, SlopeTriangle, Style, Table,
 };
-use anyhow::{anyhow, bail};
+use anyhow::bail;
 use sphmls::boundary::{NoSlipGhosts, Segment, Wall, WallKind};
 use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
@@ -505,8 +505,8 @@ impl Case for Walls {
 
     fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
         let set = Settings::new(ctx);
-        set.scheme.check_neighbours()?;
-        // The ghosts must complete every support: try the coarsest channel.
+        // The ghosts must complete every support and the no-slip ghosts' fits
+        // be buildable: try the coarsest channel, slip and no-slip walls.
         let n = set
             .levels
             .iter()
@@ -514,15 +514,19 @@ impl Case for Walls {
             .chain([set.hold_n])
             .min()
             .unwrap_or(HOLD_N);
-        let walls = |_| [WallKind::Slip, WallKind::Slip];
-        channel_sim(&set, n, RiemannSolver::Rusanov, false, walls, |_| SPEED)
-            .map(|_| ())
-            .map_err(|e| {
-                anyhow!(
-                    "`sigma` = {} does not fit the walls at n = {n} across ({e:#}); allowed: a sigma whose supports the ghost layers complete",
-                    set.scheme.sigma
-                )
-            })
+        set.scheme.check_sigma(|scheme| {
+            scheme.lattices_2d()?;
+            let set = Settings {
+                scheme: *scheme,
+                ..set.clone()
+            };
+            let no_slip = WallKind::NoSlip {
+                velocity: [0.0; 2],
+                ghosts: set.ghosts,
+            };
+            let walls = |_| [WallKind::Slip, no_slip];
+            channel_sim(&set, n, RiemannSolver::Rusanov, true, walls, |_| SPEED).map(|_| ())
+        })
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
