@@ -105,6 +105,15 @@ fn vortex_like_state(cloud: &Cloud<2>, gas: &IdealGas) -> Vec<State<2>> {
 
 #[test]
 fn same_result_with_one_and_two_threads() {
+    for degree in [2, 3] {
+        same_result_with_one_and_two_threads_at(degree);
+    }
+}
+
+/// Five steps of a vortex-like state on a jittered cloud, Eulerian and
+/// Lagrangian, with the MLS basis of `degree`: bit for bit the same with
+/// one thread and with two.
+fn same_result_with_one_and_two_threads_at(degree: usize) {
     let run = |threads: usize, transport: Transport<2>| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -115,8 +124,11 @@ fn same_result_with_one_and_two_threads() {
             let dom = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
             let cloud = Cloud::jittered(dom, [20, 20], 1.5, 0.2, 4).unwrap();
             let states = vortex_like_state(&cloud, &gas);
-            let mut sim =
-                Simulation::new(cloud, states, SchemeOptions::default(), transport).unwrap();
+            let options = SchemeOptions {
+                degree,
+                ..SchemeOptions::default()
+            };
+            let mut sim = Simulation::new(cloud, states, options, transport).unwrap();
             for _ in 0..5 {
                 let dt = sim.stable_dt(0.4);
                 sim.step(dt).unwrap();
@@ -127,7 +139,10 @@ fn same_result_with_one_and_two_threads() {
     for transport in [Transport::Eulerian, Transport::Lagrangian] {
         let one = run(1, transport.clone());
         let two = run(2, transport);
-        assert!(one == two, "results differ between 1 and 2 threads");
+        assert!(
+            one == two,
+            "results differ between 1 and 2 threads (degree {degree})"
+        );
     }
 }
 

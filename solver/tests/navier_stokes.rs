@@ -415,3 +415,70 @@ fn jump_damping_damps_the_odd_even_mode() {
         }
     }
 }
+
+/// A smooth state in which every component varies along every axis.
+fn wavy_state<const D: usize>(cloud: &Cloud<D>, gas: &IdealGas) -> Vec<State<D>> {
+    cloud
+        .x
+        .iter()
+        .map(|x| {
+            let phase: f64 = (0..D).map(|d| (d as f64 + 1.0) * 2.0 * PI * x[d]).sum();
+            gas.conservative(&Primitive {
+                rho: 1.0 + 0.1 * phase.sin(),
+                u: std::array::from_fn(|d| 0.3 * (phase + d as f64).cos()),
+                p: 1.0 + 0.05 * (2.0 * phase).cos(),
+            })
+        })
+        .collect()
+}
+
+/// Five Navier-Stokes steps (eq. 10 with the viscous flux of eq. 17) of
+/// [`wavy_state`] on `cloud` with the MLS basis of `degree`: the states and
+/// positions bit for bit the same with one thread and with two.
+fn assert_thread_count_does_not_matter<const D: usize>(
+    cloud: &Cloud<D>,
+    degree: usize,
+    transport: Transport<D>,
+) {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let gas = IdealGas::default();
+            let options = SchemeOptions {
+                degree,
+                viscosity: Some(Viscosity::constant(0.01, 0.71).unwrap()),
+                ..SchemeOptions::default()
+            };
+            let states = wavy_state(cloud, &gas);
+            let mut sim =
+                Simulation::new(cloud.clone(), states, options, transport.clone()).unwrap();
+            for _ in 0..5 {
+                let dt = sim.stable_dt(0.4);
+                sim.step(dt).unwrap();
+            }
+            (sim.states, sim.cloud.x)
+        })
+    };
+    assert!(
+        run(1) == run(2),
+        "D = {D}, degree {degree}, {}: results differ between 1 and 2 threads",
+        transport.name()
+    );
+}
+
+#[test]
+fn same_result_with_one_and_two_threads_in_2d_and_3d() {
+    let square = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud_2d = Cloud::jittered(square, [16, 16], 1.5, 0.2, 5).unwrap();
+    let cube = Domain::periodic([0.0; 3], [1.0; 3]).unwrap();
+    let cloud_3d = Cloud::jittered(cube, [8, 8, 8], 1.5, 0.1, 6).unwrap();
+    for degree in [2, 3] {
+        for transport in [Transport::Eulerian, Transport::Lagrangian] {
+            assert_thread_count_does_not_matter(&cloud_2d, degree, transport);
+        }
+        assert_thread_count_does_not_matter(&cloud_3d, degree, Transport::Eulerian);
+    }
+}

@@ -1,6 +1,8 @@
 //! The AVX2 copy of the residual's loops (`sphmls::simd`) gives the baseline's
 //! results bit for bit, in 2D and 3D, Euler and Navier-Stokes, fixed and
-//! moving particles, both area forms and both reconstructions.
+//! moving particles, both area forms and both reconstructions, with the
+//! quadratic basis and the cubic one (10 terms in 2D, the 20 of
+//! `mls::MAX_TERMS` in 3D).
 
 use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
@@ -65,6 +67,17 @@ fn assert_paths_agree<const D: usize>(cloud: &Cloud<D>, options: &SchemeOptions,
     );
 }
 
+/// [`variants`] with the cubic basis.
+fn cubic_variants() -> Vec<SchemeOptions> {
+    variants()
+        .into_iter()
+        .map(|options| SchemeOptions {
+            degree: 3,
+            ..options
+        })
+        .collect()
+}
+
 fn variants() -> Vec<SchemeOptions> {
     let viscous = Viscosity::constant(0.01, 0.71).unwrap();
     let mut all = Vec::new();
@@ -117,4 +130,25 @@ fn vector_path_matches_the_baseline_in_3d() {
         assert_paths_agree(&cloud, &options, false);
     }
     assert_paths_agree(&cloud, &variants()[1], true);
+}
+
+#[test]
+fn vector_path_matches_the_baseline_with_a_cubic_basis_in_2d() {
+    let domain = Domain::periodic([0.0; 2], [1.0; 2]).unwrap();
+    let cloud = Cloud::jittered(domain, [16, 16], 1.5, 0.25, 7).unwrap();
+    for options in cubic_variants() {
+        for moving in [false, true] {
+            assert_paths_agree(&cloud, &options, moving);
+        }
+    }
+}
+
+#[test]
+fn vector_path_matches_the_baseline_with_a_cubic_basis_in_3d() {
+    let domain = Domain::periodic([0.0; 3], [1.0; 3]).unwrap();
+    let cloud = Cloud::jittered(domain, [7, 7, 7], 1.5, 0.2, 3).unwrap();
+    for options in cubic_variants().into_iter().step_by(3) {
+        assert_paths_agree(&cloud, &options, false);
+    }
+    assert_paths_agree(&cloud, &cubic_variants()[1], true);
 }
