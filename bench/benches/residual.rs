@@ -9,7 +9,9 @@
 //! pairs and of pairs whose area is round-off is printed at set-up. The
 //! Navier-Stokes residual (Re = 1600, constant viscosity, Prandtl 0.71) is
 //! timed on the 32³ Taylor-Green lattice, and each residual also on one core
-//! with the AVX2 path off (`*-baseline`).
+//! with the AVX2 path off (`*-baseline`). The `*-k3` ids time the 2D Euler
+//! and the 3D Navier-Stokes residuals with the cubic basis (10 and 20 terms,
+//! DESIGN.md 2.1 and 2.2a) on the same lattices and states.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
@@ -149,6 +151,21 @@ fn residuals(c: &mut Criterion) {
     let cloud = lattice_3d(32);
     let states = taylor_green(&gas, &cloud.x);
     evaluate::<3, 10>(c, "3d-ns-32x32x32", &navier_stokes, &cloud, &states);
+    // The same two with the cubic basis (issue #22).
+    let cubic = |options: &SchemeOptions| SchemeOptions {
+        degree: 3,
+        ..*options
+    };
+    evaluate::<3, 20>(
+        c,
+        "3d-ns-32x32x32-k3",
+        &cubic(&navier_stokes),
+        &cloud,
+        &states,
+    );
+    let cloud = lattice_2d(64);
+    let states = isentropic_vortex(&gas, &cloud.x);
+    evaluate::<2, 10>(c, "2d-64x64-k3", &cubic(&euler), &cloud, &states);
 }
 
 criterion_group! {

@@ -6,12 +6,14 @@
 //! cargo build --release --workspace --examples
 //! target/release/examples/residual_loop 2d 200          # Euler, 64², 1 thread
 //! target/release/examples/residual_loop 3d-ns 5 32 2    # Navier-Stokes, 32³, 2 threads
+//! target/release/examples/residual_loop 2d 200 64 1 degree=3   # the cubic basis
 //! ```
 //!
 //! Arguments: case (`2d`: isentropic vortex, Euler; `3d`: Taylor-Green, Euler;
 //! `3d-ns`: Taylor-Green, Navier-Stokes at Re = 1600), repeats, lattice size
-//! (default 64 in 2D, 16 in 3D), threads (default 1), and `baseline` to turn
-//! the AVX2 path off (`sphmls::simd`).
+//! (default 64 in 2D, 16 in 3D), threads (default 1), then any of `baseline`
+//! to turn the AVX2 path off (`sphmls::simd`) and `degree=K` for the MLS
+//! basis of degree K (default 2, the quadratic one).
 
 use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
@@ -53,11 +55,22 @@ fn main() {
     let repeats: usize = args.get(2).and_then(|r| r.parse().ok()).unwrap_or(100);
     let size: Option<usize> = args.get(3).and_then(|n| n.parse().ok());
     let threads: usize = args.get(4).and_then(|t| t.parse().ok()).unwrap_or(1);
-    if args.get(5).is_some_and(|a| a == "baseline") {
+    let flags = args.get(5..).unwrap_or_default();
+    if flags.iter().any(|a| a == "baseline") {
         sphmls::simd::set_enabled(false);
     }
-    eprintln!("vector path (AVX2): {}", sphmls::simd::enabled());
-    let euler = SchemeOptions::default();
+    let degree = flags
+        .iter()
+        .find_map(|a| a.strip_prefix("degree="))
+        .map_or(2, |k| k.parse().expect("degree=1, 2 or 3"));
+    eprintln!(
+        "vector path (AVX2): {}, basis degree {degree}",
+        sphmls::simd::enabled()
+    );
+    let euler = SchemeOptions {
+        degree,
+        ..SchemeOptions::default()
+    };
     let gas = euler.gas;
     pool(threads).install(|| match case {
         "2d" => {
