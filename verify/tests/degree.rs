@@ -116,3 +116,16 @@ fn three_d_cases_refuse_a_sigma_too_small_for_the_degree() {
         assert!(e.contains("allowed: sigma >= "), "{name}: {e}");
     }
 }
+
+/// A sigma whose support would not fit the check's smallest clouds (2h =
+/// 0.6 of a 10² unit box at sigma 3) is still accepted: the check grows its
+/// clouds to keep the support within half the box.
+#[test]
+fn a_large_sigma_is_accepted() {
+    for name in ["vortex", "tgv-3d"] {
+        let case = verify::cases::find(name).unwrap();
+        let ctx = context(name, &[("degree", "3"), ("sigma", "3")]);
+        case.validate(&ctx)
+            .unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    }
+}

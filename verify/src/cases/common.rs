@@ -295,8 +295,9 @@ impl Scheme {
 
     /// Refuses a sigma too small for the degree on the 2D clouds a case may
     /// meet: the MLS operators must be buildable on a 2D lattice and on two
-    /// 32² lattices jittered by a quarter of the spacing (as the vortex
-    /// case's). See [`Scheme::check_sigma`].
+    /// lattices jittered by a quarter of the spacing (as the vortex case's),
+    /// 32² or as many as keep the support within half the box. See
+    /// [`Scheme::check_sigma`].
     pub fn check_neighbours(&self) -> Result<()> {
         self.check_sigma(|s| s.lattices_2d())
     }
@@ -307,7 +308,7 @@ impl Scheme {
     pub fn check_neighbours_3d(&self) -> Result<()> {
         self.check_sigma(|s| {
             let domain = Domain::periodic([0.0; 3], [1.0; 3])?;
-            let cloud = Cloud::lattice(domain, [8; 3], s.sigma)?;
+            let cloud = Cloud::lattice(domain, [s.particles_per_axis(8); 3], s.sigma)?;
             Geometry::build(&cloud, &s.options(AreaForm::Symmetric))?;
             Ok(())
         })
@@ -317,10 +318,19 @@ impl Scheme {
     pub fn lattices_2d(&self) -> anyhow::Result<()> {
         let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
         for (n, amplitude, seed) in [(10, 0.0, 0), (32, 0.25, 1), (32, 0.25, 2)] {
+            let n = self.particles_per_axis(n);
             let cloud = Cloud::jittered(domain.clone(), [n, n], self.sigma, amplitude, seed)?;
             Geometry::build(&cloud, &self.options(AreaForm::Symmetric))?;
         }
         Ok(())
+    }
+
+    /// At least `n`, and enough particles per axis of a unit periodic box
+    /// that the support `2h = 2 sigma / n` (eq. 8 with the lattice volumes,
+    /// which the jittered clouds keep too) stays within half the box, as the
+    /// neighbour search requires.
+    fn particles_per_axis(&self, n: usize) -> usize {
+        n.max((4.0 * self.sigma + 2.0).ceil() as usize)
     }
 
     /// Refuses a sigma too small for the degree: `builds`, given these
