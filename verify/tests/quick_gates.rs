@@ -76,6 +76,11 @@ fn vortex_quick_gates_pass() {
 }
 
 #[test]
+fn clouds_quick_gates_pass() {
+    assert_quick_gates_pass("clouds");
+}
+
+#[test]
 fn walls_quick_gates_pass() {
     assert_quick_gates_pass("walls");
 }

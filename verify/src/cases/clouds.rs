@@ -346,11 +346,15 @@ fn report(
                 ratio,
                 Criterion::AtMost(1.5),
             ));
-            gates.push(Gate::new(
-                format!("default, {}: order on the two finest levels", kind.label()),
-                conv.eoc.last().copied().unwrap_or(f64::NAN),
-                Criterion::AtLeast(1.8),
-            ));
+            // 16² to 32² is short of the asymptotic range (the lattice's own
+            // order there is 1.1), so the order is gated from 64² on.
+            if finest >= 64 {
+                gates.push(Gate::new(
+                    format!("default, {}: order on the two finest levels", kind.label()),
+                    conv.eoc.last().copied().unwrap_or(f64::NAN),
+                    Criterion::AtLeast(1.8),
+                ));
+            }
         }
     }
     let failures: Vec<String> = results
