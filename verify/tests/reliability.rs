@@ -717,13 +717,15 @@ fn final_state(case_dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 #[test]
 fn kill_9_at_random_moments_then_resume_ends_in_the_uninterrupted_bytes() {
     let dir = scratch("kill9");
+    // About 4 s of work on one thread, so that the kills (0.15 to 0.9 s into
+    // each round) land inside the run on a fast machine too.
     let settings = [
         "--set",
-        "t_end=10",
+        "t_end=100",
         "--output-every",
-        "0.25",
+        "2.5",
         "--checkpoint-every",
-        "0.01",
+        "0.1",
     ];
     let straight = dir.join("straight");
     succeeds(&vortex_args(&straight, &settings));
