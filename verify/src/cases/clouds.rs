@@ -49,7 +49,7 @@ impl CloudKind {
 
     fn label(self) -> String {
         match self {
-            Self::Jittered(a) if a == 0.0 => "lattice".into(),
+            Self::Jittered(0.0) => "lattice".into(),
             Self::Jittered(a) => format!("jittered +-{a} dx"),
             Self::Relaxed => "relaxed random".into(),
         }
@@ -89,8 +89,8 @@ impl Reading {
 
     fn label(self) -> String {
         match (self.area, self.damping) {
-            (AreaForm::Symmetric, d) if d == 0.0 => "paper (symmetric area, no fix)".into(),
-            (area, d) if d == 0.0 => format!("{} area", area.name()),
+            (AreaForm::Symmetric, 0.0) => "paper (symmetric area, no fix)".into(),
+            (area, 0.0) => format!("{} area", area.name()),
             (area, d) => format!("{} area + jump damping {d}", area.name()),
         }
     }
@@ -300,7 +300,7 @@ fn stability_audit(scheme: &Scheme) -> anyhow::Result<Vec<(Reading, Vec<f64>)>> 
     Ok(out)
 }
 
-fn find<'a>(results: &'a [(Key, Run)], key: Key) -> Option<&'a Run> {
+fn find(results: &[(Key, Run)], key: Key) -> Option<&Run> {
     results.iter().find(|(k, _)| *k == key).map(|(_, r)| r)
 }
 
