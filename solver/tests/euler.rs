@@ -3,7 +3,6 @@
 //! smooth 1D waves.
 
 use sphmls::ale::Transport;
-use sphmls::scheme::{residual, Rates};
 use sphmls::{
     AreaForm, Cloud, Domain, Geometry, IdealGas, Primitive, SchemeOptions, Simulation, State,
 };
@@ -153,45 +152,13 @@ fn max_growth_rate(area: AreaForm, jitter: f64, seed: u64) -> f64 {
     let n = 40;
     let dom = Domain::periodic([0.0], [1.0]).unwrap();
     let cloud = Cloud::jittered(dom, [n], 1.5, jitter, seed).unwrap();
-    let opts = options(area);
-    let geom = Geometry::build(&cloud, &opts).unwrap();
     let base = gas.conservative(&Primitive {
         rho: 1.0,
         u: [0.5],
         p: 1.0,
     });
-    let w = vec![[0.0]; n];
-    let eval = |states: &[State<1>]| -> Vec<f64> {
-        let mut rates = Rates::zeros(n);
-        residual(&opts, &geom, &cloud, states, &w, &mut rates);
-        rates
-            .conserved
-            .iter()
-            .zip(&cloud.volume)
-            .flat_map(|(r, v)| r.scaled(1.0 / v).to_vec())
-            .collect()
-    };
-    let mut jac = nalgebra::DMatrix::<f64>::zeros(3 * n, 3 * n);
-    let eps = 1e-6;
-    for col in 0..3 * n {
-        let perturb = |sign: f64| {
-            let mut s = vec![base; n];
-            let (i, c) = (col / 3, col % 3);
-            match c {
-                0 => s[i].rho += sign * eps,
-                1 => s[i].mom[0] += sign * eps,
-                _ => s[i].energy += sign * eps,
-            }
-            eval(&s)
-        };
-        let (plus, minus) = (perturb(1.0), perturb(-1.0));
-        for row in 0..3 * n {
-            jac[(row, col)] = (plus[row] - minus[row]) / (2.0 * eps);
-        }
-    }
-    let eig = jac.complex_eigenvalues();
-    let dx = 1.0 / n as f64;
-    eig.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max) * dx
+    let rate = sphmls::stability::growth_rate(&options(area), &cloud, base).unwrap();
+    rate.rate / n as f64
 }
 
 /// DESIGN.md 2.2b: the symmetric area grows on jittered clouds, the strong one
