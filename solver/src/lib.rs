@@ -38,5 +38,5 @@ pub use linear::Linear;
 pub use mls::{Basis, MlsOperators, Weight};
 pub use neighbours::Neighbours;
 pub use physics::{IdealGas, Primitive, RiemannSolver, State};
-pub use scheme::{AreaForm, FaceGradient, Geometry, Reconstruction, SchemeOptions};
+pub use scheme::{AreaForm, FaceGradient, Geometry, JumpResidual, Reconstruction, SchemeOptions};
 pub use time::Simulation;

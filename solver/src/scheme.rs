@@ -131,6 +131,43 @@ impl FaceGradient {
     }
 }
 
+/// The gradient term of the jump damping's residual
+/// `r = (phi_j - phi_i) - (g_i + g_j) . (x_j - x_i) / 2` (see
+/// [`SchemeOptions::jump_damping`]); both forms vanish on quadratic fields.
+/// For a Fourier mode of phase `theta` per half separation and exact
+/// gradients, r is the jump times `1 - theta / sin(theta)` with the
+/// midpoint's gradients (negative: the damping feeds the mode) and
+/// `1 - theta cot(theta)` with the particles' (positive: it damps it).
+/// Quadratic fits underestimate the gradient enough to keep the midpoint form
+/// dissipative; cubic fits do not (DESIGN.md 2.2b).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum JumpResidual {
+    /// `g_i`, `g_j`: each fit's gradient at the midpoint (midpoint rule).
+    #[default]
+    Midpoint,
+    /// `g_i`, `g_j`: each fit's gradient at its own particle (trapezoidal rule).
+    Trapezoid,
+}
+
+impl JumpResidual {
+    pub const ALL: [Self; 2] = [Self::Midpoint, Self::Trapezoid];
+    /// The names [`JumpResidual::from_name`] accepts.
+    pub const NAMES: [&'static str; 2] = [Self::Midpoint.name(), Self::Trapezoid.name()];
+
+    /// Parses `midpoint` or `trapezoid`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|r| r.name() == name)
+    }
+
+    /// The name [`JumpResidual::from_name`] accepts.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Midpoint => "midpoint",
+            Self::Trapezoid => "trapezoid",
+        }
+    }
+}
+
 /// The discretisation choices of the scheme.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SchemeOptions {
@@ -147,12 +184,14 @@ pub struct SchemeOptions {
     /// Coefficient alpha >= 0 of the odd-even damping of the reconstruction:
     /// each side's midpoint value moves by `-+ alpha r / 2`, with
     /// `r = (phi_j - phi_i) - (grad_i + grad_j) . (x_j - x_i) / 2` from the
-    /// particle values and the two fits' gradients at the midpoint. r
+    /// particle values and the two fits' gradients ([`JumpResidual`]). r
     /// vanishes for the quadratic fields the fits reproduce, so the order is
     /// kept, but it is O(1) on an odd-even mode, whose reconstructed jump the
     /// quadratic fits alias to the wrong sign on a lattice (and so the Riemann
     /// solver's dissipation feeds it). 0, the paper's scheme, turns it off.
     pub jump_damping: f64,
+    /// Where r takes the fits' gradients.
+    pub jump_residual: JumpResidual,
     pub gas: IdealGas,
 }
 
@@ -169,6 +208,7 @@ impl Default for SchemeOptions {
             viscosity: None,
             face_gradient: FaceGradient::Fit,
             jump_damping: 0.0,
+            jump_residual: JumpResidual::Midpoint,
             gas: IdealGas::default(),
         }
     }
@@ -1017,6 +1057,8 @@ struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool> {
     transport: &'a [Point<D>],
     /// `(-1)^degree` of each basis term: `p(-xi) = parity * p(xi)`.
     parity: [f64; M],
+    /// The basis's xi-gradient at xi = 0, a fit's gradient at its particle.
+    gradient_at_particle: [[f64; M]; D],
     /// Fit coefficients of U or of (rho, u, p), whichever is reconstructed.
     conservative: &'a [[State<D>; M]],
     primitive: &'a [[Primitive<D>; M]],
@@ -1055,6 +1097,7 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         debug_assert!(basis.len() == M);
         let mut parity = [1.0; M];
         parity.copy_from_slice(&basis.parity());
+        let gradient_at_particle = basis.gradient_fixed(&[0.0; D]);
         let FitBuffers {
             conservative,
             primitive,
@@ -1099,6 +1142,7 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             states,
             transport,
             parity,
+            gradient_at_particle,
             conservative,
             primitive,
             primitive_values,
@@ -1265,10 +1309,14 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         let mut dp_along = [0.0; M];
         let mut dq_along = [0.0; M];
         if self.options.jump_damping > 0.0 {
+            let (gp, gq) = match self.options.jump_residual {
+                JumpResidual::Midpoint => (&dp, &dq),
+                JumpResidual::Trapezoid => (&self.gradient_at_particle, &self.gradient_at_particle),
+            };
             for d in 0..D {
                 for t in 0..M {
-                    dp_along[t] += dp[d][t] * s[d] / hi;
-                    dq_along[t] += dq[d][t] * s[d] / hj;
+                    dp_along[t] += gp[d][t] * s[d] / hi;
+                    dq_along[t] += gq[d][t] * s[d] / hj;
                 }
             }
         }

@@ -4,10 +4,10 @@
 //! refusal of a bounded axis without walls.
 
 use sphmls::diagnostics::totals;
-use sphmls::stability::growth_rate;
+use sphmls::stability::{discrete_growth_rate, growth_rate, PowerIteration};
 use sphmls::{
-    AreaForm, Cloud, Domain, Geometry, IdealGas, Primitive, SchemeOptions, Simulation, State,
-    Transport,
+    AreaForm, Cloud, Domain, Geometry, IdealGas, JumpResidual, Primitive, SchemeOptions,
+    Simulation, State, Transport,
 };
 
 fn options(area: AreaForm, jump_damping: f64) -> SchemeOptions {
@@ -83,6 +83,106 @@ fn damped_strong_area_is_stable_at_rest_on_a_jittered_cloud() {
     assert!(damped.rate < 1e-6, "growth {:e}", damped.rate);
     let paper = growth_rate(&options(AreaForm::Symmetric, 0.0), &cloud, rest).unwrap();
     assert!(paper.rate > 0.1, "growth {:e}", paper.rate);
+}
+
+/// The cubic basis: jump damping with the midpoint's gradients feeds a mode
+/// of about 8.5 dx along a lattice diagonal (0.138 per unit time here, more with
+/// more damping); with the particles' gradients (trapezoid) every area form is
+/// stable up to +-0.5 dx (below 6e-8, the Jacobian's noise).
+#[test]
+fn trapezoid_jump_residual_makes_the_cubic_basis_stable() {
+    let cubic = |area, residual| SchemeOptions {
+        degree: 3,
+        jump_residual: residual,
+        ..options(area, 0.5)
+    };
+    let moving = uniform([2.0, 0.0]);
+    let lattice = Cloud::lattice(unit_box(), [12, 12], 1.5).unwrap();
+    let midpoint = growth_rate(
+        &cubic(AreaForm::Strong, JumpResidual::Midpoint),
+        &lattice,
+        moving,
+    );
+    let midpoint = midpoint.unwrap().rate;
+    assert!(midpoint > 0.1, "midpoint residual, k = 3: {midpoint:e}");
+    for jitter in [0.0, 0.25, 0.5] {
+        let cloud = Cloud::jittered(unit_box(), [12, 12], 1.5, jitter, 7).unwrap();
+        for area in AreaForm::ALL {
+            let rate = growth_rate(&cubic(area, JumpResidual::Trapezoid), &cloud, moving);
+            let rate = rate.unwrap().rate;
+            assert!(rate < 1e-6, "{}, jitter {jitter}: {rate:e}", area.name());
+        }
+    }
+}
+
+/// Power iteration on the time steps converges to the dense eigen-solve's
+/// rate where a mode grows (the paper's reading at +-0.35 dx: 11.2), and
+/// finds no growth at rest for the damped strong area with either degree.
+#[test]
+fn power_iteration_agrees_with_the_dense_audit() {
+    let power = PowerIteration {
+        cfl: 0.4,
+        span: 0.5,
+        spans: 10,
+        seed: 1,
+    };
+    let cloud = Cloud::jittered(unit_box(), [12, 12], 1.5, 0.35, 7).unwrap();
+    let paper = options(AreaForm::Symmetric, 0.0);
+    let moving = uniform([2.0, 0.0]);
+    let dense = growth_rate(&paper, &cloud, moving).unwrap().rate;
+    let power_rate = discrete_growth_rate(&paper, &cloud, moving, &power)
+        .unwrap()
+        .rate;
+    assert!(
+        (power_rate / dense - 1.0).abs() < 0.01,
+        "power {power_rate}, dense {dense}"
+    );
+    for degree in [2, 3] {
+        let damped = SchemeOptions {
+            degree,
+            jump_residual: JumpResidual::Trapezoid,
+            ..options(AreaForm::Strong, 0.5)
+        };
+        let rest = discrete_growth_rate(&damped, &cloud, uniform([0.0, 0.0]), &power).unwrap();
+        assert!(rest.rate < 1e-3, "k = {degree} at rest: {:e}", rest.rate);
+        assert_eq!(rest.mode.len(), cloud.len());
+    }
+}
+
+/// In 3D (8³, u = (2, 0, 0)): the paper's reading grows at +-0.35 dx (about
+/// 7 per unit time), the strong area with trapezoid jump damping does not at
+/// +-0.5 dx.
+#[test]
+fn damped_strong_area_is_stable_on_a_jittered_3d_cloud() {
+    let power = PowerIteration {
+        cfl: 0.4,
+        span: 0.5,
+        spans: 8,
+        seed: 1,
+    };
+    let domain = Domain::periodic([0.0; 3], [1.0; 3]).unwrap();
+    let gas = IdealGas::default();
+    let moving = gas.conservative(&Primitive {
+        rho: 1.0,
+        u: [2.0, 0.0, 0.0],
+        p: 1.0 / gas.gamma,
+    });
+    let rate = |jitter, options: SchemeOptions| {
+        let cloud = Cloud::jittered(domain.clone(), [8; 3], 1.5, jitter, 7).unwrap();
+        discrete_growth_rate(&options, &cloud, moving, &power)
+            .unwrap()
+            .rate
+    };
+    let paper = rate(0.35, SchemeOptions::default());
+    assert!(paper > 1.0, "paper reading: {paper:e}");
+    let damped = SchemeOptions {
+        area: AreaForm::Strong,
+        jump_damping: 0.5,
+        jump_residual: JumpResidual::Trapezoid,
+        ..SchemeOptions::default()
+    };
+    let damped = rate(0.5, damped);
+    assert!(damped < 1e-3, "strong + trapezoid damping: {damped:e}");
 }
 
 /// The conservative area is antisymmetric and closed to round-off on a
