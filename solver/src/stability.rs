@@ -182,7 +182,7 @@ pub fn discrete_growth_rate<const D: usize>(
     let mut sim = Simulation::new(
         cloud.clone(),
         base_states.clone(),
-        options.clone(),
+        *options,
         Transport::Eulerian,
     )?;
     let steps = (power.span / sim.stable_dt(power.cfl)).ceil().max(1.0) as usize;

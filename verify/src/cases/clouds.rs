@@ -13,8 +13,12 @@ use crate::harness::{
     Section, Series, Size, Style, Table,
 };
 use sphmls::diagnostics::{l2_norm, totals};
-use sphmls::stability::growth_rate;
-use sphmls::{AreaForm, Cloud, Domain, IdealGas, SchemeOptions, Simulation, State, Transport};
+use sphmls::{
+    AreaForm, Cloud, Domain, IdealGas, JumpResidual, SchemeOptions, Simulation, State, Transport,
+};
+
+mod audit;
+use audit::{audit_section, stability_audit, AuditTable};
 
 /// The isentropic vortex on irregular clouds.
 pub struct Clouds;
@@ -27,9 +31,6 @@ const SEED: u64 = 4242;
 const DAMPING: f64 = 0.5;
 /// Sweeps of the relaxed random cloud's repulsion.
 const SWEEPS: usize = 40;
-/// Jitter amplitudes of the stability audit, in dx; the audit cloud's size.
-const AUDIT_JITTERS: [f64; 5] = [0.0, 0.1, 0.25, 0.35, 0.5];
-const AUDIT_N: usize = 12;
 
 /// A cloud of the runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,35 +71,51 @@ impl CloudKind {
 struct Reading {
     area: AreaForm,
     damping: f64,
+    residual: JumpResidual,
 }
 
 impl Reading {
-    /// The default on irregular clouds: stable and second order, not conservative.
+    /// The default on irregular clouds: stable and second order with either
+    /// degree, not conservative.
     const DEFAULT: Self = Self {
         area: AreaForm::Strong,
         damping: DAMPING,
+        residual: JumpResidual::Trapezoid,
     };
     const PAPER: Self = Self {
         area: AreaForm::Symmetric,
         damping: 0.0,
+        residual: JumpResidual::Midpoint,
     };
     const CONSERVATIVE: Self = Self {
         area: AreaForm::Conservative,
         damping: DAMPING,
+        residual: JumpResidual::Trapezoid,
     };
 
     fn label(self) -> String {
         match (self.area, self.damping) {
             (AreaForm::Symmetric, 0.0) => "paper (symmetric area, no fix)".into(),
             (area, 0.0) => format!("{} area", area.name()),
-            (area, d) => format!("{} area + jump damping {d}", area.name()),
+            (area, d) => format!(
+                "{} area + jump damping {d} ({})",
+                area.name(),
+                self.residual.name()
+            ),
         }
     }
 
     fn options(self, scheme: &Scheme) -> SchemeOptions {
+        self.apply(scheme.options(self.area))
+    }
+
+    /// `base` with this reading's area and damping.
+    fn apply(self, base: SchemeOptions) -> SchemeOptions {
         SchemeOptions {
+            area: self.area,
             jump_damping: self.damping,
-            ..scheme.options(self.area)
+            jump_residual: self.residual,
+            ..base
         }
     }
 }
@@ -212,7 +229,7 @@ impl Case for Clouds {
     fn describe_size(&self, size: Size) -> String {
         let l: Vec<String> = levels(size).iter().map(|n| format!("{n}²")).collect();
         format!(
-            "convected vortex, N = {}, on a lattice, clouds jittered by +-0.25/0.35/0.5 dx and a relaxed random cloud; stability audit at {AUDIT_N}²",
+            "convected vortex, N = {}, on a lattice, clouds jittered by +-0.25/0.35/0.5 dx and a relaxed random cloud; stability audit in 2D (12²) and 3D (7³, 8³)",
             l.join(", ")
         )
     }
@@ -258,47 +275,13 @@ impl Case for Clouds {
                 ))
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let audit = stability_audit(&scheme)?;
+        let base = scheme.options(AreaForm::Symmetric);
+        let audit = stability_audit(ctx.size, &base, scheme.sigma)?;
         Ok(report(&levels, &results, &audit, &scheme))
     }
 }
 
 type Key = (Reading, CloudKind, usize, bool);
-
-/// Growth rates per reading and audit cloud (the last column: relaxed random),
-/// about u = (2, 0) (Mach 2) on a 12² unit box.
-fn stability_audit(scheme: &Scheme) -> anyhow::Result<Vec<(Reading, Vec<f64>)>> {
-    let gas = IdealGas::default();
-    let base = gas.conservative(&sphmls::Primitive {
-        rho: 1.0,
-        u: [2.0, 0.0],
-        p: 1.0 / gas.gamma,
-    });
-    let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
-    let mut clouds = AUDIT_JITTERS
-        .iter()
-        .map(|&a| Cloud::jittered(domain.clone(), [AUDIT_N; 2], scheme.sigma, a, 7))
-        .collect::<Result<Vec<_>, _>>()?;
-    clouds.push(Cloud::relaxed_random(
-        domain,
-        [AUDIT_N; 2],
-        scheme.sigma,
-        SWEEPS,
-        7,
-    )?);
-    let mut out = Vec::new();
-    for area in AreaForm::ALL {
-        for damping in [0.0, DAMPING] {
-            let reading = Reading { area, damping };
-            let rates = clouds
-                .iter()
-                .map(|c| Ok(growth_rate(&reading.options(scheme), c, base)?.rate))
-                .collect::<anyhow::Result<Vec<f64>>>()?;
-            out.push((reading, rates));
-        }
-    }
-    Ok(out)
-}
 
 fn find(results: &[(Key, Run)], key: Key) -> Option<&Run> {
     results.iter().find(|(k, _)| *k == key).map(|(_, r)| r)
@@ -307,7 +290,7 @@ fn find(results: &[(Key, Run)], key: Key) -> Option<&Run> {
 fn report(
     levels: &[usize],
     results: &[(Key, Run)],
-    audit: &[(Reading, Vec<f64>)],
+    audit: &[AuditTable],
     scheme: &Scheme,
 ) -> CaseReport {
     let mut gates = Vec::new();
@@ -504,71 +487,5 @@ fn comparison_section(levels: &[usize], results: &[(Key, Run)]) -> Section {
             rows,
         }],
         figures: Vec::new(),
-    }
-}
-
-/// The growth-rate table and figure, and the stability gates of the default.
-fn audit_section(audit: &[(Reading, Vec<f64>)], gates: &mut Vec<Gate>) -> Section {
-    let mut columns = vec!["reading".to_string()];
-    columns.extend(AUDIT_JITTERS.iter().map(|a| format!("+-{a} dx")));
-    columns.push("relaxed random".into());
-    let mut rows = Vec::new();
-    let mut series = Vec::new();
-    for (reading, rates) in audit {
-        let mut row = vec![Cell::Text(reading.label())];
-        row.extend(rates.iter().map(|r| Cell::Sci(*r)));
-        rows.push(row);
-        series.push(Series {
-            label: reading.label(),
-            points: AUDIT_JITTERS
-                .iter()
-                .copied()
-                .zip(rates.iter().map(|r| r.max(1e-12)))
-                .collect(),
-            style: if reading.damping > 0.0 {
-                Style::DashedLine
-            } else {
-                Style::LineMarkers
-            },
-        });
-        if *reading == Reading::DEFAULT {
-            let worst = rates.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            gates.push(Gate::new(
-                "default: largest growth rate, every audit cloud (per unit time)",
-                worst,
-                Criterion::AtMost(1e-3),
-            ));
-        }
-    }
-    Section {
-        heading: "Linear stability audit (2D)".into(),
-        paragraphs: vec![format!(
-            "Largest real part of the eigenvalues of the residual linearised about a uniform flow u = (2, 0), \
-             rho = 1, p = 1/gamma (Mach 2) on fixed particles, {AUDIT_N}² in the unit box (dense finite-difference \
-             Jacobian, solver `stability::growth_rate`). Values below about 1e-7 are the Jacobian's noise. The 3D \
-             audit and the audit at rest on the lattice (where the QR iteration stalls on repeated eigenvalues) are \
-             not in this report."
-        )],
-        tables: vec![Table {
-            name: "growth-rates".into(),
-            caption: "Largest growth rate per unit time, by reading and cloud.".into(),
-            columns,
-            rows,
-        }],
-        figures: vec![Figure {
-            name: "growth-rates".into(),
-            caption: "Largest growth rate against the jitter amplitude (floored at 1e-12 for the log axis); dashed: \
-                      with jump damping."
-                .into(),
-            plot: Plot::Lines(LinePlot {
-                title: format!("stability audit, {AUDIT_N}², u = (2, 0)"),
-                x_label: "jitter amplitude / dx".into(),
-                y_label: "largest Re(lambda)".into(),
-                log_x: false,
-                log_y: true,
-                series,
-                slope_triangles: Vec::new(),
-            }),
-        }],
     }
 }
