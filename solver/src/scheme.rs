@@ -139,7 +139,11 @@ impl FaceGradient {
 /// midpoint's gradients (negative: the damping feeds the mode) and
 /// `1 - theta cot(theta)` with the particles' (positive: it damps it).
 /// Quadratic fits underestimate the gradient enough to keep the midpoint form
-/// dissipative; cubic fits do not (DESIGN.md 2.2b).
+/// dissipative; cubic fits do not (DESIGN.md 2.2b). The Hermite form adds the
+/// Euler-Maclaurin end correction `(H_j - H_i)[s, s] / 12` of the fits'
+/// Hessians at the particles: it vanishes on cubic fields, so it damps smooth
+/// flows two orders less, and its factor `1 - theta cot(theta) - theta² / 3`
+/// is still positive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum JumpResidual {
     /// `g_i`, `g_j`: each fit's gradient at the midpoint (midpoint rule).
@@ -147,14 +151,20 @@ pub enum JumpResidual {
     Midpoint,
     /// `g_i`, `g_j`: each fit's gradient at its own particle (trapezoidal rule).
     Trapezoid,
+    /// The trapezoid with the Hessian end correction (Euler-Maclaurin).
+    Hermite,
 }
 
 impl JumpResidual {
-    pub const ALL: [Self; 2] = [Self::Midpoint, Self::Trapezoid];
+    pub const ALL: [Self; 3] = [Self::Midpoint, Self::Trapezoid, Self::Hermite];
     /// The names [`JumpResidual::from_name`] accepts.
-    pub const NAMES: [&'static str; 2] = [Self::Midpoint.name(), Self::Trapezoid.name()];
+    pub const NAMES: [&'static str; 3] = [
+        Self::Midpoint.name(),
+        Self::Trapezoid.name(),
+        Self::Hermite.name(),
+    ];
 
-    /// Parses `midpoint` or `trapezoid`.
+    /// Parses `midpoint`, `trapezoid` or `hermite`.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|r| r.name() == name)
     }
@@ -164,6 +174,7 @@ impl JumpResidual {
         match self {
             Self::Midpoint => "midpoint",
             Self::Trapezoid => "trapezoid",
+            Self::Hermite => "hermite",
         }
     }
 }
@@ -1059,6 +1070,8 @@ struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool> {
     parity: [f64; M],
     /// The basis's xi-gradient at xi = 0, a fit's gradient at its particle.
     gradient_at_particle: [[f64; M]; D],
+    /// 1 for the basis terms of degree 2, 0 for the others.
+    quadratic: [f64; M],
     /// Fit coefficients of U or of (rho, u, p), whichever is reconstructed.
     conservative: &'a [[State<D>; M]],
     primitive: &'a [[Primitive<D>; M]],
@@ -1098,6 +1111,14 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         let mut parity = [1.0; M];
         parity.copy_from_slice(&basis.parity());
         let gradient_at_particle = basis.gradient_fixed(&[0.0; D]);
+        let quadratic = std::array::from_fn(|t| {
+            let degree: u8 = basis.exponents()[t].iter().sum();
+            if degree == 2 {
+                1.0
+            } else {
+                0.0
+            }
+        });
         let FitBuffers {
             conservative,
             primitive,
@@ -1143,6 +1164,7 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             transport,
             parity,
             gradient_at_particle,
+            quadratic,
             conservative,
             primitive,
             primitive_values,
@@ -1309,14 +1331,24 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         let mut dp_along = [0.0; M];
         let mut dq_along = [0.0; M];
         if self.options.jump_damping > 0.0 {
-            let (gp, gq) = match self.options.jump_residual {
+            let residual = self.options.jump_residual;
+            let (gp, gq) = match residual {
                 JumpResidual::Midpoint => (&dp, &dq),
-                JumpResidual::Trapezoid => (&self.gradient_at_particle, &self.gradient_at_particle),
+                _ => (&self.gradient_at_particle, &self.gradient_at_particle),
             };
             for d in 0..D {
                 for t in 0..M {
                     dp_along[t] += gp[d][t] * s[d] / hi;
                     dq_along[t] += gq[d][t] * s[d] / hj;
+                }
+            }
+            if residual == JumpResidual::Hermite {
+                // A quadratic term at s / h is 4 times its value at the
+                // midpoint, s / 2h: (H_j - H_i)[s, s] / 12 in the units of
+                // the gradient terms, which enter r with the factor -1/2.
+                for t in 0..M {
+                    dp_along[t] += 4.0 / 3.0 * self.quadratic[t] * p[t];
+                    dq_along[t] -= 4.0 / 3.0 * self.quadratic[t] * q[t];
                 }
             }
         }

@@ -85,12 +85,59 @@ fn damped_strong_area_is_stable_at_rest_on_a_jittered_cloud() {
     assert!(paper.rate > 0.1, "growth {:e}", paper.rate);
 }
 
+/// The cubic basis' growing mode (issue 22): on the lattice at rest the
+/// paper's reading with k = 3 grows by an odd-even (checkerboard, wavevector
+/// (N/2, N/2)) mode of the momentum at a rate proportional to 1/dx: 0.236 at
+/// 12², 0.465 at 24², 0.946 at 50². Jump damping 0.1 with the Hermite
+/// residual removes it (the 2D Taylor-Green vortex at 50², Mach 0.1, then
+/// tracks the exact decay to 0.25 % up to t = 2).
+#[test]
+fn hermite_jump_damping_removes_the_cubic_odd_even_mode() {
+    let power = PowerIteration {
+        cfl: 0.4,
+        span: 1.0,
+        spans: 20,
+        seed: 1,
+    };
+    let lattice = Cloud::lattice(unit_box(), [24, 24], 1.5).unwrap();
+    let rest = uniform([0.0, 0.0]);
+    let cubic = |jump_damping, jump_residual| SchemeOptions {
+        degree: 3,
+        jump_damping,
+        jump_residual,
+        ..SchemeOptions::default()
+    };
+    let paper =
+        discrete_growth_rate(&cubic(0.0, JumpResidual::Midpoint), &lattice, rest, &power).unwrap();
+    assert!(
+        (0.44..0.49).contains(&paper.rate),
+        "paper, k = 3: {}",
+        paper.rate
+    );
+    let checkerboard = paper
+        .mode
+        .iter()
+        .zip(&lattice.x)
+        .map(|(m, x)| {
+            let parity = ((x[0] * 24.0).floor() + (x[1] * 24.0).floor()) as i64 % 2;
+            m.mom[0] * if parity == 0 { 1.0 } else { -1.0 }
+        })
+        .sum::<f64>()
+        .abs()
+        / lattice.len() as f64;
+    assert!(checkerboard > 0.1, "checkerboard share {checkerboard}");
+    let fixed =
+        discrete_growth_rate(&cubic(0.1, JumpResidual::Hermite), &lattice, rest, &power).unwrap();
+    assert!(fixed.rate < 1e-3, "hermite damping 0.1: {}", fixed.rate);
+}
+
 /// The cubic basis: jump damping with the midpoint's gradients feeds a mode
 /// of about 8.5 dx along a lattice diagonal (0.138 per unit time here, more with
 /// more damping); with the particles' gradients (trapezoid) every area form is
-/// stable up to +-0.5 dx (below 6e-8, the Jacobian's noise).
+/// stable up to +-0.5 dx (below 6e-8, the Jacobian's noise), and the strong
+/// area with the Hermite residual too.
 #[test]
-fn trapezoid_jump_residual_makes_the_cubic_basis_stable() {
+fn particle_gradient_jump_residuals_make_the_cubic_basis_stable() {
     let cubic = |area, residual| SchemeOptions {
         degree: 3,
         jump_residual: residual,
@@ -112,6 +159,16 @@ fn trapezoid_jump_residual_makes_the_cubic_basis_stable() {
             let rate = rate.unwrap().rate;
             assert!(rate < 1e-6, "{}, jitter {jitter}: {rate:e}", area.name());
         }
+        let hermite = growth_rate(
+            &cubic(AreaForm::Strong, JumpResidual::Hermite),
+            &cloud,
+            moving,
+        );
+        let hermite = hermite.unwrap().rate;
+        assert!(
+            hermite < 1e-6,
+            "strong, Hermite, jitter {jitter}: {hermite:e}"
+        );
     }
 }
 

@@ -80,7 +80,7 @@ impl Reading {
     const DEFAULT: Self = Self {
         area: AreaForm::Strong,
         damping: DAMPING,
-        residual: JumpResidual::Trapezoid,
+        residual: JumpResidual::Hermite,
     };
     const PAPER: Self = Self {
         area: AreaForm::Symmetric,
@@ -90,7 +90,7 @@ impl Reading {
     const CONSERVATIVE: Self = Self {
         area: AreaForm::Conservative,
         damping: DAMPING,
-        residual: JumpResidual::Trapezoid,
+        residual: JumpResidual::Hermite,
     };
 
     fn label(self) -> String {

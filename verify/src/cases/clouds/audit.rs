@@ -94,9 +94,14 @@ fn plans(size: Size, degree: usize) -> Vec<Plan> {
     let mut plans = vec![dense_2d(degree, every_reading())];
     let short = [Reading::PAPER, MIDPOINT, Reading::DEFAULT];
     if degree != 3 && !quick {
+        let trapezoid = Reading {
+            residual: JumpResidual::Trapezoid,
+            ..Reading::DEFAULT
+        };
         let cubic = vec![
             Reading::PAPER,
             MIDPOINT,
+            trapezoid,
             Reading::DEFAULT,
             Reading::CONSERVATIVE,
         ];
@@ -329,9 +334,11 @@ pub(super) fn audit_section(audit: &[AuditTable], gates: &mut Vec<Gate>) -> Sect
              number, the slowest decay it has reached, where none grows."
                 .into(),
             "Jump damping takes its residual r = (phi_j - phi_i) - (g_i + g_j) . (x_j - x_i) / 2 with the fits' \
-             gradients at the midpoint or at the particles (trapezoid); for exact gradients the first feeds a Fourier \
-             mode by the factor 1 - theta / sin(theta) < 0 and the second damps it by 1 - theta cot(theta) > 0 \
-             (theta: the mode's phase over half the separation)."
+             gradients at the midpoint or at the particles (trapezoid), or the trapezoid plus the Hessian end \
+             correction (H_j - H_i)[s, s] / 12 (Hermite, exact on cubic fields). For exact derivatives the first \
+             feeds a Fourier mode by the factor 1 - theta / sin(theta) < 0, the second damps it by \
+             1 - theta cot(theta) > 0 and the third by 1 - theta cot(theta) - theta² / 3 > 0 (theta: the mode's \
+             phase over half the separation)."
                 .into(),
         ],
         figures: audit.first().map(growth_figure).into_iter().collect(),
