@@ -68,20 +68,30 @@ pub enum NoSlipGhosts {
 }
 
 impl NoSlipGhosts {
+    /// Both continuations, DESIGN.md 3's first.
+    pub const ALL: [Self; 2] = [NoSlipGhosts::Odd, NoSlipGhosts::Taylor];
+
     /// `odd` or `taylor`.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             NoSlipGhosts::Odd => "odd",
             NoSlipGhosts::Taylor => "taylor",
         }
     }
 
+    /// Every [`NoSlipGhosts::name`], for parameter lists.
+    pub const NAMES: [&'static str; 2] = [Self::ALL[0].name(), Self::ALL[1].name()];
+
     /// The ghosts of a [`NoSlipGhosts::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "odd" => Some(NoSlipGhosts::Odd),
-            "taylor" => Some(NoSlipGhosts::Taylor),
-            _ => None,
+        Self::ALL.into_iter().find(|g| g.name() == name)
+    }
+
+    /// How a reading names it.
+    pub const fn label(self) -> &'static str {
+        match self {
+            NoSlipGhosts::Odd => "odd wall ghosts",
+            NoSlipGhosts::Taylor => "Taylor wall ghosts",
         }
     }
 }

@@ -54,6 +54,15 @@ impl AreaForm {
         }
     }
 
+    /// How a reading names it (eq. 7).
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::Symmetric => "symmetric area",
+            Self::Strong => "strong area",
+            Self::Conservative => "conservative area",
+        }
+    }
+
     /// Every [`AreaForm::name`], for parameter lists.
     pub const NAMES: [&'static str; 3] = {
         let mut names = [""; 3];
@@ -77,20 +86,30 @@ pub enum Reconstruction {
 }
 
 impl Reconstruction {
-    /// Parses `conservative` or `primitive`.
+    /// Every variable set, the paper's first.
+    pub const ALL: [Self; 2] = [Self::Conservative, Self::Primitive];
+
+    /// Parses a [`Reconstruction::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "conservative" => Some(Self::Conservative),
-            "primitive" => Some(Self::Primitive),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|r| r.name() == name)
     }
 
     /// The name [`Reconstruction::from_name`] accepts.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Conservative => "conservative",
             Self::Primitive => "primitive",
+        }
+    }
+
+    /// Every [`Reconstruction::name`], for parameter lists.
+    pub const NAMES: [&'static str; 2] = [Self::ALL[0].name(), Self::ALL[1].name()];
+
+    /// How a reading names it (eq. 16).
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::Conservative => "conservative reconstruction",
+            Self::Primitive => "primitive reconstruction",
         }
     }
 }
@@ -113,20 +132,30 @@ pub enum FaceGradient {
 }
 
 impl FaceGradient {
-    /// Parses `fit` or `corrected`.
+    /// Every face gradient, the paper's first.
+    pub const ALL: [Self; 2] = [Self::Fit, Self::Corrected];
+
+    /// Parses a [`FaceGradient::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "fit" => Some(Self::Fit),
-            "corrected" => Some(Self::Corrected),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|g| g.name() == name)
     }
 
     /// The name [`FaceGradient::from_name`] accepts.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Fit => "fit",
             Self::Corrected => "corrected",
+        }
+    }
+
+    /// Every [`FaceGradient::name`], for parameter lists.
+    pub const NAMES: [&'static str; 2] = [Self::ALL[0].name(), Self::ALL[1].name()];
+
+    /// How a reading names it (eq. 17).
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::Fit => "fit face gradient",
+            Self::Corrected => "corrected face gradient",
         }
     }
 }
@@ -134,7 +163,7 @@ impl FaceGradient {
 /// The discretisation choices of the scheme.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SchemeOptions {
-    /// MLS basis degree k (1, 2 or 3; the paper uses 2).
+    /// MLS basis degree k (1, 2 or 3; the paper names none, DESIGN.md 2.1).
     pub degree: usize,
     pub weight: Weight,
     pub area: AreaForm,
@@ -157,8 +186,9 @@ pub struct SchemeOptions {
 }
 
 impl Default for SchemeOptions {
-    /// The paper's scheme: quadratic basis, symmetric area, conservative
-    /// reconstruction, Rusanov flux, air.
+    /// The paper's scheme, [`crate::reading::Reading`] `paper (k = 2)`:
+    /// quadratic basis, symmetric area, conservative reconstruction, Rusanov
+    /// flux, fit face gradients, no jump damping, air.
     fn default() -> Self {
         Self {
             degree: 2,

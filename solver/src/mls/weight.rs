@@ -49,11 +49,22 @@ impl Weight {
         }
     }
 
+    /// Every weight, the default first.
+    pub const ALL: [Self; 2] = [Weight::CubicSpline, Weight::Exponential];
+
     /// The name [`Weight::from_name`] accepts.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Weight::CubicSpline => "cubic-spline",
             Weight::Exponential => "exponential",
+        }
+    }
+
+    /// How a reading names it.
+    pub const fn label(self) -> &'static str {
+        match self {
+            Weight::CubicSpline => "cubic-spline weight",
+            Weight::Exponential => "exponential weight",
         }
     }
 }
@@ -64,7 +75,7 @@ mod tests {
 
     #[test]
     fn weights_are_continuous_and_compact() {
-        for w in [Weight::CubicSpline, Weight::Exponential] {
+        for w in Weight::ALL {
             assert!((w.eval(0.0) - 1.0).abs() < 1e-15);
             assert!(w.eval(2.0).abs() < 1e-15 && w.eval(2.5) == 0.0);
             assert!(w.eval(1.999_999).abs() < 1e-6);

@@ -19,20 +19,33 @@ pub enum RiemannSolver {
 }
 
 impl RiemannSolver {
-    /// Parses `rusanov` or `rusanov-low-mach`.
+    /// Every solver, the paper's first.
+    pub const ALL: [Self; 2] = [Self::Rusanov, Self::RusanovLowMach];
+
+    /// Parses a [`RiemannSolver::name`], or `low-mach` for the low-Mach one.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
-            "rusanov" => Some(Self::Rusanov),
-            "rusanov-low-mach" | "low-mach" => Some(Self::RusanovLowMach),
-            _ => None,
+            "low-mach" => Some(Self::RusanovLowMach),
+            _ => Self::ALL.into_iter().find(|r| r.name() == name),
         }
     }
 
     /// The name [`RiemannSolver::from_name`] accepts.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Rusanov => "rusanov",
             Self::RusanovLowMach => "rusanov-low-mach",
+        }
+    }
+
+    /// Every [`RiemannSolver::name`], for parameter lists.
+    pub const NAMES: [&'static str; 2] = [Self::ALL[0].name(), Self::ALL[1].name()];
+
+    /// How a reading and the reports name it (eqs. 14-15).
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::Rusanov => "Rusanov",
+            Self::RusanovLowMach => "low-Mach Rusanov",
         }
     }
 
