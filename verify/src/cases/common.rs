@@ -3,7 +3,10 @@
 
 use anyhow::{anyhow, Result};
 use sphmls::boundary::NoSlipGhosts;
-use sphmls::{AreaForm, Cloud, Domain, Geometry, Reconstruction, RiemannSolver, SchemeOptions};
+use sphmls::{
+    AreaForm, Cloud, Domain, FaceGradient, Geometry, Reading, Reconstruction, RiemannSolver,
+    SchemeOptions,
+};
 
 use crate::harness::{Context, ParamKind, ParamSpec};
 
@@ -42,7 +45,7 @@ pub fn reconstruction() -> ParamSpec {
         help: "variables reconstructed at the midpoints (eq. 16)",
         kind: ParamKind::Choice {
             default: "conservative",
-            options: &["conservative", "primitive"],
+            options: &Reconstruction::NAMES,
         },
         unset: None,
     }
@@ -136,10 +139,10 @@ pub fn mach(default: f64, help: &'static str) -> ParamSpec {
 pub fn riemann() -> ParamSpec {
     ParamSpec {
         name: "riemann",
-        help: "run only this Riemann solver: faithful Rusanov or the low-Mach correction",
+        help: "run only this Riemann solver: the paper's Rusanov or the low-Mach correction",
         kind: ParamKind::Choice {
             default: "rusanov",
-            options: &["rusanov", "rusanov-low-mach"],
+            options: &RiemannSolver::NAMES,
         },
         unset: Some("both"),
     }
@@ -152,7 +155,7 @@ pub fn wall_ghosts() -> ParamSpec {
         help: "no-slip ghost velocity: odd about the wall (DESIGN.md 3) or odd plus the Taylor term d² d_nn u (second order)",
         kind: ParamKind::Choice {
             default: "taylor",
-            options: &["odd", "taylor"],
+            options: &NoSlipGhosts::NAMES,
         },
         unset: None,
     }
@@ -191,7 +194,7 @@ pub fn face_gradient(default: &'static str) -> ParamSpec {
         help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
         kind: ParamKind::Choice {
             default,
-            options: &["fit", "corrected"],
+            options: &FaceGradient::NAMES,
         },
         unset: None,
     }
@@ -209,6 +212,24 @@ pub fn jump_damping(default: f64) -> ParamSpec {
         },
         unset: None,
     }
+}
+
+/// The report lines naming the reading of every run, `runs` as (label,
+/// reading) pairs: one `Reading: <reading>; runs: <labels>` line per reading,
+/// in the order the readings first appear.
+pub fn reading_lines(runs: impl IntoIterator<Item = (String, Reading)>) -> Vec<String> {
+    let mut groups: Vec<(Reading, Vec<String>)> = Vec::new();
+    for (label, reading) in runs {
+        match groups.iter_mut().find(|(r, _)| *r == reading) {
+            Some((_, labels)) if !labels.contains(&label) => labels.push(label),
+            Some(_) => {}
+            None => groups.push((reading, vec![label])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(reading, labels)| format!("Reading: {reading}; runs: {}.", labels.join(", ")))
+        .collect()
 }
 
 /// The Riemann solver `--set riemann=...` picks, if any.

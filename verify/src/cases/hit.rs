@@ -3,7 +3,7 @@
 //! seeded random field with `E(k) ~ k^4 exp(-2 (k / k0)^2)` (eq. 30),
 //! k0 = 4, M_t0 = 0.4 (eq. 27), dilatational energy fraction 0.2,
 //! the density and temperature fluctuations of eq. (31), and the viscosity
-//! that gives Re_lambda0 = 2157 (eq. 28); faithful Rusanov and low-Mach flux.
+//! that gives Re_lambda0 = 2157 (eq. 28); the paper's Rusanov and the low-Mach flux.
 
 use super::common::{self, Scheme};
 use super::history::{self, Sample};
@@ -194,17 +194,29 @@ struct Variant {
 
 impl Variant {
     fn label(&self) -> String {
-        format!("{} {}³", riemann_label(self.riemann), self.n)
+        format!("{} {}³", self.riemann.label(), self.n)
+    }
+
+    /// The scheme of this variant: the plan's, with its flux, the gas and
+    /// the power-law viscosity of Re_lambda0.
+    fn options(&self, plan: &Plan) -> anyhow::Result<SchemeOptions> {
+        let viscosity = Viscosity::new(
+            mu0(),
+            ViscosityLaw::PowerLaw {
+                reference_temperature: 1.0,
+                exponent: MU_EXPONENT,
+            },
+            PRANDTL,
+        )?;
+        Ok(SchemeOptions {
+            riemann: self.riemann,
+            viscosity: Some(viscosity),
+            gas: gas(),
+            ..plan.scheme.options(AreaForm::Symmetric)
+        })
     }
     fn stem(&self) -> String {
         format!("{}-{}", self.riemann.name(), self.n)
-    }
-}
-
-fn riemann_label(r: RiemannSolver) -> &'static str {
-    match r {
-        RiemannSolver::Rusanov => "faithful Rusanov",
-        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
     }
 }
 
@@ -292,20 +304,7 @@ fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> 
     let lattice = Lattice::cube(&cloud, n)?;
     let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
     let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
-    let viscosity = Viscosity::new(
-        mu0(),
-        ViscosityLaw::PowerLaw {
-            reference_temperature: 1.0,
-            exponent: MU_EXPONENT,
-        },
-        PRANDTL,
-    )?;
-    let options = SchemeOptions {
-        riemann: variant.riemann,
-        viscosity: Some(viscosity),
-        gas: gas(),
-        ..plan.scheme.options(AreaForm::Symmetric)
-    };
+    let options = variant.options(plan)?;
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let per_tau = steps_per_tau(n);
     let dt = tau() / per_tau as f64;
@@ -412,7 +411,7 @@ impl Case for Hit {
             None => format!("t/tau = 0..{}", p.t_end_tau),
         };
         format!(
-            "N = {}, {span}; faithful and low-Mach Rusanov{}",
+            "N = {}, {span}; Rusanov and low-Mach Rusanov{}",
             l.join(", "),
             if size == Size::Paper {
                 " (64³ with --set n=64)"
@@ -486,11 +485,16 @@ impl Case for Hit {
                 runs.push(run_one(Variant { n, riemann }, &plan, ctx)?);
             }
         }
-        Ok(build_report(ctx, &plan, &runs))
+        build_report(ctx, &plan, &runs)
     }
 }
 
-fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
+fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<CaseReport> {
+    let readings = common::reading_lines(
+        runs.iter()
+            .map(|r| Ok((r.variant.label(), r.variant.options(plan)?.reading())))
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    );
     let mut gates = Vec::new();
 
     // Initial conditions, per resolution (the same for both fluxes).
@@ -631,7 +635,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
                 gates.push(Gate::new(
                     format!(
                         "{}: Ek loss at the end, {fine}³ / {coarse}³",
-                        riemann_label(riemann)
+                        riemann.label()
                     ),
                     (1.0 - f) / (1.0 - c),
                     Criterion::AtMost(1.0),
@@ -692,7 +696,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
         figures: vec![spectrum_figure(runs)],
     };
 
-    CaseReport {
+    Ok(CaseReport {
         setup: vec![
             "Periodic cube [0, 2 pi)³, cell-centred lattice, Eulerian (w = 0).".into(),
             format!(
@@ -724,9 +728,12 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
             ),
             format!(
                 "Fluxes: {}.",
-                plan.riemann.iter().map(|r| riemann_label(*r)).collect::<Vec<_>>().join(" and ")
+                plan.riemann.iter().map(|r| r.label()).collect::<Vec<_>>().join(" and ")
             ),
-        ],
+        ]
+        .into_iter()
+        .chain(readings)
+        .collect(),
         choices: vec![
             "tau = lambda0 / u_rms0 [choice]: the paper gives tau = 12.5 and dt = 0.05 at 32³ in units it does not \
              state; we keep its 250 steps per eddy turnover at 32³ and its constant CFL at finer resolutions."
@@ -746,7 +753,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> CaseReport {
         ],
         sections: vec![ic, runs_section, histories, spectra],
         gates,
-    }
+    })
 }
 
 /// Which reference curves apply: none of those stored is this case.
@@ -803,9 +810,7 @@ fn history_figures(runs: &[Run]) -> Vec<Figure> {
     };
     let make = |name: &str, title: &str, y: &str, series: Vec<Series>| Figure {
         name: name.into(),
-        caption: format!(
-            "{title} against t/tau; dashed: faithful Rusanov, solid: low-Mach correction."
-        ),
+        caption: format!("{title} against t/tau; dashed: Rusanov, solid: low-Mach Rusanov."),
         plot: Plot::Lines(LinePlot {
             title: title.into(),
             x_label: "t / tau".into(),

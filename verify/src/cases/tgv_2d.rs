@@ -10,7 +10,10 @@ use crate::harness::{
     ParamSpec, Plot, Section, Series, Size, Style, Table,
 };
 use sphmls::physics::Viscosity;
-use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, Simulation, Transport};
+use sphmls::{
+    AreaForm, Cloud, Domain, IdealGas, Primitive, RiemannSolver, SchemeOptions, Simulation,
+    Transport,
+};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -132,11 +135,17 @@ impl Variant {
             } else {
                 "Eulerian"
             },
-            match self.riemann {
-                RiemannSolver::Rusanov => "faithful Rusanov",
-                RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
-            }
+            self.riemann.label()
         )
+    }
+
+    /// The scheme of this variant: the plan's, with its flux and the viscosity of Re.
+    fn options(&self, plan: &Plan) -> anyhow::Result<SchemeOptions> {
+        Ok(SchemeOptions {
+            riemann: self.riemann,
+            viscosity: Some(Viscosity::constant(RHO0 * U0 / plan.re, PRANDTL)?),
+            ..plan.scheme.options(AreaForm::Symmetric)
+        })
     }
     fn stem(&self) -> String {
         format!(
@@ -303,10 +312,7 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         .iter()
         .map(|x| gas.conservative(&initial(x, plan.mach)))
         .collect();
-    let viscosity = Viscosity::constant(RHO0 * U0 / plan.re, PRANDTL)?;
-    let mut options = plan.scheme.options(AreaForm::Symmetric);
-    options.riemann = variant.riemann;
-    options.viscosity = Some(viscosity);
+    let options = variant.options(plan)?;
     let transport = if variant.lagrangian {
         Transport::Shifted {
             coefficient: plan.shift,
@@ -384,7 +390,7 @@ impl Case for TaylorGreen2d {
         let (levels, t_end) = size_plan(size);
         let l: Vec<String> = levels.iter().map(|n| format!("{n}²")).collect();
         format!(
-            "N = {}, t = 0..{t_end}; Eulerian and Lagrangian+shifting, faithful and low-Mach Rusanov",
+            "N = {}, t = 0..{t_end}; Eulerian and Lagrangian+shifting, Rusanov and low-Mach Rusanov",
             l.join(", "),
         )
     }
@@ -459,12 +465,27 @@ impl Case for TaylorGreen2d {
                 .collect::<anyhow::Result<Vec<_>>>()?;
             runs.push((v, r));
         }
-        Ok(build_report(&plan, &runs, ctx))
+        build_report(&plan, &runs, ctx)
     }
 }
 
-fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> CaseReport {
+fn build_report(
+    plan: &Plan,
+    runs: &[(Variant, Vec<Run>)],
+    ctx: &Context,
+) -> anyhow::Result<CaseReport> {
     let main = main_level(&plan.levels);
+    let readings = common::reading_lines(
+        runs.iter()
+            .map(|(v, _)| Ok((v.label(), v.options(plan)?.reading())))
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    );
+    let rusanov_reading = Variant {
+        lagrangian: false,
+        riemann: RiemannSolver::Rusanov,
+    }
+    .options(plan)?
+    .reading();
     let check_times: Vec<f64> = [1.0, 2.0]
         .into_iter()
         .filter(|t| *t <= plan.t_end + 1e-9)
@@ -537,7 +558,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         }
     }
     if ctx.size == Size::Quick && gated {
-        // At the quick size the correction must beat the faithful flux.
+        // At the quick size the correction must beat the paper's flux.
         for lagrangian in [false, true] {
             let err = |riemann| {
                 runs.iter()
@@ -547,7 +568,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
             };
             gates.push(Gate::new(
                 format!(
-                    "{}: low-Mach / faithful |Ek error| at t={}",
+                    "{}: low-Mach Rusanov / Rusanov |Ek error| at t={}",
                     if lagrangian {
                         "Lagrangian+shifting"
                     } else {
@@ -560,7 +581,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
             ));
         }
     }
-    let faithful_note = runs
+    let rusanov_note = runs
         .iter()
         .filter(|(v, _)| v.riemann == RiemannSolver::Rusanov)
         .filter_map(|(v, rs)| {
@@ -575,10 +596,11 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         paragraphs: vec![
             format!(
                 "Errors are relative, in percent: Ek(t)/Ek(0) / exp(-16 pi² t / Re) - 1 and max|u|(t)/U / exp(-8 pi² t / Re) - 1. \
-                 The paper reports a perfect match with the exact decay. With the faithful Rusanov flux at {main}² and t = {t_gate} \
-                 the kinetic-energy errors are: {faithful_note}. {}",
-                if faithful_note.contains('-') {
-                    format!("The faithful scheme therefore misses the paper's claim: the Rusanov dissipation, which scales with the sound speed, removes kinetic energy at Mach {} (DESIGN.md 2.2a); the low-Mach rows show the project's fix.", plan.mach)
+                 The paper reports a perfect match with the exact decay. With the Rusanov flux (reading {}) at {main}² and t = {t_gate} \
+                 the kinetic-energy errors are: {rusanov_note}. {}",
+                rusanov_reading,
+                if rusanov_note.contains('-') {
+                    format!("That reading therefore misses the paper's claim: the Rusanov dissipation, which scales with the sound speed, removes kinetic energy at Mach {} (DESIGN.md 2.2a); the low-Mach rows show the project's fix.", plan.mach)
                 } else {
                     String::new()
                 }
@@ -663,7 +685,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         figures: maps,
     };
 
-    CaseReport {
+    Ok(CaseReport {
         setup: vec![
             "Domain [0, 1]² periodic; u = U sin 2 pi x cos 2 pi y, v = -U cos 2 pi x sin 2 pi y, p = p0 + rho0 U² (cos 4 pi x + cos 4 pi y)/4, rho = rho0 = 1, U = 1.".into(),
             format!("Re = rho0 U L / mu = {} (L = 1), Mach U/c0 = {} (p0 = {:.3}), Pr = {PRANDTL}, gamma = 1.4.", plan.re, plan.mach, p0(plan.mach)),
@@ -676,8 +698,11 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
                 plan.cfl,
                 plan.t_end
             ),
-            format!("Variants: Eulerian (w = 0) and Lagrangian with particle shifting (C = {}), each with the faithful Rusanov flux and with the low-Mach correction.", plan.shift),
-        ],
+            format!("Variants: Eulerian (w = 0) and Lagrangian with particle shifting (C = {}), each with the paper's Rusanov flux and with the low-Mach correction.", plan.shift),
+        ]
+        .into_iter()
+        .chain(readings)
+        .collect(),
         choices: vec![
             "The paper writes the domain as [0, 2 pi]² with the decay rates exp(-8 pi² t/Re) and exp(-16 pi² t/Re), which fit the unit square with wavenumber 2 pi: we use [0, 1]² (DESIGN.md 4).".into(),
             format!("Mach {} ({}; the paper does not give it).", plan.mach, chosen(plan.mach, MACH, "DESIGN.md 4")),
@@ -696,7 +721,7 @@ fn build_report(plan: &Plan, runs: &[(Variant, Vec<Run>)], ctx: &Context) -> Cas
         ],
         sections: vec![errors, convergence_section, maps_section],
         gates,
-    }
+    })
 }
 
 /// Where a parameter's value comes from: `<design> [choice]` for the
@@ -754,10 +779,11 @@ fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize, re: f64) -> Vec<Fi
     };
     speed.push(exact(&|t| exact_speed(t, re)));
     energy.push(exact(&|t| exact_energy(t, re)));
-    let line = |name: &str, title: &str, y: &str, series: Vec<Series>, log_y: bool| {
-        Figure {
+    let line = |name: &str, title: &str, y: &str, series: Vec<Series>, log_y: bool| Figure {
         name: name.into(),
-        caption: format!("{title} against time at {main}²; dashed: faithful Rusanov, solid: low-Mach correction."),
+        caption: format!(
+            "{title} against time at {main}²; dashed: Rusanov, solid: low-Mach Rusanov."
+        ),
         plot: Plot::Lines(LinePlot {
             title: format!("{title}, {main}²"),
             x_label: "t".into(),
@@ -767,7 +793,6 @@ fn history_figures(runs: &[(Variant, Vec<Run>)], main: usize, re: f64) -> Vec<Fi
             series,
             slope_triangles: Vec::new(),
         }),
-    }
     };
     vec![
         line(

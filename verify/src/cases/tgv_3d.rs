@@ -1,6 +1,6 @@
 //! Case `tgv-3d` (Section 4.7, Figs. 22-24): the 3D Taylor-Green vortex in
 //! the periodic cube [0, 2 pi)³, Eulerian, inviscid (eq. 32) and at
-//! Re = 1600 (eq. 33), with the faithful Rusanov flux and the low-Mach
+//! Re = 1600 (eq. 33), with the paper's Rusanov flux and the low-Mach
 //! correction (DESIGN.md 2.2a). The Re = 1600 runs are compared with the
 //! 512³ spectral DNS read from the reference directory.
 
@@ -111,17 +111,25 @@ struct Variant {
 
 impl Variant {
     fn label(&self) -> String {
-        format!("{}, {}", self.flow.label(), riemann_label(self.riemann))
+        format!("{}, {}", self.flow.label(), self.riemann.label())
+    }
+
+    /// The scheme of this variant: the plan's, with its flux, gas and viscosity.
+    fn options(&self, plan: &Plan) -> anyhow::Result<SchemeOptions> {
+        let viscosity = match self.flow {
+            Flow::Inviscid => None,
+            // mu = rho0 U0 L / Re with rho0 = U0 = L = 1.
+            Flow::Re1600 => Some(Viscosity::constant(1.0 / RE, PRANDTL)?),
+        };
+        Ok(SchemeOptions {
+            riemann: self.riemann,
+            viscosity,
+            gas: self.flow.gas(),
+            ..plan.scheme.options(AreaForm::Symmetric)
+        })
     }
     fn stem(&self) -> String {
         format!("{}-{}", self.flow.stem(), self.riemann.name())
-    }
-}
-
-fn riemann_label(r: RiemannSolver) -> &'static str {
-    match r {
-        RiemannSolver::Rusanov => "faithful Rusanov",
-        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
     }
 }
 
@@ -242,17 +250,7 @@ fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Re
         .iter()
         .map(|x| gas.conservative(&variant.flow.initial(x)))
         .collect();
-    let viscosity = match variant.flow {
-        Flow::Inviscid => None,
-        // mu = rho0 U0 L / Re with rho0 = U0 = L = 1.
-        Flow::Re1600 => Some(Viscosity::constant(1.0 / RE, PRANDTL)?),
-    };
-    let options = SchemeOptions {
-        riemann: variant.riemann,
-        viscosity,
-        gas,
-        ..plan.scheme.options(AreaForm::Symmetric)
-    };
+    let options = variant.options(plan)?;
     let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
     let mut k = 1;
@@ -390,7 +388,7 @@ impl Case for TaylorGreen3d {
         let p = plan(size);
         let l: Vec<String> = p.levels.iter().map(|n| format!("{n}³")).collect();
         format!(
-            "N = {}, t = 0..{}; inviscid and Re = 1600, faithful and low-Mach Rusanov{}",
+            "N = {}, t = 0..{}; inviscid and Re = 1600, Rusanov and low-Mach Rusanov{}",
             l.join(", "),
             p.t_end,
             if size == Size::Paper {
@@ -450,6 +448,11 @@ impl Case for TaylorGreen3d {
 }
 
 fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<CaseReport> {
+    let readings = common::reading_lines(
+        runs.iter()
+            .map(|r| Ok((r.variant.label(), r.variant.options(plan)?.reading())))
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    );
     let (dns_t, dns_peak, dns_e9, dns_e10) = dns_values()?;
     let dns = dns_series(ctx)?;
     let mut gates = Vec::new();
@@ -536,7 +539,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
         ) {
             gates.push(Gate::new(
                 format!(
-                    "inviscid {n}³: Ek loss low-Mach / faithful at t = {}",
+                    "inviscid {n}³: Ek loss low-Mach Rusanov / Rusanov at t = {}",
                     plan.t_end
                 ),
                 (1.0 - l.final_energy_ratio()) / (1.0 - f.final_energy_ratio()),
@@ -551,7 +554,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
     for r in runs.iter().filter(|r| r.variant.flow == Flow::Re1600) {
         let (tp, vp) = r.peak_dissipation();
         peak_rows.push(vec![
-            Cell::Text(riemann_label(r.variant.riemann).into()),
+            Cell::Text(r.variant.riemann.label().into()),
             Cell::Int(r.n as i64),
             Cell::Sci(vp),
             Cell::Fixed(100.0 * (vp / dns_peak - 1.0), 1),
@@ -583,7 +586,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
                 gates.push(Gate::new(
                     format!(
                         "Re = 1600, {}: peak-dissipation error {fine}³ / {coarse}³",
-                        riemann_label(riemann)
+                        riemann.label()
                     ),
                     err(f) / err(c),
                     Criterion::AtMost(1.0),
@@ -593,7 +596,7 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
                 gates.push(Gate::new(
                     format!(
                         "inviscid, {}: Ek loss at t = 10, {fine}³ / {coarse}³",
-                        riemann_label(riemann)
+                        riemann.label()
                     ),
                     (1.0 - f.final_energy_ratio()) / (1.0 - c.final_energy_ratio()),
                     Criterion::AtMost(1.0),
@@ -712,9 +715,12 @@ fn build_report(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Case
             ),
             format!(
                 "Fluxes: {}.",
-                plan.riemann.iter().map(|r| riemann_label(*r)).collect::<Vec<_>>().join(" and ")
+                plan.riemann.iter().map(|r| r.label()).collect::<Vec<_>>().join(" and ")
             ),
-        ],
+        ]
+        .into_iter()
+        .chain(readings)
+        .collect(),
         choices: vec![
             format!(
                 "CFL = {CFL} on the acoustic speed |u| + c (the paper does not give its time step for this case): at \
@@ -749,7 +755,7 @@ fn flow_figures(flow: Flow, runs: &[Run], dns: Option<&[[f64; 4]]>) -> Vec<Figur
             Style::Line
         }
     };
-    let label = |r: &Run| format!("{} {}³", riemann_label(r.variant.riemann), r.n);
+    let label = |r: &Run| format!("{} {}³", r.variant.riemann.label(), r.n);
     let series = |f: &dyn Fn(&Run, usize) -> f64| -> Vec<Series> {
         runs.iter()
             .map(|r| Series {
@@ -804,12 +810,10 @@ fn flow_figures(flow: Flow, runs: &[Run], dns: Option<&[[f64; 4]]>) -> Vec<Figur
         list.extend(dns_curve(column));
     }
     let fig = if flow == Flow::Inviscid { 22 } else { 23 };
-    let make = |what: &str, title: &str, y: &str, series: Vec<Series>| {
-        Figure {
+    let make = |what: &str, title: &str, y: &str, series: Vec<Series>| Figure {
         name: format!("fig{fig}-{what}-{}", flow.stem()),
         caption: format!(
-            "{title} against t, {}, on a log scale (the faithful flux loses nearly all its energy); dashed: \
-             faithful Rusanov, solid: low-Mach correction.",
+            "{title} against t, {}, on a log scale; dashed: Rusanov, solid: low-Mach Rusanov.",
             flow.label()
         ),
         plot: Plot::Lines(LinePlot {
@@ -821,7 +825,6 @@ fn flow_figures(flow: Flow, runs: &[Run], dns: Option<&[[f64; 4]]>) -> Vec<Figur
             series,
             slope_triangles: Vec::new(),
         }),
-    }
     };
     vec![
         make("kinetic-energy", "kinetic energy", "Ek", energy),

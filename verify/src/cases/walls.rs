@@ -17,8 +17,8 @@ use sphmls::diagnostics::l2_norm;
 use sphmls::physics::Viscosity;
 use sphmls::time::{body_force, VISCOUS_NUMBER};
 use sphmls::{
-    AreaForm, Cloud, Domain, FaceGradient, IdealGas, Primitive, RiemannSolver, Simulation, State,
-    Transport,
+    AreaForm, Cloud, Domain, FaceGradient, IdealGas, Primitive, RiemannSolver, SchemeOptions,
+    Simulation, State, Transport,
 };
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -38,7 +38,7 @@ const RE: f64 = 10.0;
 /// (1600 cells, the same gas and adiabatic walls) differs from the series at
 /// nu t/H² = 0.05 by L2 9.4e-5 U at Mach 0.1 (the viscous heating thins the
 /// fluid at the moving wall), 6.3e-6 at 0.05 and 7.2e-7 at 0.025; at Mach
-/// 0.1 that floor held the errors at 128 across to 9.3e-5 (faithful flux)
+/// 0.1 that floor held the errors at 128 across to 9.3e-5 (Rusanov flux)
 /// and 1.0e-4 (low-Mach flux), so the finer orders measured the physics, not
 /// the scheme. At 0.025 it is under 4 % of the error at 128 across.
 const MACH: f64 = 0.025;
@@ -236,14 +236,46 @@ fn channel(
     ])
 }
 
-/// The faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
+/// The paper's Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
 const FLUXES: [RiemannSolver; 2] = [RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach];
 
-fn flux_label(riemann: RiemannSolver) -> &'static str {
-    match riemann {
-        RiemannSolver::Rusanov => "faithful Rusanov",
-        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
+/// The scheme of a channel run with `riemann`, viscous or not.
+fn options(set: &Settings, riemann: RiemannSolver, viscous: bool) -> anyhow::Result<SchemeOptions> {
+    let viscosity = if viscous {
+        Some(Viscosity::constant(RHO * set.nu(), PRANDTL)?)
+    } else {
+        None
+    };
+    Ok(SchemeOptions {
+        riemann,
+        face_gradient: set.face_gradient,
+        jump_damping: set.jump_damping,
+        viscosity,
+        ..set.scheme.options(set.area)
+    })
+}
+
+/// The readings of the case's runs: the start-up flows and the steady
+/// Couette between no-slip walls, the free streams between slip walls and a
+/// far field (no no-slip ghost).
+fn readings(set: &Settings) -> anyhow::Result<Vec<String>> {
+    let mut runs = Vec::new();
+    for &riemann in &set.riemann {
+        let reading = options(set, riemann, true)?
+            .reading()
+            .with_walls(set.ghosts);
+        runs.push((format!("start-up flows, {}", riemann.label()), reading));
     }
+    let rusanov = RiemannSolver::Rusanov;
+    let steady = options(set, rusanov, true)?
+        .reading()
+        .with_walls(set.ghosts);
+    runs.push(("steady Couette".to_string(), steady));
+    runs.push((
+        "slip-wall free streams".to_string(),
+        options(set, rusanov, false)?.reading(),
+    ));
+    Ok(common::reading_lines(runs))
 }
 
 fn parallel_flow(
@@ -281,17 +313,10 @@ fn channel_sim(
     let states = parallel_flow(&cloud, &gas, set.mach, u);
     let [bottom, top] = walls(states[0]);
     let walls = channel(&cloud, bottom, top)?;
-    let mut options = set.scheme.options(set.area);
-    options.riemann = riemann;
-    options.face_gradient = set.face_gradient;
-    options.jump_damping = set.jump_damping;
-    if viscous {
-        options.viscosity = Some(Viscosity::constant(RHO * set.nu(), PRANDTL)?);
-    }
     Ok(Simulation::with_walls(
         cloud,
         states,
-        options,
+        options(set, riemann, viscous)?,
         Transport::Eulerian,
         walls,
     )?)
@@ -559,7 +584,7 @@ impl Case for Walls {
             uniform_slip(&set, false, ctx)?,
             uniform_slip(&set, true, ctx)?,
         ];
-        Ok(build_report(&set, &runs, steady, slip))
+        build_report(&set, &runs, steady, slip)
     }
 }
 
@@ -568,7 +593,8 @@ fn build_report(
     runs: &[(Flow, FlowRuns)],
     steady: (f64, f64),
     slip: [f64; 2],
-) -> CaseReport {
+) -> anyhow::Result<CaseReport> {
+    let readings = readings(set)?;
     let levels = &set.levels;
     let hold_n = set.hold_n;
     let t_visc = fmt_num(set.t_visc);
@@ -579,7 +605,7 @@ fn build_report(
     for (flow, variants) in runs {
         let mut tables = Vec::new();
         for (riemann, rs) in variants {
-            let label = format!("{}, {}", flow.name(), flux_label(*riemann));
+            let label = format!("{}, {}", flow.name(), riemann.label());
             let l2: Vec<f64> = rs.iter().map(|r| r.l2).collect();
             let max: Vec<f64> = rs.iter().map(|r| r.max).collect();
             let c = convergence(&h, &l2, levels.len());
@@ -639,7 +665,7 @@ fn build_report(
                 style: Style::DashedLine,
             });
         }
-        // The profiles of the first flux (the faithful one unless `riemann` is set).
+        // The profiles of the first flux (Rusanov unless `riemann` is set).
         let (shown, rs) = &variants[0];
         let finest = rs.last().expect("at least one level");
         let exact = Series {
@@ -691,7 +717,7 @@ fn build_report(
                     "{}: u across the channel at nu t/H² = {t_visc} (one column of particles, {}) against \
                      the start-up series, and the steady profile (dashed).",
                     flow.name(),
-                    flux_label(*shown)
+                    shown.label()
                 ),
                 plot: Plot::Lines(LinePlot {
                     title: format!("{} profile, nu t/H² = {t_visc}", flow.name()),
@@ -708,9 +734,9 @@ fn build_report(
     sections.push(Section {
         heading: "Convergence".into(),
         paragraphs: vec![
-            "Errors of both flows against the particle spacing dx = H/n, on uniform lattices. The faithful \
-             Rusanov dissipation scales with the sound speed (DESIGN.md 2.2a): halving the Mach number to 0.05 \
-             doubled the faithful errors in a side run, so at these resolutions they are dominated by the flux \
+            "Errors of both flows against the particle spacing dx = H/n, on uniform lattices. The Rusanov \
+             dissipation scales with the sound speed (DESIGN.md 2.2a): halving the Mach number to 0.05 \
+             doubled the Rusanov errors in a side run, so at these resolutions they are dominated by the flux \
              dissipation, which converges faster than the second-order viscous discretisation; the low-Mach rows \
              show the latter more directly."
                 .into(),
@@ -771,7 +797,7 @@ fn build_report(
         tables: Vec::new(),
         figures: Vec::new(),
     });
-    CaseReport {
+    Ok(CaseReport {
         setup: vec![
             format!(
                 "Channel of height H = {HEIGHT} between walls at y = 0 and y = H, periodic in x over {} columns \
@@ -787,7 +813,7 @@ fn build_report(
             format!(
                 "Eulerian, basis degree {}, cubic spline, sigma = {}, {} area, {} reconstruction, {} face \
                  gradient of the viscous flux, odd-even damping alpha = {}, SSP-RK3 with CFL = {} and the \
-                 viscous limit; the start-up flows with the {} flux, the exact-state checks with the faithful one.",
+                 viscous limit; the start-up flows with the {} flux, the exact-state checks with the Rusanov one.",
                 set.scheme.degree,
                 fmt_num(set.scheme.sigma),
                 set.area.name(),
@@ -797,7 +823,7 @@ fn build_report(
                 fmt_num(set.cfl),
                 set.riemann
                     .iter()
-                    .map(|r| flux_label(*r))
+                    .map(|r| r.label())
                     .collect::<Vec<_>>()
                     .join(" and ")
             ),
@@ -805,7 +831,10 @@ fn build_report(
              same volume and h; no-slip adiabatic u_g = 2 u_wall - u_m (plus the Taylor term, see the choices) with rho, p, T even; slip: normal velocity reversed; \
              far field: the free-stream state. Ghost states refreshed before every Runge-Kutta stage, never updated."
                 .into(),
-        ],
+        ]
+        .into_iter()
+        .chain(readings)
+        .collect(),
         choices: vec![
             "Mirror particles for walls (DESIGN.md 3 [choice]; the paper gives no wall formula).".into(),
             common::wall_ghosts_text(set.ghosts),
@@ -816,7 +845,7 @@ fn build_report(
                  Couette start-up (verify/scripts/couette_compressible_1d.py, 1600 cells) differs from the series \
                  at nu t/H² = 0.05 by L2 9.4e-5 U at Mach 0.1, 6.3e-6 at 0.05 and 7.2e-7 at 0.025. At Mach 0.1 \
                  (the default of reports of commit 3d7f1bd and earlier) that floor held the errors at 128 across \
-                 to 9.3e-5 (faithful) and 1.0e-4 (low-Mach), so the finest orders measured the physics: 0.42 \
+                 to 9.3e-5 (Rusanov) and 1.0e-4 (low-Mach Rusanov), so the finest orders measured the physics: 0.42 \
                  for the low-Mach flux between 64 and 128. Against the 1D compressible solution the same runs \
                  (Taylor ghosts, low-Mach flux, fits' face gradient) converge at 1.95 and 1.98 over 32, 64, 128 \
                  across. Resolutions from 32 across: at 8 and 16 the orders are pre-asymptotic (Mach 0.025, \
@@ -827,7 +856,7 @@ fn build_report(
             format!(
                 "Face gradient of the viscous flux: {} (`--set face_gradient=fit|corrected`; `fit` is eq. 17, \
                  `corrected` our fix that the cylinders also use). With the fits' gradients the Taylor ghosts let \
-                 an odd-even mode grow at the walls with the faithful flux on fine channels at low Mach: at 128 \
+                 an odd-even mode grow at the walls with the Rusanov flux on fine channels at low Mach: at 128 \
                  across and Mach 0.05 the Couette L2 error rose to 7.4e-4 (1.7e-4 at 64), a sawtooth of 5e-3 \
                  at the first particles, and at Mach 0.025 the run stopped at step 6498 with a negative \
                  pressure next to the moving wall. The corrected face gradient (1.6e-5 at 128 across, Mach \
@@ -843,5 +872,5 @@ fn build_report(
         ],
         sections,
         gates,
-    }
+    })
 }
