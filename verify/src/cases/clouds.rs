@@ -87,11 +87,13 @@ impl Reading {
         damping: DAMPING,
     };
 
+    /// `paper` with no switch on, else its switches (see [`sphmls::Reading`]).
     fn label(self) -> String {
-        match (self.area, self.damping) {
-            (AreaForm::Symmetric, 0.0) => "paper (symmetric area, no fix)".into(),
-            (area, 0.0) => format!("{} area", area.name()),
-            (area, d) => format!("{} area + jump damping {d}", area.name()),
+        let switches = self.options(&Scheme::defaults(SIGMA)).reading().switches;
+        if switches.is_empty() {
+            "paper".into()
+        } else {
+            switches.join(" + ")
         }
     }
 
@@ -432,13 +434,13 @@ fn report(
                 scheme.reconstruction.name(),
                 fmt_num(CFL)
             ),
-            format!(
-                "Readings: {}; {}; {}.",
-                Reading::DEFAULT.label(),
-                Reading::PAPER.label(),
-                Reading::CONSERVATIVE.label()
-            ),
-        ],
+        ]
+        .into_iter()
+        .chain(common::reading_lines(
+            [Reading::DEFAULT, Reading::PAPER, Reading::CONSERVATIVE]
+                .map(|r| (r.label(), r.options(scheme).reading())),
+        ))
+        .collect(),
         choices: vec![
             "Conservative area: the paper's areas corrected by the least change onto sum_j A_ij = 0, antisymmetry \
              kept (solver `conservative_area`, after Chiu, Wang, Hu and Jameson 2012); linear exactness is not \

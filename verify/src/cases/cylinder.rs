@@ -53,7 +53,7 @@ const UNIT: f64 = 2.0 * RADIUS / SPEED;
 /// steps cost about the same): cylinder-40 at the paper size on the 20 D
 /// cloud (commit dc9f683, reports/paper/cylinder-40: 10800 fluid particles,
 /// 10948 + 17075 local steps in 20 min 13 s, alone on a 2-core host; the
-/// faithful flux ran at 2.8e5, the low-Mach one at 2.3e5).
+/// Rusanov flux ran at 2.8e5, the low-Mach one at 2.3e5).
 const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 2.5e5;
 /// Local steps a steady paper-size run takes to the residual
 /// [`STEADY_TOLERANCE`]: the mean of that run's two fluxes.
@@ -215,10 +215,10 @@ impl Plan {
 const JUMP_DAMPING: f64 = 0.5;
 
 /// Whether a size runs the low-Mach flux alone by default: the small
-/// shedding runs. There the faithful flux damps the wake to a steady one (60
+/// shedding runs. There the Rusanov flux damps the wake to a steady one (60
 /// points around, Mach 0.3, t U/D = 60: final C_L below 1e-4), and both
 /// fluxes would not fit the small size's 5 minutes. The paper size runs both
-/// (DESIGN.md 2.2a: the faithful number is the paper's scheme), about 55 min
+/// (DESIGN.md 2.2a: the Rusanov number is the paper's flux), about 55 min
 /// each at [`UNSTEADY_CFL`] on 2 threads alone (55 min 48 s, Re = 100).
 fn low_mach_only(size: Size, steady: bool) -> bool {
     size == Size::Small && !steady
@@ -258,6 +258,20 @@ fn dynamic_pressure() -> f64 {
     0.5 * RHO * SPEED * SPEED
 }
 
+/// The scheme of a run at Reynolds number `re` with `riemann`.
+fn options(re: f64, plan: &Plan, riemann: RiemannSolver) -> anyhow::Result<SchemeOptions> {
+    Ok(SchemeOptions {
+        face_gradient: plan.face_gradient,
+        jump_damping: plan.jump_damping,
+        riemann,
+        viscosity: Some(Viscosity::constant(
+            RHO * SPEED * 2.0 * RADIUS / re,
+            PRANDTL,
+        )?),
+        ..plan.scheme.options(plan.area)
+    })
+}
+
 /// The set-up of one run: the simulation and its wall sampler.
 fn set_up(
     re: f64,
@@ -269,16 +283,7 @@ fn set_up(
     let polar = plan.polar()?;
     let cloud = polar.build(plan.scheme.sigma)?;
     let inf = free_stream(&gas, plan.mach);
-    let options = SchemeOptions {
-        face_gradient: plan.face_gradient,
-        jump_damping: plan.jump_damping,
-        riemann,
-        viscosity: Some(Viscosity::constant(
-            RHO * SPEED * 2.0 * RADIUS / re,
-            PRANDTL,
-        )?),
-        ..plan.scheme.options(plan.area)
-    };
+    let options = options(re, plan, riemann)?;
     let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
     let walls = vec![
         Wall::new(
@@ -909,13 +914,6 @@ fn parse_pairs(text: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn label(r: RiemannSolver) -> &'static str {
-    match r {
-        RiemannSolver::Rusanov => "faithful Rusanov",
-        RiemannSolver::RusanovLowMach => "low-Mach Rusanov",
-    }
-}
-
 impl Case for Cylinder {
     fn name(&self) -> &'static str {
         match self.re as i64 {
@@ -951,7 +949,7 @@ impl Case for Cylinder {
             (Size::Paper, false) => (120, 0.1, "t U/D = 100"),
         };
         let fluxes = if low_mach_only(size, self.steady()) {
-            "the low-Mach Rusanov flux only (the faithful one, `--set riemann=rusanov`, \
+            "the low-Mach Rusanov flux only (the Rusanov one, `--set riemann=rusanov`, \
              damps the wake to a steady one at this size)"
         } else {
             "both Riemann solvers"
@@ -1136,7 +1134,7 @@ fn report(
         gates.push(Gate::new(
             format!(
                 "{}: drag coefficient is finite and positive",
-                label(r.riemann)
+                r.riemann.label()
             ),
             r.final_coefficients.cd(),
             Criterion::AtLeast(0.0),
@@ -1149,8 +1147,26 @@ fn report(
     }
     let walls: Vec<String> = runs
         .iter()
-        .map(|r| format!("{}: {} steps in {:.1} s", label(r.riemann), r.steps, r.wall))
+        .map(|r| {
+            format!(
+                "{}: {} steps in {:.1} s",
+                r.riemann.label(),
+                r.steps,
+                r.wall
+            )
+        })
         .collect();
+    let readings = common::reading_lines(
+        runs.iter()
+            .map(|r| {
+                let reading = options(case.re, plan, r.riemann)?.reading();
+                Ok((
+                    r.riemann.label().to_string(),
+                    reading.with_walls(plan.wall_ghosts),
+                ))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    );
     Ok(CaseReport {
         setup: vec![
             format!(
@@ -1186,7 +1202,10 @@ fn report(
                 )
             },
             format!("Wall times: {}.", walls.join("; ")),
-        ],
+        ]
+        .into_iter()
+        .chain(readings)
+        .collect(),
         choices: vec![
             "No-slip adiabatic wall and far field by mirror particles (DESIGN.md 3 [choice]): ghosts at the radial \
              reflection of every fluid particle within 4h of the wall, volumes scaled by the area element \
@@ -1223,28 +1242,28 @@ fn report(
             "Known error at the wall [finding, mended in part by the Taylor ghosts]: the first particle off the \
              wall carries a pressure error, seen as the first-point excess on the stagnation line (the \
              stagnation-line figure of the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
-             cylinder-40-n60 and -n90) it is, faithful / low-Mach flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
+             cylinder-40-n60 and -n90) it is, Rusanov / low-Mach Rusanov flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
              at 90 and 0.082 / 0.063 at 120: order 1.5 to 1.8, so it shrinks like h². It roughly halves at Mach \
-             0.2 (faithful, 60 around: 0.143), and with a slip wall and no viscosity it changes sign (-0.173, \
+             0.2 (Rusanov, 60 around: 0.143), and with a slip wall and no viscosity it changes sign (-0.173, \
              where C_p(pi) reads 0.915 against 1 + M²/4 = 1.0025). Our reading, still a hypothesis: on a curved \
              wall, and on a no-slip wall where u_n grows like d², the odd mirror of the normal velocity misses \
              twice its part quadratic in the wall distance d, so the mass flux of the first ring is off by O(rho \
              U (h/R)²); the Riemann mass dissipation, whose speed is the sound speed in both fluxes, balances \
              that with a density excess, which costs a pressure error of O(rho c U (h/R)²), large at low Mach. In \
-             support: doubling the dissipation speed of the faithful flux (a probe, 60 around) halves the excess, \
+             support: doubling the dissipation speed of the Rusanov flux (a probe, 60 around) halves the excess, \
              0.256 to 0.120, as that balance predicts. Two probes did not remove it: zero velocity on the face \
              between a particle and its own ghost (0.243 against 0.256), and even ghosts for the normal velocity \
              (the wall leaks: 0.076 U through the first ring). Both wall fits inherit the error: the ghost fit \
              reads about the first particle's pressure, the one-sided fit extrapolates the excess. The C_D of \
-             both converges to the same limit (faithful flux, three-point Richardson over 60, 90, 120 around: \
+             both converges to the same limit (Rusanov flux, three-point Richardson over 60, 90, 120 around: \
              ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570. \
              The numbers above are of the odd ghosts (`--set wall_ghosts=odd`, paper report set \
              cylinder-40-odd). The Taylor ghosts, the default since commit eb48cbe (first run at commit \
              3a29d5b, paper report set cylinder-40), continue the quadratic part of the velocity, and at 120 \
-             around the excess falls to 0.041 / 0.042, faithful / low-Mach (60 around, faithful: 0.179). C_D \
+             around the excess falls to 0.041 / 0.042, Rusanov / low-Mach Rusanov (60 around, Rusanov: 0.179). C_D \
              reads 1.5998 / 1.5467 and C_p(pi) 1.1993 / 1.1645 by the ghost fit, 1.6221 / 1.5674 and 1.2476 / \
              1.2070 by the one-sided fit, and the viscous drag of both fits now agrees (0.534 / 0.533 against \
-             0.483 / 0.493 with odd ghosts, faithful flux). What remains of the excess is, we think, the \
+             0.483 / 0.493 with odd ghosts, Rusanov flux). What remains of the excess is, we think, the \
              curvature part of the normal velocity, which the slip-wall probe isolates."
                 .into(),
             format!(
@@ -1259,7 +1278,7 @@ fn report(
                  The fits' own gradients at the midpoint (eq. 17, `fit`) feed an odd-even mode: on a lattice its \
                  viscous power is positive (solver test corrected_face_gradient_damps_the_odd_even_mode), and at \
                  120 around, Re = 40, where the cell Reynolds number is about 1, that mode grew in the \
-                 recirculation zone until the faithful run went non-physical at local step 5422 (r = 1.01 on the \
+                 recirculation zone until the Rusanov run went non-physical at local step 5422 (r = 1.01 on the \
                  axis behind the body). `corrected` replaces the component along x_j - x_i of the two sides' mean \
                  gradient by the difference of the particle values over |x_j - x_i|: exact for quadratic fields \
                  like the fits, and it damps the mode.",
@@ -1272,7 +1291,7 @@ fn report(
                  O(1) on an odd-even mode. Without it the quadratic fits alias the reconstructed jump of that mode to \
                  the wrong sign on a lattice, so the Rusanov dissipation feeds it (solver test \
                  jump_damping_damps_the_odd_even_mode), and the polar cloud is a lattice locally: with the corrected \
-                 face gradient alone, the faithful run at 120 around still went non-physical at local step 8276.",
+                 face gradient alone, the Rusanov run at 120 around still went non-physical at local step 8276.",
                 plan.jump_damping
             ),
         ],
@@ -1298,7 +1317,7 @@ fn steady_report(
                     "this run, {} around, Mach {}, {}",
                     plan.n_theta,
                     plan.mach,
-                    label(r.riemann)
+                    r.riemann.label()
                 )),
                 Cell::Fixed(r.final_coefficients.cd(), 4),
                 Cell::Fixed(r.cp_at(0.0), 4),
@@ -1314,7 +1333,7 @@ fn steady_report(
         .map(|r| {
             format!(
                 "{}: C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L = {:.2e}, residual {:.1e} after {} steps",
-                label(r.riemann),
+                r.riemann.label(),
                 r.final_coefficients.cd(),
                 r.final_coefficients.cd_pressure,
                 r.final_coefficients.cd_viscous,
@@ -1327,7 +1346,7 @@ fn steady_report(
     let mut cp_series: Vec<Series> = runs
         .iter()
         .map(|r| Series {
-            label: format!("SPH-MLS {}", label(r.riemann)),
+            label: format!("SPH-MLS {}", r.riemann.label()),
             points: r.cp.clone(),
             style: Style::LineMarkers,
         })
@@ -1348,7 +1367,7 @@ fn steady_report(
         for r in runs {
             if let Some((rms, max, n)) = curve_difference(&r.cp, pts) {
                 difference_rows.push(vec![
-                    Cell::Text(label(r.riemann).into()),
+                    Cell::Text(r.riemann.label().into()),
                     Cell::Text(l.clone()),
                     Cell::Int(n as i64),
                     Cell::Fixed(rms, 4),
@@ -1393,7 +1412,7 @@ fn steady_report(
             .map(|o| (o.fit, &o.coefficients, &o.cp[..]));
         for (fit, c, cp) in std::iter::once(chosen).chain(other) {
             fit_rows.push(vec![
-                Cell::Text(label(r.riemann).into()),
+                Cell::Text(r.riemann.label().into()),
                 Cell::Text(fit.name().into()),
                 Cell::Fixed(c.cd(), 4),
                 Cell::Fixed(c.cd_pressure, 4),
@@ -1427,7 +1446,7 @@ fn steady_report(
         .iter()
         .filter_map(|r| {
             let e = first_point_excess(&r.stagnation_line)?;
-            Some(format!("{} {e:+.4}", label(r.riemann)))
+            Some(format!("{} {e:+.4}", r.riemann.label()))
         })
         .collect();
     let stagnation_note = format!(
@@ -1440,7 +1459,7 @@ fn steady_report(
     let mut stagnation_series: Vec<Series> = runs
         .iter()
         .map(|r| Series {
-            label: format!("particles, {}", label(r.riemann)),
+            label: format!("particles, {}", r.riemann.label()),
             points: r.stagnation_line.clone(),
             style: Style::LineMarkers,
         })
@@ -1450,7 +1469,7 @@ fn steady_report(
             .chain(r.other_fit.as_ref().map(|o| (o.fit, nearest_cp(&o.cp, PI))));
         for (fit, cp) in wall_values {
             stagnation_series.push(Series {
-                label: format!("wall, {} fit, {}", fit.name(), label(r.riemann)),
+                label: format!("wall, {} fit, {}", fit.name(), r.riemann.label()),
                 points: vec![(0.0, cp)],
                 style: Style::Markers,
             });
@@ -1488,7 +1507,7 @@ fn steady_report(
                     series: runs
                         .iter()
                         .map(|r| Series {
-                            label: label(r.riemann).into(),
+                            label: r.riemann.label().into(),
                             points: r.residual.clone(),
                             style: Style::Line,
                         })
@@ -1508,7 +1527,7 @@ fn steady_report(
                     series: runs
                         .iter()
                         .map(|r| Series {
-                            label: label(r.riemann).into(),
+                            label: r.riemann.label().into(),
                             points: r.history.iter().map(|(t, c)| (*t, c.cd())).collect(),
                             style: Style::Line,
                         })
@@ -1536,7 +1555,7 @@ fn steady_report(
     });
     for r in runs {
         gates.push(Gate::new(
-            format!("{}: mirror asymmetry about y = 0", label(r.riemann)),
+            format!("{}: mirror asymmetry about y = 0", r.riemann.label()),
             r.asymmetry,
             Criterion::AtMost(1e-8),
         ));
@@ -1544,7 +1563,7 @@ fn steady_report(
             gates.push(Gate::new(
                 format!(
                     "{}: C_D against the paper's {:.3}",
-                    label(r.riemann),
+                    r.riemann.label(),
                     paper.cd
                 ),
                 r.final_coefficients.cd(),
@@ -1556,7 +1575,7 @@ fn steady_report(
             gates.push(Gate::new(
                 format!(
                     "{}: C_p(pi) against the paper's {:.3}",
-                    label(r.riemann),
+                    r.riemann.label(),
                     paper.cp_front
                 ),
                 r.cp_at(PI),
@@ -1573,7 +1592,7 @@ fn steady_report(
 fn speed_figure(r: &Run) -> Figure {
     Figure {
         name: "fig15-speed".into(),
-        caption: format!("Speed |u|/U near the body ({}).", label(r.riemann)),
+        caption: format!("Speed |u|/U near the body ({}).", r.riemann.label()),
         plot: Plot::Field(FieldPlot {
             title: "|u| / U".into(),
             value_label: "|u|/U".into(),
@@ -1605,7 +1624,7 @@ fn shedding_report(
             Some(s) => {
                 parts.push(format!(
                     "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L +-{:.4} (rms {:.4}), St = {:.4}; C_L amplitude of the first and last period {:.4} and {:.4} ({})",
-                    label(r.riemann),
+                    r.riemann.label(),
                     s.periods,
                     s.window.0,
                     s.window.1,
@@ -1633,7 +1652,7 @@ fn shedding_report(
             None => {
                 parts.push(format!(
                     "{}: no shedding period by t U/D = {} (final C_D = {:.4}, C_L = {:.2e})",
-                    label(r.riemann),
+                    r.riemann.label(),
                     plan.t_end,
                     r.final_coefficients.cd(),
                     r.final_coefficients.cl
@@ -1645,7 +1664,7 @@ fn shedding_report(
             "this run, {} around, Mach {}, {}",
             plan.n_theta,
             plan.mach,
-            label(r.riemann)
+            r.riemann.label()
         ))];
         row.extend(cells);
         rows.push(row);
@@ -1664,7 +1683,7 @@ fn shedding_report(
                     [("mean C_D", mean_cd, cd), ("Strouhal number", strouhal, st)]
                 {
                     gates.push(Gate::new(
-                        format!("{}: {name}", label(r.riemann)),
+                        format!("{}: {name}", r.riemann.label()),
                         measured,
                         Criterion::WithinRelative {
                             expected,
@@ -1673,12 +1692,12 @@ fn shedding_report(
                     ));
                 }
             } else if s.is_some() {
-                // A faithful run that does not shed says so above.
+                // A Rusanov run that does not shed says so above.
                 parts.push(format!(
                     "{}, not gated (DESIGN.md 2.2a; the gates hold the low-Mach flux, as in tgv-2d): mean C_D \
                      {:+.1} % and St {:+.1} % from the paper's {cd} and {st}; its dissipation, scaled by the \
                      sound speed, damps the wake at Mach {}",
-                    label(r.riemann),
+                    r.riemann.label(),
                     100.0 * (mean_cd / cd - 1.0),
                     100.0 * (strouhal / st - 1.0),
                     plan.mach
@@ -1709,7 +1728,7 @@ fn shedding_report(
                 series: runs
                     .iter()
                     .map(|r| Series {
-                        label: label(r.riemann).into(),
+                        label: r.riemann.label().into(),
                         points: r.history.iter().map(|(t, c)| (*t, f(c))).collect(),
                         style: Style::Line,
                     })
@@ -1740,7 +1759,7 @@ fn shedding_report(
                 name: "fig18-vorticity".into(),
                 caption: format!(
                     "Vorticity omega D/U at the end of the run ({}).",
-                    label(r0.riemann)
+                    r0.riemann.label()
                 ),
                 plot: Plot::Field(FieldPlot {
                     title: format!("vorticity, Re = {}", case.re),
@@ -1902,7 +1921,7 @@ mod tests {
             shedding_report(&case, &paper_plan(), runs, &mut sections, &mut gates).unwrap();
             (sections, gates)
         };
-        // The faithful flux sheds 20 % slow: reported, not gated.
+        // The Rusanov flux sheds 20 % slow: reported, not gated.
         let (sections, shed) = gates(&[
             shedding_run(RiemannSolver::Rusanov, signal(0.1336, |_| 0.2)),
             shedding_run(RiemannSolver::RusanovLowMach, signal(0.165, |_| 0.3)),
@@ -1915,10 +1934,10 @@ mod tests {
         );
         let text = sections[0].paragraphs.join(" ");
         assert!(
-            text.contains("faithful Rusanov, not gated") && text.contains("St -19.2 %"),
+            text.contains("Rusanov, not gated") && text.contains("St -19.2 %"),
             "{text}"
         );
-        // A low-Mach wake that does not shed fails both gates; a faithful
+        // A low-Mach wake that does not shed fails both gates; a Rusanov
         // one is reported without a NaN deviation.
         let (sections, steady) = gates(&[
             shedding_run(RiemannSolver::Rusanov, signal(0.165, |_| 0.001)),

@@ -666,7 +666,14 @@ fn build_report(
             ),
             "Eulerian: w = 0. Lagrangian: w = u, neighbours and MLS operators rebuilt every stage, no shifting.".into(),
             "Error: L2^N norm of rho - rho_exact over the particles at their final positions.".into(),
-        ],
+        ]
+        .into_iter()
+        .chain(common::reading_lines(
+            results
+                .iter()
+                .map(|(cfg, _)| (cfg.label(), set.scheme.options(cfg.area).reading())),
+        ))
+        .collect(),
         choices: vec![
             "Weight: cubic spline M4 (DESIGN.md 2.1 [choice]).".into(),
             "Area vector: A_ij = V_i g_ij - V_j g_ji (symmetric, the paper's reading of eq. 7) and A_ij = 2 V_i g_ij \
