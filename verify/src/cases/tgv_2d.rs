@@ -1,6 +1,6 @@
 //! Case `tgv-2d` (Section 4.3, Figs. 12-13): the viscous Taylor-Green vortex
 //! at Re = 100, Eulerian and Lagrangian with particle shifting, with the
-//! faithful Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
+//! paper's Rusanov flux and the low-Mach correction (DESIGN.md 2.2a).
 
 use super::common::{self, Scheme};
 use crate::convergence::convergence;

@@ -1,0 +1,100 @@
+//! Every report names the reading of its runs in `Reading: ...` lines made by
+//! the solver's `Reading` (issue 22), and none calls a run "faithful": the
+//! paper's scheme is `paper (k = K)`, every fix a named switch on top of it.
+
+use std::collections::BTreeMap;
+
+use sphmls::boundary::NoSlipGhosts;
+use sphmls::physics::Viscosity;
+use sphmls::{AreaForm, FaceGradient, RiemannSolver, SchemeOptions};
+use verify::harness::{Context, Size};
+use verify::runner::run_cases;
+
+/// The `report.md` of case `name` at quick size with the parameters `set`.
+fn quick_report(name: &str, set: &[(&str, &str)]) -> String {
+    let out_dir =
+        std::env::temp_dir().join(format!("verify-readings-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let ctx = Context {
+        size: Size::Quick,
+        out_dir: out_dir.clone(),
+        reference_dir: None,
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        overrides: set
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect::<BTreeMap<_, _>>(),
+        control: Default::default(),
+    };
+    let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
+    let summary = run_cases(&[case.as_ref()], &ctx).expect("writing the report");
+    assert!(summary.errors.is_empty(), "{name}: {:?}", summary.errors);
+    let md = std::fs::read_to_string(ctx.case_dir(name).join("report.md")).expect("report.md");
+    let _ = std::fs::remove_dir_all(&out_dir);
+    md
+}
+
+/// The reading of every `Reading: <reading>; runs: ...` line of `md`.
+fn readings(md: &str) -> Vec<&str> {
+    md.lines()
+        .filter_map(|line| line.trim_start_matches("- ").strip_prefix("Reading: "))
+        .map(|rest| rest.split("; runs: ").next().unwrap_or(rest))
+        .collect()
+}
+
+fn assert_never_faithful(md: &str) {
+    let lines: Vec<&str> = md
+        .lines()
+        .filter(|l| l.to_lowercase().contains("faithful"))
+        .collect();
+    assert!(
+        lines.is_empty(),
+        "a report calls a run faithful: {lines:#?}"
+    );
+}
+
+fn viscous(options: SchemeOptions) -> SchemeOptions {
+    SchemeOptions {
+        viscosity: Some(Viscosity::constant(0.01, 0.72).expect("a viscosity")),
+        ..options
+    }
+}
+
+/// tgv-2d runs the paper's scheme and the low-Mach flux on top of it.
+#[test]
+fn tgv_2d_quick_report_names_the_paper_and_the_low_mach_switch() {
+    let md = quick_report("tgv-2d", &[("ale", "eulerian")]);
+    let paper = viscous(SchemeOptions::default());
+    let low_mach = SchemeOptions {
+        riemann: RiemannSolver::RusanovLowMach,
+        ..paper
+    };
+    let expected = [paper.reading().to_string(), low_mach.reading().to_string()];
+    assert_eq!(readings(&md), expected);
+    assert_eq!(
+        expected,
+        ["paper (k = 2)", "paper (k = 2) + low-Mach Rusanov"]
+    );
+    assert_never_faithful(&md);
+}
+
+/// cylinder-40's Rusanov run carries the cylinders' fixes: its reading names
+/// each, and it is neither "paper" nor "faithful".
+#[test]
+fn cylinder_40_quick_report_names_every_fix_of_its_rusanov_run() {
+    let md = quick_report("cylinder-40", &[("riemann", "rusanov")]);
+    let options = viscous(SchemeOptions {
+        area: AreaForm::Strong,
+        jump_damping: 0.5,
+        face_gradient: FaceGradient::Corrected,
+        ..SchemeOptions::default()
+    });
+    let reading = options.reading().with_walls(NoSlipGhosts::Taylor);
+    assert!(!reading.is_paper());
+    assert_eq!(readings(&md), [reading.to_string()]);
+    assert_eq!(
+        reading.to_string(),
+        "paper (k = 2) + strong area + jump damping 0.5 + corrected face gradient + Taylor wall ghosts"
+    );
+    assert_never_faithful(&md);
+}
