@@ -216,7 +216,8 @@ pub fn jump_damping(default: f64) -> ParamSpec {
 
 /// The report lines naming the reading of every run, `runs` as (label,
 /// reading) pairs: one `Reading: <reading>; runs: <labels>` line per reading,
-/// in the order the readings first appear.
+/// in the order the readings first appear, the labels apart by `; ` (a label
+/// may hold commas).
 pub fn reading_lines(runs: impl IntoIterator<Item = (String, Reading)>) -> Vec<String> {
     let mut groups: Vec<(Reading, Vec<String>)> = Vec::new();
     for (label, reading) in runs {
@@ -228,7 +229,7 @@ pub fn reading_lines(runs: impl IntoIterator<Item = (String, Reading)>) -> Vec<S
     }
     groups
         .into_iter()
-        .map(|(reading, labels)| format!("Reading: {reading}; runs: {}.", labels.join(", ")))
+        .map(|(reading, labels)| format!("Reading: {reading}; runs: {}.", labels.join("; ")))
         .collect()
 }
 
