@@ -4,8 +4,8 @@
 use anyhow::{anyhow, Result};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::{
-    AreaForm, Cloud, Domain, FaceGradient, Geometry, Reading, Reconstruction, RiemannSolver,
-    SchemeOptions,
+    AreaForm, Cloud, Domain, FaceGradient, Geometry, JumpResidual, Reading, Reconstruction,
+    RiemannSolver, SchemeOptions,
 };
 
 use crate::harness::{Context, ParamKind, ParamSpec};
@@ -233,17 +233,36 @@ pub fn reading_lines(runs: impl IntoIterator<Item = (String, Reading)>) -> Vec<S
         .collect()
 }
 
+/// `--set jump_residual`: where the jump damping's residual takes the fits'
+/// gradients ([`JumpResidual`]).
+pub fn jump_residual() -> ParamSpec {
+    ParamSpec {
+        name: "jump_residual",
+        help: "gradients of the jump damping's residual: the fits' at the midpoint, at the particles (trapezoid), or \
+               those plus the Hessians' end correction (hermite)",
+        kind: ParamKind::Choice {
+            default: "midpoint",
+            options: &JumpResidual::NAMES,
+        },
+        unset: None,
+    }
+}
+
 /// The Riemann solver `--set riemann=...` picks, if any.
 pub fn riemann_override(ctx: &Context) -> Option<RiemannSolver> {
     ctx.choice("riemann").and_then(RiemannSolver::from_name)
 }
 
-/// The scheme settings `sigma`, `degree`, `reconstruction` of `ctx`.
+/// The scheme settings `sigma`, `degree`, `reconstruction`, `jump_damping`
+/// and `jump_residual` of `ctx` (cases with a jump damping of their own
+/// override the damping in their options).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scheme {
     pub sigma: f64,
     pub degree: usize,
     pub reconstruction: Reconstruction,
+    pub jump_damping: f64,
+    pub jump_residual: JumpResidual,
 }
 
 impl Scheme {
@@ -254,6 +273,8 @@ impl Scheme {
             sigma,
             degree: 2,
             reconstruction: Reconstruction::Conservative,
+            jump_damping: 0.0,
+            jump_residual: JumpResidual::Midpoint,
         }
     }
 
@@ -267,6 +288,11 @@ impl Scheme {
                 .choice("reconstruction")
                 .and_then(Reconstruction::from_name)
                 .unwrap_or(defaults.reconstruction),
+            jump_damping: ctx.float("jump_damping").unwrap_or(defaults.jump_damping),
+            jump_residual: ctx
+                .choice("jump_residual")
+                .and_then(JumpResidual::from_name)
+                .unwrap_or(defaults.jump_residual),
         }
     }
 
@@ -275,14 +301,29 @@ impl Scheme {
         *self == Self::defaults(default_sigma)
     }
 
-    /// `sigma = .., degree = .., reconstruction = ..`, for labels.
+    /// `sigma = .., degree = .., reconstruction = ..`, then the jump damping
+    /// where it is on, for labels.
     pub fn describe(&self) -> String {
         format!(
-            "sigma={} degree={} reconstruction={}",
+            "sigma={} degree={} reconstruction={}{}",
             self.sigma,
             self.degree,
-            self.reconstruction.name()
+            self.reconstruction.name(),
+            self.jump_changes()
         )
+    }
+
+    /// ` jump_damping=.. jump_residual=..` where the damping is on, else nothing.
+    fn jump_changes(&self) -> String {
+        if self.jump_damping > 0.0 {
+            format!(
+                " jump_damping={} jump_residual={}",
+                self.jump_damping,
+                self.jump_residual.name()
+            )
+        } else {
+            String::new()
+        }
     }
 
     /// Scheme options with this degree and reconstruction.
@@ -291,6 +332,8 @@ impl Scheme {
             degree: self.degree,
             area,
             reconstruction: self.reconstruction,
+            jump_damping: self.jump_damping,
+            jump_residual: self.jump_residual,
             ..SchemeOptions::default()
         }
     }
@@ -312,7 +355,7 @@ impl Scheme {
         if self.reconstruction != defaults.reconstruction {
             out += &format!(" reconstruction={}", self.reconstruction.name());
         }
-        out
+        out + &self.jump_changes()
     }
 
     /// Refuses a sigma too small for the degree on the 2D clouds a case may

@@ -450,6 +450,8 @@ impl Case for Hit {
             },
             common::sigma(SIGMA),
             common::degree(),
+            common::jump_damping(0.0),
+            common::jump_residual(),
             common::riemann(),
         ];
         p.extend(loop_parameters());

@@ -401,6 +401,8 @@ impl Case for TaylorGreen2d {
             common::sigma(SIGMA),
             common::degree(),
             common::reconstruction(),
+            common::jump_damping(0.0),
+            common::jump_residual(),
             common::reynolds(RE, "Reynolds number rho0 U L / mu"),
             common::mach(MACH, "Mach number U / c0 (sets the background pressure p0)"),
             ParamSpec {

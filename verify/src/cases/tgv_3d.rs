@@ -412,6 +412,8 @@ impl Case for TaylorGreen3d {
             ),
             common::sigma(SIGMA),
             common::degree(),
+            common::jump_damping(0.0),
+            common::jump_residual(),
             common::cfl(CFL),
             common::riemann(),
         ];

@@ -269,6 +269,8 @@ impl Case for Vortex {
             common::sigma(SIGMA),
             common::degree(),
             common::reconstruction(),
+            common::jump_damping(0.0),
+            common::jump_residual(),
             ParamSpec {
                 name: "ale",
                 help: "run only the Eulerian (w = 0) or the Lagrangian (w = u) configurations",
