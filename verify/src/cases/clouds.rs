@@ -360,6 +360,23 @@ fn report(
         default_failures as f64,
         Criterion::AtMost(0.0),
     ));
+    // NaN (a run that stopped) fails the gate.
+    let conservative_drift = results
+        .iter()
+        .filter(|((reading, ..), _)| reading.area == AreaForm::Conservative)
+        .map(|(_, r)| r.drift)
+        .fold(0.0_f64, |m, d| {
+            if m.is_nan() || d.is_nan() {
+                f64::NAN
+            } else {
+                m.max(d)
+            }
+        });
+    gates.push(Gate::new(
+        "conservative area: largest relative drift of mass, momentum or energy, every run",
+        conservative_drift,
+        Criterion::AtMost(1e-12),
+    ));
     let mut columns = vec!["cloud".to_string()];
     columns.extend(levels.iter().map(|n| format!("L2(rho) {n}²")));
     columns.extend(
