@@ -160,6 +160,21 @@ impl RunControl {
 }
 
 impl Context {
+    /// A quick-size context writing into `out_dir` with the overrides `set`,
+    /// every core, no reference curves (what tests of a case run under).
+    pub fn quick(out_dir: PathBuf, set: &[(&str, &str)]) -> Self {
+        Context {
+            size: Size::Quick,
+            out_dir,
+            reference_dir: None,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            overrides: set
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
+            control: Default::default(),
+        }
+    }
     /// The folder this case's report, figures and CSV files go into.
     pub fn case_dir(&self, case: &str) -> PathBuf {
         self.out_dir.join(case)

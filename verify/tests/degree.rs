@@ -4,10 +4,9 @@
 //! they check that every part of a case (ghosts, Taylor terms, wall fits,
 //! forces, checkpoints, reports) works with k = 3, not its accuracy.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use verify::harness::{Context, Size};
+use verify::harness::Context;
 use verify::runner::run_cases;
 
 /// A quick-size context with the overrides `set`, writing into a fresh
@@ -16,17 +15,7 @@ fn context(tag: &str, set: &[(&str, &str)]) -> Context {
     let out_dir: PathBuf =
         std::env::temp_dir().join(format!("verify-degree-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out_dir);
-    Context {
-        size: Size::Quick,
-        out_dir,
-        reference_dir: None,
-        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        overrides: set
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect::<BTreeMap<_, _>>(),
-        control: Default::default(),
-    }
+    Context::quick(out_dir, set)
 }
 
 /// Runs case `name` at quick size with `degree=3` and `set`: it must pass

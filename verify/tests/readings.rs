@@ -2,12 +2,10 @@
 //! the solver's `Reading` (issue 22), and none calls a run "faithful": the
 //! paper's scheme is `paper (k = K)`, every fix a named switch on top of it.
 
-use std::collections::BTreeMap;
-
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::physics::Viscosity;
 use sphmls::{AreaForm, FaceGradient, RiemannSolver, SchemeOptions};
-use verify::harness::{Context, Size};
+use verify::harness::Context;
 use verify::runner::run_cases;
 
 /// The `report.md` of case `name` at quick size with the parameters `set`.
@@ -15,17 +13,7 @@ fn quick_report(name: &str, set: &[(&str, &str)]) -> String {
     let out_dir =
         std::env::temp_dir().join(format!("verify-readings-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out_dir);
-    let ctx = Context {
-        size: Size::Quick,
-        out_dir: out_dir.clone(),
-        reference_dir: None,
-        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        overrides: set
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect::<BTreeMap<_, _>>(),
-        control: Default::default(),
-    };
+    let ctx = Context::quick(out_dir.clone(), set);
     let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
     let summary = run_cases(&[case.as_ref()], &ctx).expect("writing the report");
     assert!(summary.errors.is_empty(), "{name}: {:?}", summary.errors);
