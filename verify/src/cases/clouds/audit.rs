@@ -20,6 +20,9 @@ const N_3D_DENSE: usize = 7;
 const N_3D: usize = 8;
 /// Mach number of the moving flow, u along x, rho = 1, p = 1 / gamma.
 const SPEED: f64 = 2.0;
+/// Unit spans of the power iteration that stands in for a dense solve that
+/// did not converge.
+const FALLBACK_SPANS: usize = 20;
 
 /// How a table's rates are computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +39,8 @@ pub(super) struct AuditTable {
     pub clouds: Vec<String>,
     pub jitters: Vec<f64>,
     pub rows: Vec<(Reading, Vec<f64>)>,
+    /// Cells whose dense solve did not converge (power iteration instead).
+    pub fallbacks: Vec<String>,
 }
 
 /// One table to compute.
@@ -194,7 +199,7 @@ impl Plan {
         cloud: usize,
         base: &SchemeOptions,
         sigma: f64,
-    ) -> anyhow::Result<f64> {
+    ) -> anyhow::Result<Rate> {
         let options = SchemeOptions {
             degree: self.degree,
             ..reading.apply(*base)
@@ -229,20 +234,38 @@ impl Plan {
         options: &SchemeOptions,
         cloud: &Cloud<D>,
         base: State<D>,
-    ) -> anyhow::Result<f64> {
+    ) -> anyhow::Result<Rate> {
+        let power = |spans| PowerIteration {
+            cfl: 0.4,
+            span: 1.0,
+            spans,
+            seed: SEED,
+        };
         Ok(match self.method {
-            Method::Dense => growth_rate(options, cloud, base)?.rate,
-            Method::Power { spans } => {
-                let power = PowerIteration {
-                    cfl: 0.4,
-                    span: 1.0,
-                    spans,
-                    seed: SEED,
-                };
-                discrete_growth_rate(options, cloud, base, &power)?.rate
-            }
+            Method::Dense => match growth_rate(options, cloud, base) {
+                Ok(g) => Rate {
+                    value: g.rate,
+                    fallback: None,
+                },
+                // The QR iteration can stall on a lattice's repeated eigenvalues.
+                Err(e) => Rate {
+                    value: discrete_growth_rate(options, cloud, base, &power(FALLBACK_SPANS))?.rate,
+                    fallback: Some(e.to_string()),
+                },
+            },
+            Method::Power { spans } => Rate {
+                value: discrete_growth_rate(options, cloud, base, &power(spans))?.rate,
+                fallback: None,
+            },
         })
     }
+}
+
+/// One audit cell: the rate, and why the dense solve gave way to power
+/// iteration, if it did.
+struct Rate {
+    value: f64,
+    fallback: Option<String>,
 }
 
 fn uniform<const D: usize>(u: [f64; D]) -> State<D> {
@@ -271,11 +294,24 @@ pub(super) fn stability_audit(
             let rates = jobs
                 .par_iter()
                 .map(|&(r, c)| plan.rate(&plan.readings[r], c, base, sigma))
-                .collect::<anyhow::Result<Vec<f64>>>()?;
+                .collect::<anyhow::Result<Vec<Rate>>>()?;
+            let fallbacks = jobs
+                .iter()
+                .zip(&rates)
+                .filter_map(|(&(r, c), rate)| {
+                    let why = rate.fallback.as_ref()?;
+                    Some(format!(
+                        "{}, {}: {why}",
+                        plan.readings[r].label(),
+                        clouds[c]
+                    ))
+                })
+                .collect();
+            let values: Vec<f64> = rates.iter().map(|r| r.value).collect();
             let rows = plan
                 .readings
                 .iter()
-                .zip(rates.chunks(clouds.len()))
+                .zip(values.chunks(clouds.len()))
                 .map(|(reading, r)| (*reading, r.to_vec()))
                 .collect();
             Ok(AuditTable {
@@ -283,6 +319,7 @@ pub(super) fn stability_audit(
                 clouds,
                 jitters: plan.jitters.clone(),
                 rows,
+                fallbacks,
             })
         })
         .collect()
@@ -322,9 +359,15 @@ pub(super) fn audit_section(audit: &[AuditTable], gates: &mut Vec<Gate>) -> Sect
             rows,
         });
     }
-    Section {
-        heading: "Linear stability audit (2D and 3D)".into(),
-        paragraphs: vec![
+    let fallbacks: Vec<String> = audit
+        .iter()
+        .flat_map(|t| {
+            t.fallbacks
+                .iter()
+                .map(move |f| format!("{} ({})", f, t.title))
+        })
+        .collect();
+    let mut paragraphs = vec![
             "The largest growth rate per unit time of a small perturbation of a uniform flow, rho = 1, p = 1/gamma, \
              on fixed particles in the unit box. Dense: the largest real part of the eigenvalues of the residual's \
              finite-difference Jacobian (solver `stability::growth_rate`); values below about 1e-7 are its noise. \
@@ -340,7 +383,17 @@ pub(super) fn audit_section(audit: &[AuditTable], gates: &mut Vec<Gate>) -> Sect
              1 - theta cot(theta) > 0 and the third by 1 - theta cot(theta) - theta² / 3 > 0 (theta: the mode's \
              phase over half the separation)."
                 .into(),
-        ],
+    ];
+    if !fallbacks.is_empty() {
+        paragraphs.push(format!(
+            "Dense solves that did not converge, whose cells hold the power iteration's rate over t = \
+             {FALLBACK_SPANS} instead: {}.",
+            fallbacks.join("; ")
+        ));
+    }
+    Section {
+        heading: "Linear stability audit (2D and 3D)".into(),
+        paragraphs,
         figures: audit.first().map(growth_figure).into_iter().collect(),
         tables,
     }
