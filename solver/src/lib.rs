@@ -22,6 +22,7 @@ pub mod io;
 pub mod linear;
 pub mod mls;
 pub mod neighbours;
+pub mod options;
 pub mod physics;
 pub mod reading;
 pub mod scheme;
