@@ -446,7 +446,7 @@ fn show_prints_a_case_file_that_reads_back() {
         "shift = 0.2",
         "# n = 50",
         "cfl = 0.4",
-        "# riemann = \"rusanov\"",
+        "# reading = \"jump-damping\"",
     ] {
         assert!(tgv.lines().any(|l| l == key), "`{key}` missing:\n{tgv}");
     }

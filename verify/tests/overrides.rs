@@ -141,14 +141,15 @@ fn tgv_runs_one_variant_with_the_given_physics() {
             ("re", "50"),
             ("mach", "0.2"),
             ("ale", "eulerian"),
-            ("riemann", "rusanov-low-mach"),
+            ("degree", "2"),
+            ("reading", "low-mach"),
         ],
     );
     let errors = table(&report, "errors").expect("errors table");
     assert_eq!(errors.rows.len(), 1, "{:?}", errors.rows);
     assert_eq!(
         errors.rows[0][0],
-        Cell::Text("Eulerian low-Mach Rusanov".into())
+        Cell::Text("Eulerian, paper (k = 2) + low-Mach Rusanov".into())
     );
     assert_eq!(errors.rows[0][1], Cell::Int(12));
     let setup = report.setup.join("\n");

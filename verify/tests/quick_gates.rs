@@ -75,6 +75,13 @@ fn vortex_quick_gates_pass() {
     assert_quick_gates_pass("vortex");
 }
 
+/// The default reading (k = 3 with jump damping) beats the paper's k = 2
+/// scheme on both transports.
+#[test]
+fn tgv_2d_quick_gates_pass() {
+    assert_quick_gates_pass("tgv-2d");
+}
+
 #[test]
 fn clouds_quick_gates_pass() {
     assert_quick_gates_pass("clouds");

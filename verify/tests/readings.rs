@@ -4,7 +4,7 @@
 
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::physics::Viscosity;
-use sphmls::{AreaForm, FaceGradient, RiemannSolver, SchemeOptions};
+use sphmls::{AreaForm, FaceGradient, JumpResidual, RiemannSolver, SchemeOptions};
 use verify::harness::Context;
 use verify::runner::run_cases;
 
@@ -48,20 +48,31 @@ fn viscous(options: SchemeOptions) -> SchemeOptions {
     }
 }
 
-/// tgv-2d runs the paper's scheme and the low-Mach flux on top of it.
+/// tgv-2d runs the paper's scheme, the low-Mach flux on top of it, and its
+/// default: the cubic basis with jump damping (Hermite residual).
 #[test]
-fn tgv_2d_quick_report_names_the_paper_and_the_low_mach_switch() {
+fn tgv_2d_quick_report_names_the_paper_and_each_fix() {
     let md = quick_report("tgv-2d", &[("ale", "eulerian")]);
     let paper = viscous(SchemeOptions::default());
     let low_mach = SchemeOptions {
         riemann: RiemannSolver::RusanovLowMach,
         ..paper
     };
-    let expected = [paper.reading().to_string(), low_mach.reading().to_string()];
+    let cubic_damped = SchemeOptions {
+        degree: 3,
+        jump_damping: 0.1,
+        jump_residual: JumpResidual::Hermite,
+        ..paper
+    };
+    let expected = [&paper, &low_mach, &cubic_damped].map(|o| o.reading().to_string());
     assert_eq!(readings(&md), expected);
     assert_eq!(
         expected,
-        ["paper (k = 2)", "paper (k = 2) + low-Mach Rusanov"]
+        [
+            "paper (k = 2)",
+            "paper (k = 2) + low-Mach Rusanov",
+            "paper (k = 3) + jump damping 0.1 (hermite residual)"
+        ]
     );
     assert_never_faithful(&md);
 }

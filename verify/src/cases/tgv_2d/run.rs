@@ -1,0 +1,258 @@
+//! One tgv-2d run: the time loop with its samples, |u| maps and checkpoints.
+
+use super::plan::{Plan, Variant, RHO0, SAMPLE, U0};
+use crate::drive::{Driver, End, Outcome};
+use crate::harness::Context;
+use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, Simulation, Transport};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// One sample of the time series: kinetic energy and maximum speed
+/// normalised by their initial values.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub t: f64,
+    pub max_speed: f64,
+    pub energy: f64,
+    /// Minimum neighbour distance over the mean spacing.
+    pub min_distance: f64,
+}
+
+/// A |u| map: its time and (x, y, |u|) per particle.
+pub type Map = (f64, Vec<(f64, f64, f64)>);
+
+pub struct Run {
+    pub n: usize,
+    pub re: f64,
+    pub samples: Vec<Sample>,
+    /// |u| maps with particle positions at t = 0, 1, 2 (those reached).
+    pub maps: Vec<Map>,
+    pub wall: f64,
+    pub steps: usize,
+}
+
+impl Run {
+    /// Relative error of the normalised kinetic energy at time t (the sample nearest t).
+    pub fn energy_error(&self, t: f64) -> f64 {
+        self.at(t)
+            .map_or(f64::NAN, |s| s.energy / exact_energy(s.t, self.re) - 1.0)
+    }
+    pub fn speed_error(&self, t: f64) -> f64 {
+        self.at(t)
+            .map_or(f64::NAN, |s| s.max_speed / exact_speed(s.t, self.re) - 1.0)
+    }
+    fn at(&self, t: f64) -> Option<&Sample> {
+        self.samples.iter().find(|s| (s.t - t).abs() < 1e-9)
+    }
+
+    /// The relative kinetic-energy error of every sample, as (t, error).
+    pub fn energy_errors(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.samples
+            .iter()
+            .map(|s| (s.t, s.energy / exact_energy(s.t, self.re) - 1.0))
+    }
+
+    /// The largest |relative kinetic-energy error| over the samples.
+    pub fn max_energy_error(&self) -> f64 {
+        self.energy_errors()
+            .map(|(_, e)| e.abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The first sample time at which |relative kinetic-energy error|
+    /// exceeds `bound`, if any.
+    pub fn first_time_above(&self, bound: f64) -> Option<f64> {
+        self.energy_errors()
+            .find(|(_, e)| e.abs() > bound)
+            .map(|(t, _)| t)
+    }
+    pub fn min_distance(&self) -> f64 {
+        self.samples
+            .iter()
+            .map(|s| s.min_distance)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn sample(sim: &Simulation<2>, e0: f64) -> Sample {
+    let gas = sim.options.gas;
+    let mut energy = 0.0;
+    let mut volume = 0.0;
+    let mut max_speed: f64 = 0.0;
+    for (u, v) in sim.states.iter().zip(&sim.cloud.volume) {
+        let p = gas.primitive(u);
+        let s2 = p.u[0] * p.u[0] + p.u[1] * p.u[1];
+        energy += v * 0.5 * p.rho * s2;
+        volume += v;
+        max_speed = max_speed.max(s2.sqrt());
+    }
+    let nb = &sim.geometry().neighbours;
+    let mean_spacing = (volume / sim.cloud.len() as f64).sqrt();
+    let mut min_d = f64::INFINITY;
+    for i in 0..sim.cloud.len() {
+        for (&j, s) in nb.of(i).iter().zip(nb.separations(i)) {
+            if j as usize != i {
+                min_d = min_d.min((s[0] * s[0] + s[1] * s[1]).sqrt());
+            }
+        }
+    }
+    Sample {
+        t: sim.time,
+        max_speed: max_speed / U0,
+        energy: energy / volume / e0.max(f64::MIN_POSITIVE),
+        min_distance: min_d / mean_spacing,
+    }
+}
+
+fn speed_map(sim: &Simulation<2>) -> Vec<(f64, f64, f64)> {
+    sim.cloud
+        .x
+        .iter()
+        .zip(&sim.states)
+        .map(|(x, u)| {
+            (
+                x[0],
+                x[1],
+                (u.mom[0].powi(2) + u.mom[1].powi(2)).sqrt() / u.rho,
+            )
+        })
+        .collect()
+}
+
+/// The samples, the sample counter and the maps of a run, as checkpoint data.
+fn encode(k: usize, samples: &[Sample], maps: &[Map]) -> Vec<f64> {
+    let mut data = vec![k as f64, samples.len() as f64];
+    for s in samples {
+        data.extend([s.t, s.max_speed, s.energy, s.min_distance]);
+    }
+    data.push(maps.len() as f64);
+    for (t, points) in maps {
+        data.extend([*t, points.len() as f64]);
+        data.extend(points.iter().flat_map(|&(x, y, v)| [x, y, v]));
+    }
+    data
+}
+
+/// The inverse of [`encode`]; `None` if the data do not have its layout.
+fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
+    let mut it = data.iter().copied();
+    let mut next = || it.next();
+    let k = next()? as usize;
+    let samples = (0..next()? as usize)
+        .map(|_| {
+            Some(Sample {
+                t: next()?,
+                max_speed: next()?,
+                energy: next()?,
+                min_distance: next()?,
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    let maps = (0..next()? as usize)
+        .map(|_| {
+            let t = next()?;
+            let points = (0..next()? as usize)
+                .map(|_| Some((next()?, next()?, next()?)))
+                .collect::<Option<Vec<_>>>()?;
+            Some((t, points))
+        })
+        .collect::<Option<Vec<_>>>()?;
+    next().is_none().then_some((k, samples, maps))
+}
+
+pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
+    let cloud = Cloud::lattice(domain, [n, n], plan.scheme(&variant).sigma)?;
+    let states = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&initial(x, plan.mach)))
+        .collect();
+    let options = variant.options(plan)?;
+    let transport = if variant.lagrangian {
+        Transport::Shifted {
+            coefficient: plan.shift,
+        }
+    } else {
+        Transport::Eulerian
+    };
+    let mut sim = Simulation::new(cloud, states, options, transport)?;
+    let e0 = {
+        let s = sample(&sim, 1.0);
+        s.energy
+    };
+    let mut samples = vec![sample(&sim, e0)];
+    let mut maps = vec![(0.0, speed_map(&sim))];
+    let mut k = 1;
+    let stem = format!("{}-{n}", variant.stem());
+    let label = format!(
+        "tgv-2d {stem} re={} mach={} cfl={} shift={} {}{} t_end={}",
+        plan.re,
+        plan.mach,
+        plan.cfl,
+        plan.shift,
+        plan.scheme(&variant).describe(),
+        match plan.area {
+            AreaForm::Symmetric => String::new(),
+            area => format!(" area={}", area.name()),
+        },
+        plan.t_end
+    );
+    let (mut driver, saved) =
+        Driver::start(ctx, "tgv-2d", &stem, label, &mut sim, End::Time(plan.t_end))?;
+    if let Some(data) = saved {
+        (k, samples, maps) = decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("tgv-2d {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
+    let clock = Instant::now();
+    while sim.time < plan.t_end * (1.0 - 1e-12) {
+        let target = (k as f64 * SAMPLE).min(plan.t_end);
+        let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples, &maps))?;
+        if let Outcome::BlewUp(e) = outcome {
+            anyhow::bail!("tgv-2d {} at {n}²: {e}", variant.label(plan)?);
+        }
+        samples.push(Sample {
+            t: target,
+            ..sample(&sim, e0)
+        });
+        if (target - target.round()).abs() < 1e-9 && target > 0.0 {
+            maps.push((target.round(), speed_map(&sim)));
+        }
+        k += 1;
+    }
+    let earlier_wall = driver.earlier_wall_seconds();
+    driver.finish(&sim, &encode(k, &samples, &maps))?;
+    Ok(Run {
+        n,
+        re: plan.re,
+        samples,
+        maps,
+        wall: earlier_wall + clock.elapsed().as_secs_f64(),
+        steps: sim.steps,
+    })
+}
+
+/// Background pressure of Mach number `mach`: U / c0 = mach.
+pub fn p0(mach: f64) -> f64 {
+    let c0 = U0 / mach;
+    RHO0 * c0 * c0 / IdealGas::default().gamma
+}
+
+fn initial(x: &[f64; 2], mach: f64) -> Primitive<2> {
+    let (kx, ky) = (2.0 * PI * x[0], 2.0 * PI * x[1]);
+    Primitive {
+        rho: RHO0,
+        u: [U0 * kx.sin() * ky.cos(), -U0 * kx.cos() * ky.sin()],
+        p: p0(mach) + RHO0 * U0 * U0 * ((2.0 * kx).cos() + (2.0 * ky).cos()) / 4.0,
+    }
+}
+
+/// Exact decay of the maximum speed and of the kinetic energy at Reynolds number re.
+pub fn exact_speed(t: f64, re: f64) -> f64 {
+    (-8.0 * PI * PI * t / re).exp()
+}
+pub fn exact_energy(t: f64, re: f64) -> f64 {
+    (-16.0 * PI * PI * t / re).exp()
+}
