@@ -110,6 +110,7 @@ pub fn size_readings(size: Size) -> Vec<Reading> {
             r(2, Fix::LowMach),
             r(3, Fix::None),
             r(3, Fix::LowMach),
+            r(3, Fix::LowMachJumpDamping),
             DEFAULT,
         ],
     }

@@ -104,6 +104,7 @@ pub fn readings_section(runs: &Runs) -> Section {
     columns.extend([
         format!("first t with |Ek error| > {MATCH_PERCENT} %"),
         format!("max|u| error t={t_end} (%)"),
+        "stopped".into(),
     ]);
     let mut rows = Vec::new();
     for (v, label, _) in &runs.runs {
@@ -124,6 +125,8 @@ pub fn readings_section(runs: &Runs) -> Section {
                 .map_or(Cell::Text("never".into()), |t| Cell::Fixed(t, 2)),
         );
         row.push(Cell::Fixed(100.0 * r.speed_error(t_end), 3));
+        let stop = r.failure.as_deref().and_then(|f| f.split(':').next());
+        row.push(Cell::Text(stop.unwrap_or("no").into()));
         rows.push(row);
     }
     Section {
@@ -175,7 +178,7 @@ pub fn errors_section(runs: &Runs) -> Section {
         columns.push(format!("Ek error t={t}"));
         columns.push(format!("max|u| error t={t}"));
     }
-    columns.extend(["min distance / spacing", "steps", "wall s"].map(String::from));
+    columns.extend(["min distance / spacing", "steps", "wall s", "stopped"].map(String::from));
     let mut rows = Vec::new();
     for (_, label, rs) in &runs.runs {
         for r in rs {
@@ -187,6 +190,7 @@ pub fn errors_section(runs: &Runs) -> Section {
             row.push(Cell::Fixed(r.min_distance(), 3));
             row.push(Cell::Int(r.steps as i64));
             row.push(Cell::Fixed(r.wall, 1));
+            row.push(Cell::Text(r.failure.clone().unwrap_or_else(|| "no".into())));
             rows.push(row);
         }
     }

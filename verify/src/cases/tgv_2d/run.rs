@@ -29,6 +29,9 @@ pub struct Run {
     pub maps: Vec<Map>,
     pub wall: f64,
     pub steps: usize,
+    /// Why the run stopped before its end (a non-physical state, a singular
+    /// fit), if it did.
+    pub failure: Option<String>,
 }
 
 impl Run {
@@ -207,11 +210,13 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
         })?;
     }
     let clock = Instant::now();
+    let mut failure = None;
     while sim.time < plan.t_end * (1.0 - 1e-12) {
         let target = (k as f64 * SAMPLE).min(plan.t_end);
         let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples, &maps))?;
         if let Outcome::BlewUp(e) = outcome {
-            anyhow::bail!("tgv-2d {} at {n}²: {e}", variant.label(plan)?);
+            failure = Some(format!("stopped at t = {:.3}: {e}", sim.time));
+            break;
         }
         samples.push(Sample {
             t: target,
@@ -223,7 +228,9 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
         k += 1;
     }
     let earlier_wall = driver.earlier_wall_seconds();
-    driver.finish(&sim, &encode(k, &samples, &maps))?;
+    if failure.is_none() {
+        driver.finish(&sim, &encode(k, &samples, &maps))?;
+    }
     Ok(Run {
         n,
         re: plan.re,
@@ -231,6 +238,7 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
         maps,
         wall: earlier_wall + clock.elapsed().as_secs_f64(),
         steps: sim.steps,
+        failure,
     })
 }
 
