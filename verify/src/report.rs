@@ -4,7 +4,7 @@ use std::fmt::{self, Write as _};
 use std::time::SystemTime;
 
 use crate::harness::{fmt_num, Case, CaseReport, Gate, Size, Table};
-use crate::tables::cell_text;
+use crate::tables::{cell_text, decimation_note};
 
 /// The commit the binary was built from (`git rev-parse --short HEAD` at
 /// build time, `-dirty` when the tree had changes, `unknown` without git;
@@ -35,7 +35,9 @@ pub struct RunMeta {
 
 /// Renders a case report as GitHub Markdown: heading and run facts, set-up,
 /// choices, the sections (tables with links to their CSV files, figures with
-/// links to their PNG and CSV files) and the table of gates.
+/// links to their PNG and CSV files, the link saying when the CSV keeps only
+/// every k-th point of a long series: [`decimation_note`]) and the table of
+/// gates.
 pub fn render_markdown(case: &dyn Case, report: &CaseReport, meta: &RunMeta) -> String {
     let mut md = String::new();
     // Formatting into a String cannot fail.
@@ -93,7 +95,10 @@ fn write_markdown(
             let caption = one_line(&figure.caption);
             let name = &figure.name;
             writeln!(md, "![{caption}]({name}.png)\n")?;
-            writeln!(md, "*{caption}* (data: [{name}.csv]({name}.csv))\n")?;
+            let note = decimation_note(figure)
+                .map(|note| format!("; {note}"))
+                .unwrap_or_default();
+            writeln!(md, "*{caption}* (data: [{name}.csv]({name}.csv){note})\n")?;
         }
     }
 

@@ -135,3 +135,50 @@ fn markdown_layout() {
     let md = render_markdown(&Synthetic, &report(), &meta);
     insta::assert_snapshot!(md);
 }
+
+/// A series longer than the CSV limit: the data line says the CSV is thinned
+/// and at what stride; a short one's line stays as it was.
+#[test]
+fn data_line_names_a_thinned_csv() {
+    let meta = RunMeta {
+        size: Size::Quick,
+        commit: "abc1234".to_string(),
+        date: "2025-01-02 03:04 UTC".to_string(),
+        wall_seconds: 1.0,
+        earlier_wall_seconds: 0.0,
+        threads: 1,
+        overrides: Vec::new(),
+    };
+    let mut long = report();
+    long.sections[0].figures[0] = Figure {
+        name: "history".to_string(),
+        caption: "C_D against t".to_string(),
+        plot: Plot::Lines(LinePlot {
+            title: String::new(),
+            x_label: "t".to_string(),
+            y_label: "C_D".to_string(),
+            log_x: false,
+            log_y: false,
+            series: vec![Series {
+                label: "faithful".to_string(),
+                points: (0..53_747).map(|i| (i as f64, 1.0)).collect(),
+                style: Style::Line,
+            }],
+            slope_triangles: vec![],
+        }),
+    };
+    let md = render_markdown(&Synthetic, &long, &meta);
+    assert!(
+        md.contains(
+            "*C_D against t* (data: [history.csv](history.csv); CSV thinned to at most 5000 \
+             rows a series, first and last point kept: faithful every 11th of 53747 points; the \
+             figure draws every point)\n"
+        ),
+        "{md}"
+    );
+    let md = render_markdown(&Synthetic, &report(), &meta);
+    assert!(
+        md.contains("*L2 error against h* (data: [errors_loglog.csv](errors_loglog.csv))\n"),
+        "{md}"
+    );
+}
