@@ -96,7 +96,7 @@ enum Command {
     },
     /// Runs every case and writes their reports.
     All,
-    /// Rewrites the index README.md of the `--out` folder from the case folders and report sets in it, running nothing (after copying a report set in).
+    /// Rewrites the index README.md of the `--out` folder from the case folders and report sets in it (and links the other Markdown pages beside it), running nothing (after copying a report set in).
     Index,
     /// Prints the resolved parameters of a case (defaults, `--config`, `--set`) as a TOML case file.
     Show {

@@ -508,7 +508,8 @@ pub fn rewrite_index(out_dir: &Path, force: bool) -> Result<()> {
 
 /// Regenerates `out_dir/README.md` from every case folder that holds a
 /// `summary.csv`, including cases not run this time, and links the report
-/// sets in sub-folders with an index of their own (`--out reports/paper`).
+/// sets in sub-folders with an index of their own (`--out reports/paper`)
+/// and the other Markdown pages at the top of the folder (`variants.md`).
 /// `kept` lists `(case, error)` of the cases this run failed whose folders
 /// keep an earlier report: each gets a row with the error.
 fn write_index(
@@ -533,6 +534,15 @@ fn write_index(
         .filter(|path| path.join("README.md").is_file())
         .filter_map(|path| path.file_name()?.to_str().map(str::to_string))
         .map(|name| format!("[{name}]({name}/README.md)"))
+        .collect();
+    // Markdown pages beside the index (a summary of report sets removed from
+    // the tree, say): linked, never read.
+    let pages: Vec<String> = others
+        .iter()
+        .filter(|path| path.is_file() && path.extension().is_some_and(|e| e == "md"))
+        .filter_map(|path| path.file_name()?.to_str().map(str::to_string))
+        .filter(|name| name != "README.md")
+        .map(|name| format!("[{name}]({name})"))
         .collect();
 
     let mut rows = vec![];
@@ -571,6 +581,9 @@ fn write_index(
             "Other report sets here, each with its own index: {}.\n\n",
             sets.join(", ")
         ));
+    }
+    if !pages.is_empty() {
+        md.push_str(&format!("Other pages here: {}.\n\n", pages.join(", ")));
     }
     md.push_str(
         "| case | size | gate | measured | criterion | status | commit | date |\n\
@@ -744,6 +757,8 @@ mod tests {
         let nested = out.join("paper");
         fs::create_dir_all(&nested).expect("sub-folder");
         fs::write(nested.join("README.md"), "# Verification reports\n").expect("nested index");
+        fs::write(out.join("notes.md"), "# Notes\n").expect("a page beside the index");
+        fs::write(out.join("notes.txt"), "not a page").expect("a file beside the index");
         let summary = run_cases(&[&gates], &ctx).expect("rerun");
         assert!(summary.errors.is_empty());
         let index = fs::read_to_string(out.join("README.md")).expect("index");
@@ -756,6 +771,11 @@ mod tests {
             index.contains("report sets here, each with its own index: [paper](paper/README.md)."),
             "{index}"
         );
+        assert!(
+            index.contains("\n\nOther pages here: [notes.md](notes.md).\n\n"),
+            "{index}"
+        );
+        assert!(!index.contains("notes.txt"), "{index}");
         assert!(index.contains("panicked: boom"), "{index}");
         assert!(index.contains("| ERROR |"), "{index}");
         assert!(
