@@ -63,8 +63,9 @@ pub fn csv_stride(n: usize) -> usize {
 pub fn csv_points<T: Copy>(points: &[T]) -> Vec<T> {
     let stride = csv_stride(points.len());
     let mut kept: Vec<T> = points.iter().copied().step_by(stride).collect();
-    // A thinned series has more than MAX_CSV_ROWS_PER_SERIES points.
-    if stride > 1 && (points.len() - 1) % stride != 0 {
+    let last = points.len().saturating_sub(1);
+    // The last point, unless the stride landed on it.
+    if last / stride * stride != last {
         kept.extend(points.last().copied());
     }
     kept
