@@ -1242,7 +1242,7 @@ fn report(
             "Known error at the wall [finding, mended in part by the Taylor ghosts]: the first particle off the \
              wall carries a pressure error, seen as the first-point excess on the stagnation line (the \
              stagnation-line figure of the Re = 40 report). At Re = 40 on the paper-size clouds (Mach 0.1, commit 12cb631, report sets \
-             cylinder-40-n60 and -n90) it is, Rusanov / low-Mach Rusanov flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
+             cylinder-40-n60 and -n90, summarised in reports/paper/variants.md) it is, Rusanov / low-Mach Rusanov flux, 0.256 / 0.201 at 60 around, 0.137 / 0.105 \
              at 90 and 0.082 / 0.063 at 120: order 1.5 to 1.8, so it shrinks like h². It roughly halves at Mach \
              0.2 (Rusanov, 60 around: 0.143), and with a slip wall and no viscosity it changes sign (-0.173, \
              where C_p(pi) reads 0.915 against 1 + M²/4 = 1.0025). Our reading, still a hypothesis: on a curved \
@@ -1258,7 +1258,7 @@ fn report(
              both converges to the same limit (Rusanov flux, three-point Richardson over 60, 90, 120 around: \
              ghost fit 1.548 at order 2.7, one-sided 1.555 at order 1.9), within 1.5 % of the paper's 1.570. \
              The numbers above are of the odd ghosts (`--set wall_ghosts=odd`, paper report set \
-             cylinder-40-odd). The Taylor ghosts, the default since commit eb48cbe (first run at commit \
+             cylinder-40-odd, summarised in reports/paper/variants.md). The Taylor ghosts, the default since commit eb48cbe (first run at commit \
              3a29d5b, paper report set cylinder-40), continue the quadratic part of the velocity, and at 120 \
              around the excess falls to 0.041 / 0.042, Rusanov / low-Mach Rusanov (60 around, Rusanov: 0.179). C_D \
              reads 1.5998 / 1.5467 and C_p(pi) 1.1993 / 1.1645 by the ghost fit, 1.6221 / 1.5674 and 1.2476 / \
