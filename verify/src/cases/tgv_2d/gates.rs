@@ -1,7 +1,7 @@
 //! Every criterion of tgv-2d, on one page. The gates hold for the default
 //! physics and scheme settings with every transport and reading of the size.
 
-use super::plan::{Fix, Plan, Reading, Variant, DEFAULT, MATCH_PERCENT};
+use super::plan::{size_readings, Fix, Plan, Reading, Variant, DEFAULT, MATCH_PERCENT};
 use super::run::Run;
 use crate::harness::{Criterion, Gate, Size};
 
@@ -13,9 +13,10 @@ const SMALL_ENERGY_PERCENT: f64 = 2.0;
 const MIN_DISTANCE: f64 = 0.5;
 
 /// The gates of the runs `runs` of `plan` at size `size`; none where the plan
-/// changed the physics, the scheme or the variants.
+/// changed the physics, the scheme, the transports or the size's readings.
 pub fn gates(plan: &Plan, size: Size, runs: &[(Variant, String, Vec<Run>)]) -> Vec<Gate> {
-    let gated = plan.is_default() && plan.lagrangian.is_none() && plan.readings.contains(&DEFAULT);
+    let gated =
+        plan.is_default() && plan.lagrangian.is_none() && plan.readings == size_readings(size);
     if !gated {
         return Vec::new();
     }
