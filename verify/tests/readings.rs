@@ -10,8 +10,11 @@ use verify::runner::run_cases;
 
 /// The `report.md` of case `name` at quick size with the parameters `set`.
 fn quick_report(name: &str, set: &[(&str, &str)]) -> String {
-    let out_dir =
-        std::env::temp_dir().join(format!("verify-readings-{}-{name}", std::process::id()));
+    let tag: String = set.iter().map(|(k, v)| format!("-{k}-{v}")).collect();
+    let out_dir = std::env::temp_dir().join(format!(
+        "verify-readings-{}-{name}{tag}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&out_dir);
     let ctx = Context::quick(out_dir.clone(), set);
     let case = verify::cases::find(name).unwrap_or_else(|| panic!("case {name} is registered"));
@@ -96,4 +99,25 @@ fn cylinder_40_quick_report_names_every_fix_of_its_rusanov_run() {
         "paper (k = 2) + strong area + jump damping 0.5 + corrected face gradient + Taylor wall ghosts"
     );
     assert_never_faithful(&md);
+}
+
+/// `--set jump_residual` reaches the cylinders' scheme: the reading names it.
+#[test]
+fn cylinder_40_names_the_hermite_residual_it_was_given() {
+    let md = quick_report(
+        "cylinder-40",
+        &[("riemann", "rusanov"), ("jump_residual", "hermite")],
+    );
+    let options = viscous(SchemeOptions {
+        area: AreaForm::Strong,
+        jump_damping: 0.5,
+        jump_residual: JumpResidual::Hermite,
+        face_gradient: FaceGradient::Corrected,
+        ..SchemeOptions::default()
+    });
+    let reading = options.reading().with_walls(NoSlipGhosts::Taylor);
+    assert_eq!(readings(&md), [reading.to_string()]);
+    assert!(reading
+        .to_string()
+        .contains("jump damping 0.5 (hermite residual)"));
 }

@@ -20,8 +20,8 @@ use sphmls::forces::{circle_points, BodyForce, WallFit, WallSampler};
 use sphmls::physics::{ThermalState, Viscosity};
 use sphmls::time::VISCOUS_NUMBER;
 use sphmls::{
-    AreaForm, FaceGradient, IdealGas, Linear, PolarCloud, Primitive, RiemannSolver, SchemeOptions,
-    Simulation, State, Transport,
+    AreaForm, FaceGradient, IdealGas, JumpResidual, Linear, PolarCloud, Primitive, RiemannSolver,
+    SchemeOptions, Simulation, State, Transport,
 };
 use std::cell::RefCell;
 use std::f64::consts::PI;
@@ -196,8 +196,19 @@ impl Plan {
             self.steps,
             self.t_end,
             self.cfl,
-            self.scheme.changes(SIGMA)
+            self.scheme.changes(SIGMA) + &self.residual_change()
         )
+    }
+
+    /// ` jump_residual=..` where the residual is not the midpoint one and the
+    /// scheme's own label does not name it already.
+    fn residual_change(&self) -> String {
+        let residual = self.scheme.jump_residual;
+        if residual == JumpResidual::Midpoint || self.scheme.jump_damping > 0.0 {
+            String::new()
+        } else {
+            format!(" jump_residual={}", residual.name())
+        }
     }
 
     /// The cloud: `n_rings` rings, or square cells (aspect 1).
@@ -1021,6 +1032,7 @@ impl Case for Cylinder {
                 unset: None,
             },
             common::jump_damping(JUMP_DAMPING),
+            common::jump_residual(),
             common::riemann(),
             common::wall_ghosts(),
             common::cfl(self.default_cfl()),
