@@ -93,7 +93,7 @@ impl Case for TaylorGreen2d {
             setup: report::setup(&runs)?,
             choices: report::choices(&plan),
             sections: vec![
-                report::readings_section(&runs),
+                report::readings_section(&runs)?,
                 report::errors_section(&runs),
                 report::convergence_section(&runs),
                 report::maps_section(&runs),

@@ -258,8 +258,13 @@ impl Variant {
         Ok(format!(
             "{}, {}",
             self.transport(),
-            self.options(plan)?.reading()
+            self.reading_name(plan)?
         ))
+    }
+
+    /// `paper (k = 3) + ...`, as the solver names the reading.
+    pub fn reading_name(&self, plan: &Plan) -> anyhow::Result<String> {
+        Ok(self.options(plan)?.reading().to_string())
     }
 
     /// The scheme of this variant: the reading's, with the viscosity of Re.

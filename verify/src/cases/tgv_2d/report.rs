@@ -2,7 +2,7 @@
 //! of every run, their convergence, and Figs. 12-13. No gate is built here.
 
 use super::gates::MAIN;
-use super::plan::{Fix, Plan, Variant, DEFAULT, MACH, MATCH_PERCENT, PRANDTL, SHIFT};
+use super::plan::{Fix, Plan, Variant, DEFAULT, MACH, MATCH_PERCENT, PRANDTL, SAMPLE, SHIFT};
 use super::run::{exact_energy, exact_speed, p0, Run};
 use crate::cases::common;
 use crate::convergence::convergence;
@@ -90,7 +90,7 @@ fn chosen(value: f64, default: f64, design: &str) -> String {
 /// Issue 22's table: per reading and transport at the main resolution, the
 /// largest kinetic-energy error, the errors at t = 1 and at the end, and the
 /// first time the error leaves the paper's "perfect match".
-pub fn readings_section(runs: &Runs) -> Section {
+pub fn readings_section(runs: &Runs) -> anyhow::Result<Section> {
     let (plan, main) = (runs.plan, runs.main_level());
     let t_end = plan.t_end;
     // The errors at t = 1 where the runs go past it, and at the end.
@@ -107,11 +107,10 @@ pub fn readings_section(runs: &Runs) -> Section {
         "stopped".into(),
     ]);
     let mut rows = Vec::new();
-    for (v, label, _) in &runs.runs {
+    for (v, _, _) in &runs.runs {
         let Some(r) = runs.main(v) else { continue };
-        let reading = label.split_once(", ").map_or(label.as_str(), |(_, r)| r);
         let mut row = vec![
-            Cell::Text(reading.to_string()),
+            Cell::Text(v.reading_name(plan)?),
             Cell::Text(v.transport().into()),
             Cell::Fixed(100.0 * r.max_energy_error(), 3),
         ];
@@ -129,22 +128,26 @@ pub fn readings_section(runs: &Runs) -> Section {
         row.push(Cell::Text(stop.unwrap_or("no").into()));
         rows.push(row);
     }
-    Section {
+    let default = Variant {
+        lagrangian: false,
+        reading: DEFAULT,
+    };
+    Ok(Section {
         heading: "Which reading reproduces the paper".into(),
         paragraphs: vec![format!(
             "The paper reports a perfect match of the kinetic-energy decay with the exact one, Eulerian and Lagrangian alike; \
              it is read here as |Ek error| <= {MATCH_PERCENT} % at every sample in [0, {t_end}], at {main}². Rows: the paper's scheme \
-             at each degree and with one fix at a time on top of it; the case's default is {}.",
-            describe(runs, DEFAULT.degree, DEFAULT.fix)
+             at each degree, with one fix at a time on top of it, and with both; the case's default is {}.",
+            default.reading_name(plan)?
         )],
         tables: vec![Table {
             name: "readings".into(),
-            caption: format!("Kinetic-energy and maximum-speed errors per reading and transport at {main}², sampled every 0.02."),
+            caption: format!("Kinetic-energy and maximum-speed errors per reading and transport at {main}², sampled every {SAMPLE}."),
             columns,
             rows,
         }],
         figures: Vec::new(),
-    }
+    })
 }
 
 /// The times the tables quote: t = 1 where the runs go past it, and the end.
@@ -154,18 +157,6 @@ fn check_times(t_end: f64) -> Vec<f64> {
     } else {
         vec![t_end]
     }
-}
-
-/// `paper (k = 3) + ...` as the solver names it, for the reading (degree, fix).
-fn describe(runs: &Runs, degree: usize, fix: Fix) -> String {
-    runs.runs
-        .iter()
-        .find(|(v, _, _)| v.reading.degree == degree && v.reading.fix == fix)
-        .and_then(|(v, _, _)| v.options(runs.plan).ok())
-        .map_or_else(
-            || format!("k = {degree}, {}", fix.name()),
-            |o| o.reading().to_string(),
-        )
 }
 
 /// Every run at every resolution: the errors at t = 1 and at the end, the
