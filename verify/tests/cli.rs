@@ -687,11 +687,13 @@ fn tgv_3d_output_every_writes_3d_fields_that_read_back() {
         "--set",
         "n=8",
         "--set",
-        "riemann=rusanov",
+        "degree=2",
+        "--set",
+        "reading=paper",
         "--set",
         "t_end=0.05",
     ];
-    let files = vtu_outputs(&out, &args, "0.05", "inviscid-rusanov-8");
+    let files = vtu_outputs(&out, &args, "0.05", "inviscid-k2-paper-8");
     assert_eq!(files.len(), 2, "t = 0 and t = 0.05");
     let first = &files[0];
     let points = vtu_f64(first, "Points");
@@ -937,12 +939,21 @@ fn tgv_3d_resume_after_ctrl_c_is_bit_for_bit() {
         "--set",
         "n=8",
         "--set",
-        "riemann=rusanov",
+        "degree=2",
+        "--set",
+        "reading=paper",
         "--checkpoint-every",
         "0.03",
     ];
     // Stopped in the Re = 1600 run, the second of two.
-    interrupt_and_resume("tgv-3d-resume", "tgv-3d", &args, "re1600-rusanov-8", 2, &[]);
+    interrupt_and_resume(
+        "tgv-3d-resume",
+        "tgv-3d",
+        &args,
+        "re1600-k2-paper-8",
+        2,
+        &[],
+    );
 }
 
 #[test]

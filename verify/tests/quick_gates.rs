@@ -120,8 +120,10 @@ fn cylinder_40_quick_gates_pass_with_odd_ghosts() {
 fn tgv_3d_quick_gates_pass() {
     let files = assert_quick_gates_pass("tgv-3d");
     for stem in [
-        "timeseries-inviscid-rusanov-16.csv",
-        "timeseries-re1600-rusanov-low-mach-16.csv",
+        "timeseries-inviscid-k2-paper-16.csv",
+        "timeseries-re1600-k2-low-mach-16.csv",
+        "timeseries-re1600-k3-low-mach-16.csv",
+        "readings.csv",
         "peak-dissipation.csv",
         "fig23-dissipation-re1600.png",
     ] {

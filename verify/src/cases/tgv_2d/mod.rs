@@ -33,7 +33,7 @@ impl Case for TaylorGreen2d {
         let l: Vec<String> = levels.iter().map(|n| format!("{n}²")).collect();
         let readings: Vec<String> = plan::size_readings(size)
             .iter()
-            .map(|r| format!("k = {} {}", r.degree, r.fix.name()))
+            .map(|r| r.short_name())
             .collect();
         format!(
             "N = {}, t = 0..{t_end}; Eulerian and Lagrangian+shifting; readings {}",

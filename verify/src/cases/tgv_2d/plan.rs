@@ -2,9 +2,11 @@
 //! scheme it compares (issue 22: the degree, and the fix each degree needs).
 
 use super::super::common;
+use super::super::readings;
+pub use super::super::readings::{Fix, Reading, JUMP_DAMPING};
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::physics::Viscosity;
-use sphmls::{AreaForm, JumpResidual, Reconstruction, RiemannSolver, SchemeOptions};
+use sphmls::{AreaForm, JumpResidual, Reconstruction, SchemeOptions};
 
 pub const RE: f64 = 100.0;
 pub const MACH: f64 = 0.1;
@@ -21,82 +23,17 @@ pub const CFL: f64 = 0.4;
 /// Particle-shifting coefficient C of DESIGN.md 2.3 (its measurements:
 /// `NOTES.md` beside this file).
 pub const SHIFT: f64 = 0.2;
-/// Jump damping of the [`Fix::JumpDamping`] readings: the smallest that
-/// removes the cubic basis's odd-even mode on the lattice (`NOTES.md`).
-pub const JUMP_DAMPING: f64 = 0.1;
 /// Interval of the sampled time series.
 pub const SAMPLE: f64 = 0.02;
 /// The kinetic-energy error the paper's "perfect match" is read as (%).
 pub const MATCH_PERCENT: f64 = 0.5;
-
-/// The one fix a reading adds to the paper's scheme.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Fix {
-    /// The paper's scheme as it states it.
-    None,
-    /// The low-Mach correction of the Riemann states (DESIGN.md 2.2a).
-    LowMach,
-    /// Jump damping with the Hermite residual (DESIGN.md 2.2b).
-    JumpDamping,
-    /// Both of the above.
-    LowMachJumpDamping,
-}
-
-impl Fix {
-    pub const ALL: [Fix; 4] = [
-        Fix::None,
-        Fix::LowMach,
-        Fix::JumpDamping,
-        Fix::LowMachJumpDamping,
-    ];
-    pub const NAMES: [&'static str; 4] = [
-        Fix::None.name(),
-        Fix::LowMach.name(),
-        Fix::JumpDamping.name(),
-        Fix::LowMachJumpDamping.name(),
-    ];
-
-    pub const fn name(self) -> &'static str {
-        match self {
-            Fix::None => "paper",
-            Fix::LowMach => "low-mach",
-            Fix::JumpDamping => "jump-damping",
-            Fix::LowMachJumpDamping => "low-mach+jump-damping",
-        }
-    }
-
-    /// Whether the reading corrects the Riemann states for low Mach numbers.
-    pub const fn low_mach(self) -> bool {
-        matches!(self, Fix::LowMach | Fix::LowMachJumpDamping)
-    }
-
-    /// Whether the reading damps the reconstruction's jumps.
-    pub const fn damps(self) -> bool {
-        matches!(self, Fix::JumpDamping | Fix::LowMachJumpDamping)
-    }
-
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|f| f.name() == name)
-    }
-}
-
-/// A reading: the basis degree and the fix on top of the paper's scheme.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Reading {
-    pub degree: usize,
-    pub fix: Fix,
-}
-
 /// The reading the case calls default: the one that reproduces the paper's
 /// decay with the fewest fixes (the report's readings table shows why).
-pub const DEFAULT: Reading = Reading {
-    degree: 3,
-    fix: Fix::JumpDamping,
-};
+pub const DEFAULT: Reading = Reading::new(3, Fix::JumpDamping);
 
 /// The readings a size compares, the default last.
 pub fn size_readings(size: Size) -> Vec<Reading> {
-    let r = |degree, fix| Reading { degree, fix };
+    let r = Reading::new;
     match size {
         Size::Quick => vec![r(2, Fix::None), r(2, Fix::LowMach), DEFAULT],
         Size::Small => vec![
@@ -148,16 +85,7 @@ pub struct Plan {
 impl Plan {
     pub fn new(ctx: &Context) -> Self {
         let (levels, t_end) = size_plan(ctx.size);
-        let degree = ctx.int("degree").map(|k| k as usize);
-        let fix = ctx.choice("reading").and_then(Fix::from_name);
-        let readings = size_readings(ctx.size)
-            .into_iter()
-            .filter(|r| degree.is_none_or(|k| k == r.degree) && fix.is_none_or(|f| f == r.fix))
-            .collect::<Vec<_>>();
-        let readings = match (readings.is_empty(), degree, fix) {
-            (true, Some(degree), Some(fix)) => vec![Reading { degree, fix }],
-            _ => readings,
-        };
+        let readings = readings::select(ctx, size_readings(ctx.size));
         Plan {
             levels: ctx.int("n").map_or(levels, |n| vec![n as usize]),
             t_end: ctx.float("t_end").unwrap_or(t_end),
@@ -218,11 +146,7 @@ impl Plan {
             sigma: self.sigma.unwrap_or(default_sigma(v)),
             degree: reading.degree,
             reconstruction: self.reconstruction,
-            jump_damping: if reading.fix.damps() {
-                self.jump_damping
-            } else {
-                0.0
-            },
+            jump_damping: reading.jump_damping(self.jump_damping),
             jump_residual: self.jump_residual,
         }
     }
@@ -270,11 +194,7 @@ impl Variant {
     /// The scheme of this variant: the reading's, with the viscosity of Re.
     pub fn options(&self, plan: &Plan) -> anyhow::Result<SchemeOptions> {
         Ok(SchemeOptions {
-            riemann: if self.reading.fix.low_mach() {
-                RiemannSolver::RusanovLowMach
-            } else {
-                RiemannSolver::Rusanov
-            },
+            riemann: self.reading.riemann(),
             viscosity: Some(Viscosity::constant(RHO0 * U0 / plan.re, PRANDTL)?),
             ..plan.scheme(self).options(plan.area)
         })
@@ -282,16 +202,12 @@ impl Variant {
 
     /// The file stem of the run: transport, degree, fix.
     pub fn stem(&self) -> String {
-        format!(
-            "{}-k{}-{}",
-            if self.lagrangian {
-                "lagrangian"
-            } else {
-                "eulerian"
-            },
-            self.reading.degree,
-            self.reading.fix.name()
-        )
+        let transport = if self.lagrangian {
+            "lagrangian"
+        } else {
+            "eulerian"
+        };
+        format!("{transport}-{}", self.reading.stem())
     }
 }
 
@@ -303,45 +219,11 @@ pub fn parameters() -> Vec<ParamSpec> {
             unset: Some("1.5, and 2 for the Lagrangian runs with k = 3"),
             ..common::sigma(SIGMA)
         },
-        ParamSpec {
-            name: "degree",
-            help: "run only the readings of this MLS basis degree k",
-            kind: ParamKind::Int {
-                default: DEFAULT.degree as i64,
-                min: 1,
-                max: 3,
-            },
-            unset: Some("the size's readings"),
-        },
-        ParamSpec {
-            name: "reading",
-            help: "run only this reading: the paper's scheme, or it with the low-Mach flux or with jump damping",
-            kind: ParamKind::Choice {
-                default: DEFAULT.fix.name(),
-                options: &Fix::NAMES,
-            },
-            unset: Some("the size's readings"),
-        },
+        readings::degree_param(DEFAULT),
+        readings::reading_param(DEFAULT),
         common::reconstruction(),
-        ParamSpec {
-            name: "jump_damping",
-            help: "odd-even damping alpha of the jump-damping readings",
-            kind: ParamKind::Float {
-                default: JUMP_DAMPING,
-                min: 0.0,
-                max: 2.0,
-            },
-            unset: None,
-        },
-        ParamSpec {
-            name: "jump_residual",
-            help: "gradients of the jump damping's residual (see `verify list vortex`)",
-            kind: ParamKind::Choice {
-                default: "hermite",
-                options: &JumpResidual::NAMES,
-            },
-            unset: None,
-        },
+        readings::jump_damping_param(),
+        readings::jump_residual_param(),
         common::area("area-vector form of every run (DESIGN.md 2.2b)", None),
         common::reynolds(RE, "Reynolds number rho0 U L / mu"),
         common::mach(MACH, "Mach number U / c0 (sets the background pressure p0)"),

@@ -1,0 +1,153 @@
+//! One tgv-3d run: the time loop with its samples, the Q slice and checkpoints.
+
+use super::super::history::{self, Sample};
+use super::plan::{Flow, Plan, Variant};
+use crate::drive::{Driver, End, Outcome};
+use crate::harness::Context;
+use sphmls::turbulence::{q_criterion, velocity_gradients};
+use sphmls::{Cloud, Domain, Simulation, Transport};
+use std::f64::consts::PI;
+use std::time::Instant;
+
+pub struct Run {
+    pub variant: Variant,
+    /// The solver's name of the run's reading.
+    pub reading: String,
+    pub n: usize,
+    pub samples: Vec<Sample>,
+    /// -dEk/dt at each sample.
+    pub rate: Vec<f64>,
+    /// Q at the particles of the slice nearest z = pi at the end: (x, y, Q).
+    pub q_slice: Vec<(f64, f64, f64)>,
+    pub steps: usize,
+    pub wall: f64,
+    /// Why the run stopped before its end (a non-physical state), if it did.
+    pub failure: Option<String>,
+}
+
+impl Run {
+    /// `inviscid, paper (k = 3) + low-Mach Rusanov`.
+    pub fn label(&self) -> String {
+        format!("{}, {}", self.variant.flow.label(), self.reading)
+    }
+    pub fn times(&self) -> Vec<f64> {
+        self.samples.iter().map(|s| s.t).collect()
+    }
+    pub fn energy_at(&self, t: f64) -> f64 {
+        self.samples
+            .iter()
+            .find(|s| (s.t - t).abs() < 1e-9)
+            .map_or(f64::NAN, |s| s.stats.kinetic_energy)
+    }
+    /// Ek at the last sample over Ek(0); NaN for a run that stopped early.
+    pub fn final_energy_ratio(&self) -> f64 {
+        let e0 = self.samples[0].stats.kinetic_energy;
+        match (&self.failure, self.samples.last()) {
+            (None, Some(s)) => s.stats.kinetic_energy / e0,
+            _ => f64::NAN,
+        }
+    }
+    /// Peak of -dEk/dt, skipping the first sample (one-sided difference).
+    pub fn peak_dissipation(&self) -> (f64, f64) {
+        let t = self.times();
+        history::peak(&t[1..], &self.rate[1..])
+    }
+    pub fn is_flow(&self, flow: Flow) -> bool {
+        self.variant.flow == flow
+    }
+}
+
+/// The checkpoint data of a run: the sample counter, then the samples.
+fn encode(k: usize, samples: &[Sample]) -> Vec<f64> {
+    let mut data = vec![k as f64];
+    data.extend(history::encode(samples));
+    data
+}
+
+/// The inverse of [`encode`]; `None` if the data do not have its layout.
+fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>)> {
+    let (&k, rest) = data.split_first()?;
+    let (samples, rest) = history::decode(rest)?;
+    rest.is_empty().then_some((k as usize, samples))
+}
+
+pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
+    let gas = variant.flow.gas();
+    let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
+    let cloud = Cloud::lattice(domain, [n; 3], plan.sigma)?;
+    let states = cloud
+        .x
+        .iter()
+        .map(|x| gas.conservative(&variant.flow.initial(x)))
+        .collect();
+    let options = variant.options(plan)?;
+    let reading = options.reading().to_string();
+    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
+    let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
+    let mut k = 1;
+    let stem = format!("{}-{n}", variant.stem());
+    let label = format!(
+        "tgv-3d {stem} {} t_end={} sample={} cfl={}",
+        plan.scheme(variant.reading).describe(),
+        plan.t_end,
+        plan.sample,
+        plan.cfl,
+    );
+    let end = End::Time(plan.t_end);
+    let (mut driver, saved) = Driver::start(ctx, "tgv-3d", &stem, label, &mut sim, end)?;
+    if let Some(data) = saved {
+        (k, samples) = decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("tgv-3d {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
+    let clock = Instant::now();
+    let mut failure = None;
+    while sim.time < plan.t_end * (1.0 - 1e-12) {
+        let target = (k as f64 * plan.sample).min(plan.t_end);
+        let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples))?;
+        if let Outcome::BlewUp(e) = outcome {
+            failure = Some(format!("stopped at t = {:.3}: {e}", sim.time));
+            break;
+        }
+        samples.push(Sample {
+            t: target,
+            ..Sample::of(&sim, &velocity_gradients(&sim))
+        });
+        k += 1;
+    }
+    let earlier_wall = driver.earlier_wall_seconds();
+    if failure.is_none() {
+        driver.finish(&sim, &encode(k, &samples))?;
+    }
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
+    history::write_csv(
+        &ctx.case_dir("tgv-3d")
+            .join(format!("timeseries-{}-{n}.csv", variant.stem())),
+        &samples,
+        None,
+    )?;
+    Ok(Run {
+        variant,
+        reading,
+        n,
+        rate: history::dissipation_rate(&samples),
+        samples,
+        q_slice: q_slice(&sim, n),
+        steps: sim.steps,
+        wall,
+        failure,
+    })
+}
+
+/// Q at the particles of the layer nearest z = pi: (x, y, Q).
+fn q_slice(sim: &Simulation<3>, n: usize) -> Vec<(f64, f64, f64)> {
+    let grads = velocity_gradients(sim);
+    let dx = 2.0 * PI / n as f64;
+    sim.cloud
+        .x
+        .iter()
+        .zip(&grads)
+        .filter(|(x, _)| (x[2] - (PI - 0.5 * dx)).abs() < 0.25 * dx)
+        .map(|(x, g)| (x[0], x[1], q_criterion(g)))
+        .collect()
+}
