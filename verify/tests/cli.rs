@@ -727,8 +727,17 @@ fn tgv_3d_output_every_writes_3d_fields_that_read_back() {
 #[test]
 fn hit_output_every_writes_files_that_read_back() {
     let out = fresh_out("hit-vtu");
-    let args = ["--size", "quick", "run", "hit", "--set", "riemann=rusanov"];
-    let files = vtu_outputs(&out, &args, "1e-9", "rusanov-16");
+    let args = [
+        "--size",
+        "quick",
+        "run",
+        "hit",
+        "--set",
+        "degree=2",
+        "--set",
+        "reading=paper",
+    ];
+    let files = vtu_outputs(&out, &args, "1e-9", "k2-paper-16");
     assert_eq!(files.len(), 5, "t = 0 and each of the four steps");
     for file in &files {
         let rho = vtu_f64(file, "density");
@@ -963,13 +972,15 @@ fn hit_resume_after_ctrl_c_is_bit_for_bit() {
         "--size",
         "quick",
         "--set",
-        "riemann=rusanov",
+        "degree=2",
+        "--set",
+        "reading=paper",
         "--set",
         "t_end=0.1",
         "--checkpoint-every",
         "0.2",
     ];
-    interrupt_and_resume("hit-resume", "hit", &args, "rusanov-16", 6, &[]);
+    interrupt_and_resume("hit-resume", "hit", &args, "k2-paper-16", 6, &[]);
 }
 
 /// The steady cylinder stopped in its second run (the low-Mach flux) and

@@ -91,7 +91,7 @@ fn tgv_3d_runs_with_a_cubic_basis() {
 
 #[test]
 fn hit_runs_with_a_cubic_basis() {
-    runs_with_a_cubic_basis("hit", &[("riemann", "rusanov-low-mach")]);
+    runs_with_a_cubic_basis("hit", &[("reading", "low-mach")]);
 }
 
 /// A sigma too small for the cubic basis in 3D (a 3D lattice at sigma 0.6

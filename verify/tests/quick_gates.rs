@@ -135,8 +135,10 @@ fn tgv_3d_quick_gates_pass() {
 fn hit_quick_gates_pass() {
     let files = assert_quick_gates_pass("hit");
     for stem in [
-        "timeseries-rusanov-16.csv",
-        "timeseries-rusanov-low-mach-16.csv",
+        "timeseries-k2-paper-16.csv",
+        "timeseries-k2-low-mach-16.csv",
+        "timeseries-k3-low-mach-16.csv",
+        "readings.csv",
         "initial-conditions.csv",
         "fig20-spectrum.png",
     ] {

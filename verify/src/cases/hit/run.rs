@@ -1,0 +1,209 @@
+//! One hit run: the fixed-step loop with its samples, the spectrum near
+//! t/tau = 0.3 and checkpoints.
+
+use super::super::history::{self, Sample};
+use super::plan::{steps_per_tau, Plan, Variant, SAMPLES_PER_TAU, SPECTRUM_TIME};
+use super::setup::{initial_state, tau, K0};
+use crate::drive::{Driver, End, Outcome, StepSize};
+use crate::harness::Context;
+use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
+use sphmls::{Point, Simulation, State, Transport};
+use std::time::Instant;
+
+pub struct Run {
+    pub variant: Variant,
+    /// The solver's name of the run's reading.
+    pub reading: String,
+    pub samples: Vec<Sample>,
+    /// The spectra of sqrt(rho) u at t = 0 and nearest t/tau = 0.3 (or the end), with their t/tau.
+    pub initial_spectrum: Spectrum,
+    pub spectrum: (f64, Spectrum),
+    /// Dilatational share of the initial velocity energy.
+    pub initial_dilatational: f64,
+    pub steps: usize,
+    pub max_cfl: f64,
+    pub wall: f64,
+    /// Why the run stopped before its end (a non-physical state), if it did.
+    pub failure: Option<String>,
+}
+
+impl Run {
+    /// `paper (k = 3) + low-Mach Rusanov 16³`.
+    pub fn label(&self) -> String {
+        format!("{} {}³", self.reading, self.variant.n)
+    }
+
+    /// Ek at the last sample over Ek(0); NaN for a run that stopped early.
+    pub fn final_energy_ratio(&self) -> f64 {
+        let e0 = self.samples[0].stats.kinetic_energy;
+        match (&self.failure, self.samples.last()) {
+            (None, Some(s)) => s.stats.kinetic_energy / e0,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The largest ratio `E(k + 1) / E(k)` over the upper half of the
+    /// resolved shells, k0 <= k < n/2, of the spectrum near t/tau = 0.3:
+    /// above 1 where energy piles up at the smallest scales.
+    pub fn pile_up(&self) -> f64 {
+        let spectrum = &self.spectrum.1;
+        (K0 as usize..self.variant.n / 2)
+            .map(|k| spectrum.energy[k + 1] / spectrum.energy[k])
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+fn weighted_velocity(states: &[State<3>]) -> Vec<Point<3>> {
+    states
+        .iter()
+        .map(|u| {
+            let s = u.rho.sqrt();
+            u.mom.map(|m| m / s)
+        })
+        .collect()
+}
+
+/// What a run has gathered by a step: the last step whose samples are taken,
+/// the largest CFL number, the samples and the spectrum near t/tau = 0.3
+/// once taken.
+#[derive(Clone, Debug, Default)]
+struct Gathered {
+    done: usize,
+    max_cfl: f64,
+    samples: Vec<Sample>,
+    spectrum: Option<(f64, Spectrum)>,
+}
+
+impl Gathered {
+    /// As checkpoint data: `done`, the CFL number, the samples, then the
+    /// spectrum if taken (its t/tau, shell count, wavenumbers, energies).
+    fn encode(&self) -> Vec<f64> {
+        let mut data = vec![self.done as f64, self.max_cfl];
+        data.extend(history::encode(&self.samples));
+        if let Some((t, s)) = &self.spectrum {
+            data.extend([*t, s.energy.len() as f64]);
+            data.extend(&s.wavenumber);
+            data.extend(&s.energy);
+        }
+        data
+    }
+
+    /// The inverse of [`Gathered::encode`]; `None` if the data do not have
+    /// its layout.
+    fn decode(data: &[f64]) -> Option<Self> {
+        let [done, max_cfl, rest @ ..] = data else {
+            return None;
+        };
+        let (samples, rest) = history::decode(rest)?;
+        let spectrum = match rest {
+            [] => None,
+            [t, shells, values @ ..] if values.len() == 2 * *shells as usize => {
+                let (wavenumber, energy) = values.split_at(*shells as usize);
+                Some((
+                    *t,
+                    Spectrum {
+                        wavenumber: wavenumber.to_vec(),
+                        energy: energy.to_vec(),
+                    },
+                ))
+            }
+            _ => return None,
+        };
+        Some(Self {
+            done: *done as usize,
+            max_cfl: *max_cfl,
+            samples,
+            spectrum,
+        })
+    }
+}
+
+pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
+    let n = variant.n;
+    let (cloud, states) = initial_state(n, plan.sigma, plan.seed)?;
+    let lattice = Lattice::cube(&cloud, n)?;
+    let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
+    let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
+    let options = variant.options(plan)?;
+    let reading = options.reading().to_string();
+    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
+    let per_tau = steps_per_tau(n);
+    let dt = tau() / per_tau as f64;
+    let total = plan.total_steps(n);
+    let every = if plan.quick_steps.is_some() {
+        1
+    } else {
+        (per_tau / SAMPLES_PER_TAU).max(1)
+    };
+    let spectrum_step = ((SPECTRUM_TIME * per_tau as f64).round() as usize).min(total);
+    let initial_spectrum = lattice.spectrum(&weighted_velocity(&sim.states))?;
+    let mut run = Gathered {
+        samples: vec![Sample::of(&sim, &velocity_gradients(&sim))],
+        ..Gathered::default()
+    };
+    let stem = variant.stem();
+    let label = format!(
+        "hit {stem} {} seed={} steps={total} dt={dt:e}",
+        plan.scheme(variant.reading).describe(),
+        plan.seed,
+    );
+    let (mut driver, saved) = Driver::start(ctx, "hit", &stem, label, &mut sim, End::Steps(total))?;
+    if let Some(data) = saved {
+        run = Gathered::decode(&data).ok_or_else(|| {
+            anyhow::anyhow!("hit {stem}: the checkpoint's time series is damaged")
+        })?;
+    }
+    let clock = Instant::now();
+    let mut failure = None;
+    while run.done < total {
+        let step = run.done + 1;
+        // A checkpoint written during the step holds the state after it, but
+        // not yet its samples: a resumed run takes only those.
+        if sim.steps < step {
+            // The CFL number of the fixed step: dt / (CFL-1 step).
+            run.max_cfl = run.max_cfl.max(dt / sim.stable_dt(1.0));
+            let extra = || run.encode();
+            let outcome = driver.advance_steps(&mut sim, step, StepSize::Fixed(dt), &extra)?;
+            if let Outcome::BlewUp(e) = outcome {
+                failure = Some(format!("stopped at step {step}: {e}"));
+                break;
+            }
+        }
+        if step.is_multiple_of(every) || step == total {
+            run.samples
+                .push(Sample::of(&sim, &velocity_gradients(&sim)));
+        }
+        if step == spectrum_step {
+            run.spectrum = Some((
+                sim.time / tau(),
+                lattice.spectrum(&weighted_velocity(&sim.states))?,
+            ));
+        }
+        run.done = step;
+    }
+    let earlier_wall = driver.earlier_wall_seconds();
+    if failure.is_none() {
+        driver.finish(&sim, &run.encode())?;
+    }
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
+    history::write_csv(
+        &ctx.case_dir("hit")
+            .join(format!("timeseries-{}.csv", variant.stem())),
+        &run.samples,
+        Some(tau()),
+    )?;
+    Ok(Run {
+        variant,
+        reading,
+        spectrum: run
+            .spectrum
+            .unwrap_or_else(|| (0.0, initial_spectrum.clone())),
+        samples: run.samples,
+        initial_spectrum,
+        initial_dilatational,
+        steps: run.done,
+        max_cfl: run.max_cfl,
+        wall,
+        failure,
+    })
+}
