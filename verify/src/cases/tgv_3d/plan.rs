@@ -18,6 +18,10 @@ pub const PRANDTL: f64 = 0.71;
 /// Mean pressure and gamma of the inviscid case, eq. (32).
 pub const P0_INVISCID: f64 = 100.0;
 const GAMMA_INVISCID: f64 = 5.0 / 3.0;
+/// The sound speed of the inviscid vortex over its velocity scale U = 1.
+pub fn inviscid_sound_speed() -> f64 {
+    (GAMMA_INVISCID * P0_INVISCID).sqrt()
+}
 /// Cost of a k = 3 run over a k = 2 one (16³: 1.2 inviscid, 1.5 at Re = 1600).
 const CUBIC_COST: f64 = 1.5;
 

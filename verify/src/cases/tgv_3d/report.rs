@@ -5,7 +5,7 @@ use super::super::common;
 use super::super::readings::{Fix, Reading};
 use super::dns::{DnsValues, DNS_FILE};
 use super::gates::find;
-use super::plan::{Flow, Plan, CFL, DEFAULT, M0, P0_INVISCID, PRANDTL, RE, T_END};
+use super::plan::{self, Flow, Plan, CFL, DEFAULT, M0, P0_INVISCID, PRANDTL, RE, T_END};
 use super::run::Run;
 use crate::harness::{
     Cell, Context, FieldPlot, Figure, LinePlot, Plot, Section, Series, Style, Table,
@@ -168,19 +168,26 @@ fn cubic_verdict(plan: &Plan, runs: &[Run]) -> String {
             let p = find(runs, paper, Flow::Inviscid, n)?;
             let l = find(runs, low_mach, Flow::Inviscid, n)?;
             let (a, b) = (p.final_energy_ratio(), l.final_energy_ratio());
+            let verdict = if a > b {
+                "the cubic basis alone removes the low-Mach dissipation the quadratic basis needs a fix for."
+                    .to_string()
+            } else {
+                format!(
+                    "the cubic basis alone does not remove the Rusanov flux's low-Mach dissipation at this \
+                     resolution (its jumps scale with the sound speed, c / U = {:.1} here){}",
+                    plan::inviscid_sound_speed(),
+                    if DEFAULT.fix.low_mach() {
+                        ", so the default keeps the low-Mach fix."
+                    } else {
+                        "."
+                    }
+                )
+            };
             Some(format!(
-                "At {n}³ the {} keeps Ek(t_end)/Ek(0) = {a:.4} of the inviscid vortex, {} the {}'s {b:.4}: \
-                 {}",
+                "At {n}³ the {} keeps Ek(t_end)/Ek(0) = {a:.4} of the inviscid vortex, {} the {}'s {b:.4}: {verdict}",
                 p.reading,
                 if a > b { "above" } else { "below" },
                 l.reading,
-                if a > b {
-                    "the cubic basis alone removes the low-Mach dissipation the quadratic basis needs a fix for."
-                } else {
-                    "the cubic basis alone does not remove the Rusanov flux's low-Mach dissipation at this \
-                     resolution (its jumps scale with the sound speed, c / |u| = 13 here), so the default \
-                     keeps the low-Mach fix."
-                }
             ))
         })
         .unwrap_or_default()
