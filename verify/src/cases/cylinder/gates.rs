@@ -1,0 +1,224 @@
+//! Every criterion of cylinder-40, cylinder-100 and cylinder-185, on one
+//! page, in the order the report lists them:
+//!
+//! - every run: C_D is finite and at least [`MIN_CD`];
+//! - Re = 40, every run: the mirror asymmetry of the fluid about y = 0 is at
+//!   most [`MAX_ASYMMETRY`] (the cloud and the start are symmetric);
+//! - Re = 40 at the paper's resolution ([`paper_scale`]): C_D within
+//!   [`CD_RELATIVE`] and C_p(pi) within [`CP_FRONT_RELATIVE`] of the paper's
+//!   Table 1;
+//! - Re = 100 and 185 at the paper's resolution, the [`GATED_FLUX`] only
+//!   (DESIGN.md 2.2a): mean C_D and the Strouhal number within
+//!   [`SHEDDING_RELATIVE`] of the paper's Table 2. A run that does not shed
+//!   reads NaN there, which fails both.
+//!
+//! The expected values are the paper's rows of `reference-data/`
+//! ([`super::reference`]).
+
+use super::analysis::shedding;
+use super::plan::Plan;
+use super::reference::{paper_row, paper_shedding, reference_rows, TABLE1, TABLE2};
+use super::run::Run;
+use super::Cylinder;
+use crate::harness::{Criterion, Gate};
+use sphmls::RiemannSolver;
+use std::f64::consts::PI;
+
+/// Points around from which the runs are held to the paper's numbers: the
+/// paper's 120.
+pub const PAPER_N_THETA: usize = 120;
+/// Mach number up to which the runs are held to the paper's numbers: the
+/// paper's 0.1.
+pub const PAPER_MACH: f64 = 0.1;
+/// Least final C_D of every run.
+const MIN_CD: f64 = 0.0;
+/// Largest mirror asymmetry about y = 0 of a steady run, relative to the
+/// free stream.
+const MAX_ASYMMETRY: f64 = 1e-8;
+/// Relative tolerance of C_D against Table 1.
+const CD_RELATIVE: f64 = 0.03;
+/// Relative tolerance of C_p(pi) against Table 1.
+const CP_FRONT_RELATIVE: f64 = 0.05;
+/// Relative tolerance of mean C_D and St against Table 2.
+const SHEDDING_RELATIVE: f64 = 0.03;
+/// The flux held to Table 2; the Rusanov run is reported beside it.
+pub const GATED_FLUX: RiemannSolver = RiemannSolver::RusanovLowMach;
+
+/// Whether `plan` runs at the paper's resolution and Mach number, where the
+/// runs are held to its tables.
+pub fn paper_scale(plan: &Plan) -> bool {
+    plan.n_theta >= PAPER_N_THETA && plan.mach <= PAPER_MACH
+}
+
+/// The gates of the runs `runs` of `case` as `plan`.
+pub fn gates(case: &Cylinder, plan: &Plan, runs: &[Run]) -> anyhow::Result<Vec<Gate>> {
+    let mut gates: Vec<Gate> = runs
+        .iter()
+        .map(|r| {
+            Gate::new(
+                format!(
+                    "{}: drag coefficient is finite and positive",
+                    r.riemann.label()
+                ),
+                r.final_coefficients.cd(),
+                Criterion::AtLeast(MIN_CD),
+            )
+        })
+        .collect();
+    if case.steady() {
+        gates.extend(steady_gates(plan, runs)?);
+    } else {
+        gates.extend(shedding_gates(case, plan, runs)?);
+    }
+    Ok(gates)
+}
+
+/// Re = 40: the symmetry of every run, and Table 1 at the paper's scale.
+fn steady_gates(plan: &Plan, runs: &[Run]) -> anyhow::Result<Vec<Gate>> {
+    let paper = paper_row(&reference_rows(TABLE1)?)?;
+    let mut gates = Vec::new();
+    for r in runs {
+        let label = r.riemann.label();
+        gates.push(Gate::new(
+            format!("{label}: mirror asymmetry about y = 0"),
+            r.asymmetry,
+            Criterion::AtMost(MAX_ASYMMETRY),
+        ));
+        if paper_scale(plan) {
+            gates.push(Gate::new(
+                format!("{label}: C_D against the paper's {:.3}", paper.cd),
+                r.final_coefficients.cd(),
+                Criterion::WithinRelative {
+                    expected: paper.cd,
+                    relative: CD_RELATIVE,
+                },
+            ));
+            gates.push(Gate::new(
+                format!("{label}: C_p(pi) against the paper's {:.3}", paper.cp_front),
+                r.cp_at(PI),
+                Criterion::WithinRelative {
+                    expected: paper.cp_front,
+                    relative: CP_FRONT_RELATIVE,
+                },
+            ));
+        }
+    }
+    Ok(gates)
+}
+
+/// Re = 100 and 185: Table 2 for the [`GATED_FLUX`] at the paper's scale.
+fn shedding_gates(case: &Cylinder, plan: &Plan, runs: &[Run]) -> anyhow::Result<Vec<Gate>> {
+    if !paper_scale(plan) {
+        return Ok(Vec::new());
+    }
+    let (cd, st) = paper_shedding(&reference_rows(TABLE2)?, case.re)?;
+    let mut gates = Vec::new();
+    for r in runs.iter().filter(|r| r.riemann == GATED_FLUX) {
+        // A run that does not shed reads NaN, which fails its gates.
+        let (mean_cd, strouhal) =
+            shedding(&r.history).map_or((f64::NAN, f64::NAN), |s| (s.mean_cd, s.strouhal));
+        for (name, measured, expected) in
+            [("mean C_D", mean_cd, cd), ("Strouhal number", strouhal, st)]
+        {
+            gates.push(Gate::new(
+                format!("{}: {name}", r.riemann.label()),
+                measured,
+                Criterion::WithinRelative {
+                    expected,
+                    relative: SHEDDING_RELATIVE,
+                },
+            ));
+        }
+    }
+    Ok(gates)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::analysis::tests::signal;
+    use super::super::analysis::Coefficients;
+    use super::super::plan::{PAPER_OUTER_RADIUS, SIGMA, UNSTEADY_CFL};
+    use super::super::report::shedding;
+    use super::*;
+    use crate::cases::common::Scheme;
+    use sphmls::boundary::NoSlipGhosts;
+    use sphmls::forces::WallFit;
+    use sphmls::{AreaForm, FaceGradient};
+
+    /// A paper-size run of `riemann` with the force `history`.
+    fn shedding_run(riemann: RiemannSolver, history: Vec<(f64, Coefficients)>) -> Run {
+        Run {
+            riemann,
+            final_coefficients: history.last().map_or(Coefficients::default(), |h| h.1),
+            history,
+            residual: Vec::new(),
+            cp: Vec::new(),
+            other_fit: None,
+            stagnation_line: Vec::new(),
+            asymmetry: 0.0,
+            steps: 0,
+            wall: 0.0,
+            speed: Vec::new(),
+            vorticity: Vec::new(),
+            particles: 10800,
+            ghosts: 0,
+        }
+    }
+
+    fn paper_plan() -> Plan {
+        Plan {
+            n_theta: 120,
+            outer_radius: PAPER_OUTER_RADIUS,
+            n_rings: None,
+            mach: 0.1,
+            steps: 0,
+            t_end: 100.0,
+            area: AreaForm::Strong,
+            face_gradient: FaceGradient::Corrected,
+            jump_damping: 0.0,
+            wall_fit: WallFit::Ghosts,
+            wall_ghosts: NoSlipGhosts::Taylor,
+            cfl: UNSTEADY_CFL,
+            riemann: vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+            scheme: Scheme::defaults(SIGMA),
+        }
+    }
+
+    #[test]
+    fn shedding_gates_hold_the_low_mach_flux_and_fail_a_wake_that_does_not_shed() {
+        let case = Cylinder { re: 100.0 };
+        let gates_and_text = |runs: &[Run]| {
+            let plan = paper_plan();
+            let gates = shedding_gates(&case, &plan, runs).unwrap();
+            let section = shedding::section(&case, &plan, runs).unwrap();
+            (gates, section.paragraphs.join(" "))
+        };
+        // The Rusanov flux sheds 20 % slow: reported, not gated.
+        let (shed, text) = gates_and_text(&[
+            shedding_run(RiemannSolver::Rusanov, signal(0.1336, |_| 0.2)),
+            shedding_run(RiemannSolver::RusanovLowMach, signal(0.165, |_| 0.3)),
+        ]);
+        assert_eq!(shed.len(), 2, "{shed:?}");
+        assert!(
+            shed.iter()
+                .all(|g| g.passed() && g.name.starts_with("low-Mach")),
+            "{shed:?}"
+        );
+        assert!(
+            text.contains("Rusanov, not gated") && text.contains("St -19.2 %"),
+            "{text}"
+        );
+        // A low-Mach wake that does not shed fails both gates; a Rusanov
+        // one is reported without a NaN deviation.
+        let (steady, text) = gates_and_text(&[
+            shedding_run(RiemannSolver::Rusanov, signal(0.165, |_| 0.001)),
+            shedding_run(RiemannSolver::RusanovLowMach, signal(0.165, |_| 0.001)),
+        ]);
+        assert_eq!(steady.len(), 2, "{steady:?}");
+        assert!(steady.iter().all(|g| !g.passed()), "{steady:?}");
+        assert!(
+            text.contains("no shedding period") && !text.contains("NaN"),
+            "{text}"
+        );
+    }
+}

@@ -1,0 +1,344 @@
+//! What a cylinder run does: the physics (Section 4.4), the sizes, the
+//! parameters, the [`Plan`] of a run from the [`Context`] and its work.
+
+use super::Cylinder;
+use crate::cases::common::{self, Scheme};
+use crate::harness::{Context, ParamKind, ParamSpec, Size};
+use sphmls::boundary::NoSlipGhosts;
+use sphmls::forces::WallFit;
+use sphmls::time::VISCOUS_NUMBER;
+use sphmls::{AreaForm, FaceGradient, IdealGas, JumpResidual, PolarCloud, RiemannSolver};
+
+/// Body radius (Section 4.4), free-stream density and speed, Prandtl number.
+pub const RADIUS: f64 = 0.5;
+pub const RHO: f64 = 1.0;
+pub const SPEED: f64 = 1.0;
+pub const PRANDTL: f64 = 0.72;
+pub const SIGMA: f64 = 1.5;
+/// Courant number (section 2.4) of the local steps of the steady case.
+pub const STEADY_CFL: f64 = 0.4;
+/// Courant number of the shedding runs' global step **[choice; the paper
+/// gives none]**: the acoustic step at Mach 0.1 is ten times the convective
+/// one, so it sets the cost. The impulsive start is stable up to 1.2 and the
+/// shedding statistics do not move between 0.4 and 0.8 (`NOTES.md`); 0.8
+/// leaves a margin below 1.2 and halves the paper run of 0.4.
+pub const UNSTEADY_CFL: f64 = 0.8;
+/// The convective time unit D / U.
+pub const UNIT: f64 = 2.0 * RADIUS / SPEED;
+/// Fluid-particle steps per second with 2 threads, the unit of
+/// [`Cylinder::estimated_seconds`] of all three cases (their global and local steps cost about the same):
+/// measured on the paper-size cylinder-40 run (`NOTES.md`).
+pub const PARTICLE_STEPS_PER_SECOND_2_THREADS: f64 = 2.5e5;
+/// Local steps a steady paper-size run takes to the residual
+/// [`STEADY_TOLERANCE`]: the mean of that run's two fluxes.
+pub const STEADY_STEPS_PAPER: f64 = 14012.0;
+/// Outer radius of the small and paper clouds **[choice]**: 20 D. The paper
+/// gives 120 points around and 10800 in all, i.e. 90 rings, and no outer
+/// radius; with the count fixed, the radius sets the radial spacing. Square
+/// cells would reach `R e^(3 pi / 2)` = 55.7 D; at 20 D the cells near the
+/// wall are 0.78 times as deep as wide, which resolves the boundary layer
+/// better, and the far field is still far (`NOTES.md`).
+pub const PAPER_OUTER_RADIUS: f64 = 20.0;
+/// The odd-even damping of the reconstruction the cylinders use
+/// (`SchemeOptions::jump_damping`): without it the polar cloud, a lattice
+/// near the body, lets the Riemann solver feed the odd-even mode.
+pub const JUMP_DAMPING: f64 = 0.5;
+/// Relative density residual at which the steady runs stop early.
+pub const STEADY_TOLERANCE: f64 = 1e-6;
+
+/// Rings of the small and paper clouds for `n_theta` points around: the
+/// paper's ratio, 90 rings for 120 around.
+fn paper_rings(n_theta: usize) -> usize {
+    3 * n_theta / 4
+}
+
+/// What a size runs unless overridden.
+pub struct SizePlan {
+    pub n_theta: usize,
+    pub outer_radius: f64,
+    pub mach: f64,
+    /// Steady: the most local time steps; unsteady: 0.
+    pub steps: usize,
+    /// Unsteady: end time in convective units D/U; steady: 0.
+    pub t_end: f64,
+}
+
+/// The defaults of `size` for the steady case or the shedding ones.
+pub fn size_plan(size: Size, steady: bool) -> SizePlan {
+    let (n_theta, outer_radius, mach, steps, t_end) = match (size, steady) {
+        (Size::Quick, true) => (40, 8.0, 0.2, 300, 0.0),
+        (Size::Quick, false) => (40, 8.0, 0.3, 0, 2.0),
+        (Size::Small, true) => (60, PAPER_OUTER_RADIUS, 0.2, 1500, 0.0),
+        (Size::Small, false) => (60, PAPER_OUTER_RADIUS, 0.3, 0, 60.0),
+        (Size::Paper, true) => (120, PAPER_OUTER_RADIUS, 0.1, 60000, 0.0),
+        (Size::Paper, false) => (120, PAPER_OUTER_RADIUS, 0.1, 0, 100.0),
+    };
+    SizePlan {
+        n_theta,
+        outer_radius,
+        mach,
+        steps,
+        t_end,
+    }
+}
+
+/// Whether a size runs the low-Mach flux alone by default: the small
+/// shedding runs. There the Rusanov flux damps the wake to a steady one, and
+/// both fluxes would not fit the small size's 5 minutes (`NOTES.md`). The
+/// paper size runs both (DESIGN.md 2.2a: the Rusanov number is the paper's
+/// flux).
+pub fn low_mach_only(size: Size, steady: bool) -> bool {
+    size == Size::Small && !steady
+}
+
+/// What a run does, from the size and the overrides.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub n_theta: usize,
+    pub outer_radius: f64,
+    /// Rings between the body and `outer_radius`; `None`: square cells.
+    pub n_rings: Option<usize>,
+    pub mach: f64,
+    /// Steady: the most local time steps; unsteady: unused.
+    pub steps: usize,
+    /// Unsteady: end time in convective units D/U.
+    pub t_end: f64,
+    pub area: AreaForm,
+    pub face_gradient: FaceGradient,
+    pub jump_damping: f64,
+    /// How the wall pressure and shear are fitted for the forces.
+    pub wall_fit: WallFit,
+    /// How the no-slip ghosts continue the velocity.
+    pub wall_ghosts: NoSlipGhosts,
+    /// Courant number of the time step (section 2.4; local steps when steady).
+    pub cfl: f64,
+    pub riemann: Vec<RiemannSolver>,
+    /// Sigma and the basis degree (`--set sigma=`, `--set degree=`).
+    pub scheme: Scheme,
+}
+
+impl Plan {
+    /// The plan of `case` at the size of `ctx`, with its overrides.
+    pub fn new(case: &Cylinder, ctx: &Context) -> Self {
+        let SizePlan {
+            n_theta,
+            outer_radius,
+            mach,
+            steps,
+            t_end,
+        } = size_plan(ctx.size, case.steady());
+        let n_theta = ctx.int("n_theta").map_or(n_theta, |n| n as usize);
+        // The quick cloud keeps square cells (its few rings reach 8 D).
+        let n_rings = match ctx.int("n_rings") {
+            Some(n) => Some(n as usize),
+            None if ctx.size == Size::Quick => None,
+            None => Some(paper_rings(n_theta)),
+        };
+        let riemann = match common::riemann_override(ctx) {
+            Some(r) => vec![r],
+            None if low_mach_only(ctx.size, case.steady()) => {
+                vec![RiemannSolver::RusanovLowMach]
+            }
+            None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
+        };
+        Plan {
+            n_theta,
+            outer_radius: ctx.float("outer_radius").unwrap_or(outer_radius),
+            n_rings,
+            mach: ctx.float("mach").unwrap_or(mach),
+            steps: ctx.int("steps").map_or(steps, |n| n as usize),
+            t_end: ctx.float("t_end").unwrap_or(t_end),
+            area: ctx
+                .choice("area")
+                .and_then(AreaForm::from_name)
+                .unwrap_or(AreaForm::Strong),
+            face_gradient: ctx
+                .choice("face_gradient")
+                .and_then(FaceGradient::from_name)
+                .unwrap_or(FaceGradient::Corrected),
+            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            wall_fit: ctx
+                .choice("wall_fit")
+                .and_then(WallFit::from_name)
+                .unwrap_or_default(),
+            wall_ghosts: common::wall_ghosts_choice(ctx),
+            cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
+            riemann,
+            scheme: Scheme::new(ctx, SIGMA),
+        }
+    }
+
+    /// The settings in a run's checkpoint label (sigma and the degree only
+    /// where they are not the defaults, which keeps the labels of earlier
+    /// checkpoints).
+    pub fn describe(&self) -> String {
+        format!(
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} wall_ghosts={} steps={} t_end={} cfl={}{}",
+            self.n_theta,
+            self.outer_radius,
+            self.n_rings.map_or("square".to_string(), |n| n.to_string()),
+            self.mach,
+            self.area.name(),
+            self.face_gradient.name(),
+            self.jump_damping,
+            self.wall_fit.name(),
+            self.wall_ghosts.name(),
+            self.steps,
+            self.t_end,
+            self.cfl,
+            self.scheme.changes(SIGMA) + &self.residual_change()
+        )
+    }
+
+    /// ` jump_residual=..` where the residual is not the midpoint one and the
+    /// scheme's own label does not name it already.
+    fn residual_change(&self) -> String {
+        let residual = self.scheme.jump_residual;
+        if residual == JumpResidual::Midpoint || self.scheme.jump_damping > 0.0 {
+            String::new()
+        } else {
+            format!(" jump_residual={}", residual.name())
+        }
+    }
+
+    /// The cloud: `n_rings` rings, or square cells (aspect 1).
+    pub fn polar(&self) -> anyhow::Result<PolarCloud> {
+        Ok(match self.n_rings {
+            Some(n) => PolarCloud::with_rings(self.n_theta, RADIUS, self.outer_radius, n)?,
+            None => PolarCloud::new(self.n_theta, RADIUS, self.outer_radius, 1.0)?,
+        })
+    }
+}
+
+/// Fluid-particle steps of `case` run as `plan`: particles times steps, for
+/// each flux. A steady run takes `plan.steps`, or fewer when it converges
+/// first (as the paper-size run did after [`STEADY_STEPS_PAPER`]); an unsteady one
+/// `t_end / dt` with the stable step of the first ring (the smallest
+/// particles) in the free stream, `CFL dx / (U + c)` or the viscous limit.
+pub fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
+    let polar = plan.polar()?;
+    let steps = if case.steady() {
+        (plan.steps as f64).min(STEADY_STEPS_PAPER)
+    } else {
+        let gas = IdealGas::default();
+        let dx = polar.build(plan.scheme.sigma)?.spacing(0);
+        let nu = SPEED * 2.0 * RADIUS / case.re;
+        let diffusivity = nu * (gas.gamma / PRANDTL).max(1.0);
+        let acoustic = plan.cfl * dx / (SPEED + SPEED / plan.mach);
+        plan.t_end * UNIT / acoustic.min(VISCOUS_NUMBER * dx * dx / diffusivity)
+    };
+    Ok(plan.riemann.len() as f64 * polar.len() as f64 * steps)
+}
+
+/// The size line of `case` at `size` (`verify list`).
+pub fn describe_size(case: &Cylinder, size: Size) -> String {
+    let p = size_plan(size, case.steady());
+    let work = match (size, case.steady()) {
+        (Size::Quick, true) => format!("{} local steps", p.steps),
+        (_, true) => format!("up to {} local steps", p.steps),
+        (_, false) => format!("t U/D = {}", p.t_end),
+    };
+    let fluxes = if low_mach_only(size, case.steady()) {
+        "the low-Mach Rusanov flux only (the Rusanov one, `--set riemann=rusanov`, \
+         damps the wake to a steady one at this size)"
+    } else {
+        "both Riemann solvers"
+    };
+    format!(
+        "polar cloud of {} points around, Mach {}, {work}, {fluxes}",
+        p.n_theta, p.mach
+    )
+}
+
+/// The `--set` parameters of `case` but the driver's.
+pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
+    let mut p = vec![common::sigma(SIGMA), common::degree()];
+    p.extend(cloud_parameters());
+    p.extend([
+        ParamSpec {
+            name: "area",
+            help: "area form of DESIGN.md 2.2b",
+            kind: ParamKind::Choice {
+                default: "strong",
+                options: &["symmetric", "strong"],
+            },
+            unset: None,
+        },
+        common::face_gradient("corrected"),
+        ParamSpec {
+            name: "wall_fit",
+            help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
+            kind: ParamKind::Choice {
+                default: "ghosts",
+                options: &["ghosts", "one-sided"],
+            },
+            unset: None,
+        },
+        common::jump_damping(JUMP_DAMPING),
+        common::jump_residual(),
+        common::riemann(),
+        common::wall_ghosts(),
+        common::cfl(case.default_cfl()),
+    ]);
+    p.push(if case.steady() {
+        ParamSpec {
+            name: "steps",
+            help: "most local time steps towards the steady state",
+            kind: ParamKind::Int {
+                default: 1500,
+                min: 1,
+                max: 10_000_000,
+            },
+            unset: Some("the size's"),
+        }
+    } else {
+        common::t_end(60.0, Some("the size's, in units D/U"))
+    });
+    p
+}
+
+/// The parameters of the cloud and the free stream.
+fn cloud_parameters() -> [ParamSpec; 4] {
+    [
+        ParamSpec {
+            name: "n_theta",
+            help: "points around the cylinder (the paper: 120)",
+            kind: ParamKind::Int {
+                default: 60,
+                min: 40,
+                max: 1000,
+            },
+            unset: Some("the size's: 40, 60, 120"),
+        },
+        ParamSpec {
+            name: "outer_radius",
+            help: "radius of the far-field circle",
+            kind: ParamKind::Float {
+                default: PAPER_OUTER_RADIUS,
+                min: 2.0,
+                max: 1000.0,
+            },
+            unset: Some("8 at quick, 20 otherwise"),
+        },
+        ParamSpec {
+            name: "n_rings",
+            help: "rings of particles out to outer_radius (the paper's 10800 = 120 x 90)",
+            kind: ParamKind::Int {
+                default: 90,
+                min: 2,
+                max: 10_000,
+            },
+            unset: Some("3/4 of n_theta (square cells at quick)"),
+        },
+        ParamSpec {
+            name: "mach",
+            help: "free-stream Mach number",
+            kind: ParamKind::Float {
+                default: 0.1,
+                min: 0.01,
+                max: 0.6,
+            },
+            unset: Some("the size's"),
+        },
+    ]
+}

@@ -1,0 +1,290 @@
+//! One cylinder run through [`crate::drive`]: local time steps to a steady
+//! state (Re = 40) or the global step to an end time (the shedding cases),
+//! its [`Record`] carried by the checkpoints, and what the finished run
+//! measured.
+
+use super::analysis::{
+    asymmetry, nearest_cp, pressure_coefficient, speed_field, stagnation_line, vorticity_field,
+    Coefficients, WallForces,
+};
+use super::plan::{Plan, STEADY_TOLERANCE, UNIT};
+use super::setup::{free_stream, set_up};
+use super::Cylinder;
+use crate::drive::{Driver, End, Outcome};
+use crate::harness::{Case, Context};
+use anyhow::{anyhow, bail};
+use sphmls::forces::{WallFit, WallSampler};
+use sphmls::{IdealGas, RiemannSolver, Simulation};
+use std::cell::RefCell;
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// A finished run of one Riemann solver.
+pub struct Run {
+    pub riemann: RiemannSolver,
+    /// (convective time or step, coefficients).
+    pub history: Vec<(f64, Coefficients)>,
+    /// Steady: (step, residual relative to the first step).
+    pub residual: Vec<(f64, f64)>,
+    pub final_coefficients: Coefficients,
+    pub cp: Vec<(f64, f64)>,
+    /// Steady: the forces of the final state by the other wall fit.
+    pub other_fit: Option<WallForces>,
+    /// Steady: (distance from the wall / D, C_p) of the fluid particles on
+    /// the upstream axis, nearest first.
+    pub stagnation_line: Vec<(f64, f64)>,
+    pub asymmetry: f64,
+    pub steps: usize,
+    pub wall: f64,
+    /// (x, y, |u|/U) and (x, y, vorticity D/U) of the fluid particles.
+    pub speed: Vec<(f64, f64, f64)>,
+    pub vorticity: Vec<(f64, f64, f64)>,
+    pub particles: usize,
+    pub ghosts: usize,
+}
+
+impl Run {
+    /// The wall pressure coefficient at the sample nearest to `theta`
+    /// (radians from the rear stagnation point): C_p(0) at the base, C_p(pi)
+    /// at the front of Table 1.
+    pub fn cp_at(&self, theta: f64) -> f64 {
+        nearest_cp(&self.cp, theta)
+    }
+}
+
+/// What a run records as it goes. Its checkpoints carry it, so a resumed
+/// run reports its whole history.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Record {
+    /// (convective time or step, coefficients).
+    history: Vec<(f64, Coefficients)>,
+    /// Steady: (step, RMS over the fluid of the change of rho over each
+    /// particle's local step).
+    residual: Vec<(f64, f64)>,
+}
+
+impl Record {
+    /// The residual relative to that of the first step.
+    fn relative_residual(&self) -> Vec<(f64, f64)> {
+        let r0 = self.residual.first().map_or(f64::NAN, |p| p.1);
+        self.residual
+            .iter()
+            .map(|&(step, r)| (step, r / r0))
+            .collect()
+    }
+
+    /// Whether the last residual is below [`STEADY_TOLERANCE`] of the first.
+    fn converged(&self) -> bool {
+        match (self.residual.first(), self.residual.last()) {
+            (Some(first), Some(last)) => last.1 / first.1 < STEADY_TOLERANCE,
+            _ => false,
+        }
+    }
+
+    /// As checkpoint data: the number of history rows and the rows (time or
+    /// step, pressure C_D, viscous C_D, C_L), then the number of residual
+    /// rows and the rows (step, residual).
+    fn encode(&self) -> Vec<f64> {
+        let mut data = vec![self.history.len() as f64];
+        for (t, c) in &self.history {
+            data.extend([*t, c.cd_pressure, c.cd_viscous, c.cl]);
+        }
+        data.push(self.residual.len() as f64);
+        for (step, r) in &self.residual {
+            data.extend([*step, *r]);
+        }
+        data
+    }
+
+    /// The inverse of [`Record::encode`]; `None` if the data do not have its
+    /// layout.
+    fn decode(data: &[f64]) -> Option<Self> {
+        let (&n, rest) = data.split_first()?;
+        let (rows, rest) = rest.split_at_checked((n as usize).checked_mul(4)?)?;
+        let history = rows
+            .chunks_exact(4)
+            .map(|r| {
+                let c = Coefficients {
+                    cd_pressure: r[1],
+                    cd_viscous: r[2],
+                    cl: r[3],
+                };
+                (r[0], c)
+            })
+            .collect();
+        let (&m, rows) = rest.split_first()?;
+        if rows.len() != (m as usize).checked_mul(2)? {
+            return None;
+        }
+        let residual = rows.chunks_exact(2).map(|r| (r[0], r[1])).collect();
+        Some(Record { history, residual })
+    }
+}
+
+/// One local time step of a steady run of at most `plan.steps` steps, at
+/// Courant number `plan.cfl`: records its residual and, at steps 1, 11, 21,
+/// ..., at the last step and once more on convergence, the coefficients.
+/// Breaks when the residual has fallen below [`STEADY_TOLERANCE`] of the first.
+fn steady_step(
+    sim: &mut Simulation<2>,
+    sampler: &WallSampler<2>,
+    plan: &Plan,
+    record: &mut Record,
+) -> sphmls::Result<ControlFlow<()>> {
+    let before: Vec<f64> = sim.fluid_states().iter().map(|u| u.rho).collect();
+    let dts = sim.stable_dts(plan.cfl);
+    sim.step_local(plan.cfl)?;
+    let r = (sim
+        .fluid_states()
+        .iter()
+        .zip(&before)
+        .zip(&dts)
+        .map(|((u, b), dt)| ((u.rho - b) / dt).powi(2))
+        .sum::<f64>()
+        / before.len() as f64)
+        .sqrt();
+    let step = sim.steps;
+    record.residual.push((step as f64, r));
+    let converged = record.converged();
+    let sample = || (step as f64, Coefficients::of(&sampler.sample(sim)));
+    if step % 10 == 1 || step == plan.steps {
+        record.history.push(sample());
+    }
+    if converged {
+        record.history.push(sample());
+        return Ok(ControlFlow::Break(()));
+    }
+    Ok(ControlFlow::Continue(()))
+}
+
+/// The run of `case` with `riemann` through the driver: the steady case in
+/// local time steps to a steady state or `plan.steps`, the unsteady ones to
+/// `plan.t_end`. Checkpoints are named `<riemann>-<n_theta>` and labelled
+/// with [`Plan::describe`].
+pub fn run_one(
+    case: &Cylinder,
+    plan: &Plan,
+    riemann: RiemannSolver,
+    ctx: &Context,
+) -> anyhow::Result<Run> {
+    let (mut sim, sampler, _) = set_up(case.re, plan, riemann, !case.steady())?;
+    let clock = Instant::now();
+    let name = case.name();
+    let stem = format!("{}-{}", riemann.name(), plan.n_theta);
+    let t_end = plan.t_end * UNIT;
+    let end = if case.steady() {
+        End::Steps(plan.steps)
+    } else {
+        End::Time(t_end)
+    };
+    let label = format!("{name} {stem} {}", plan.describe());
+    let (mut driver, saved) = Driver::start(ctx, name, &stem, label, &mut sim, end)?;
+    let record = RefCell::new(match saved {
+        Some(data) => Record::decode(&data)
+            .ok_or_else(|| anyhow!("{name} {stem}: the checkpoint's history is damaged"))?,
+        None => Record::default(),
+    });
+    let extra = || record.borrow().encode();
+    let outcome = if !case.steady() {
+        driver.advance_observed(&mut sim, t_end, plan.cfl, &extra, |s| {
+            let c = Coefficients::of(&sampler.sample(s));
+            record.borrow_mut().history.push((s.time / UNIT, c));
+        })?
+    } else if record.borrow().converged() {
+        // A resumed run that had reached its steady state.
+        Outcome::Reached
+    } else {
+        driver.advance_steps_with(&mut sim, plan.steps, &extra, |sim| {
+            steady_step(sim, &sampler, plan, &mut record.borrow_mut())
+        })?
+    };
+    if let Outcome::BlewUp(e) = outcome {
+        bail!("{name} {stem}: step {}: {e}", sim.steps);
+    }
+    let earlier_wall = driver.earlier_wall_seconds();
+    driver.finish(&sim, &extra())?;
+    let wall = earlier_wall + clock.elapsed().as_secs_f64();
+    finished(
+        case,
+        plan,
+        riemann,
+        &sim,
+        &sampler,
+        record.into_inner(),
+        wall,
+    )
+}
+
+/// What the finished run `sim` of `riemann` measured, with its `record` and
+/// `wall` seconds.
+fn finished(
+    case: &Cylinder,
+    plan: &Plan,
+    riemann: RiemannSolver,
+    sim: &Simulation<2>,
+    sampler: &WallSampler<2>,
+    record: Record,
+    wall: f64,
+) -> anyhow::Result<Run> {
+    let gas = IdealGas::default();
+    let p_inf = gas.pressure(&free_stream(&gas, plan.mach));
+    let f = sampler.sample(sim);
+    let other_fit = match [WallFit::Ghosts, WallFit::OneSided]
+        .into_iter()
+        .find(|&fit| fit != plan.wall_fit)
+    {
+        Some(fit) if case.steady() => Some(WallForces::of(sim, sampler, fit, p_inf)?),
+        _ => None,
+    };
+    Ok(Run {
+        riemann,
+        residual: record.relative_residual(),
+        history: record.history,
+        final_coefficients: Coefficients::of(&f),
+        cp: pressure_coefficient(&f, p_inf),
+        other_fit,
+        stagnation_line: if case.steady() {
+            stagnation_line(sim, p_inf)
+        } else {
+            Vec::new()
+        },
+        asymmetry: asymmetry(sim, plan.n_theta, &gas),
+        steps: sim.steps,
+        wall,
+        speed: speed_field(sim, &gas),
+        vorticity: vorticity_field(sim),
+        particles: sim.n_fluid(),
+        ghosts: sim.boundary().map_or(0, |b| b.ghosts().len()),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn record_reads_back_from_its_checkpoint_data_and_knows_when_it_converged() {
+        let c = Coefficients {
+            cd_pressure: 1.2,
+            cd_viscous: 0.4,
+            cl: -1e-9,
+        };
+        let mut record = Record {
+            history: vec![(1.0, c), (11.0, Coefficients::default())],
+            residual: vec![(1.0, 2.0), (2.0, 1.0)],
+        };
+        assert_eq!(Record::decode(&record.encode()), Some(record.clone()));
+        assert_eq!(record.relative_residual(), [(1.0, 1.0), (2.0, 0.5)]);
+        assert!(!record.converged());
+        record.residual.push((3.0, 1e-6));
+        assert!(record.converged());
+        assert_eq!(
+            Record::decode(&Record::default().encode()),
+            Some(Record::default())
+        );
+        let data = record.encode();
+        assert_eq!(Record::decode(&data[..data.len() - 1]), None);
+        assert_eq!(Record::decode(&[5.0, 1.0]), None);
+        assert!(!Record::default().converged());
+    }
+}
