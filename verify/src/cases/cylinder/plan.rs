@@ -9,11 +9,15 @@ use sphmls::forces::WallFit;
 use sphmls::time::VISCOUS_NUMBER;
 use sphmls::{AreaForm, FaceGradient, IdealGas, JumpResidual, PolarCloud, RiemannSolver};
 
-/// Body radius (Section 4.4), free-stream density and speed, Prandtl number.
+/// Body radius (Section 4.4): D = 1.
 pub const RADIUS: f64 = 0.5;
+/// Free-stream density.
 pub const RHO: f64 = 1.0;
+/// Free-stream speed U.
 pub const SPEED: f64 = 1.0;
+/// Prandtl number.
 pub const PRANDTL: f64 = 0.72;
+/// Smoothing length over particle spacing unless `--set sigma=`.
 pub const SIGMA: f64 = 1.5;
 /// Courant number (section 2.4) of the local steps of the steady case.
 pub const STEADY_CFL: f64 = 0.4;
