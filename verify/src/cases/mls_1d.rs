@@ -40,7 +40,7 @@ fn threshold_seeds(size: Size) -> u64 {
 
 const SWEEP_N: usize = 128;
 
-/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
+/// Wall time of the small size with 2 threads on this 2-core machine:
 /// the unit of [`Mls1d::estimated_seconds`].
 const SMALL_SECONDS_2_THREADS: f64 = 0.94;
 

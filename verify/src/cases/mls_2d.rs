@@ -10,7 +10,7 @@ use crate::harness::{Case, CaseReport, Cell, Context, ParamSpec, Section, Size, 
 /// The 2D MLS accuracy test of the paper.
 pub struct Mls2d;
 
-/// Wall time of the small size with 2 threads (commit 07e35f3, reports/):
+/// Wall time of the small size with 2 threads on this 2-core machine:
 /// the unit of [`Mls2d::estimated_seconds`].
 const SMALL_SECONDS_2_THREADS: f64 = 13.9;
 

@@ -20,7 +20,7 @@ use setup::K0;
 pub struct Hit;
 
 /// Thread-seconds per particle step of [`Plan::work`], measured on the
-/// small size's two k = 2 readings (29.7 s on 2 threads at 07e35f3).
+/// small size's two k = 2 readings (29.7 s on 2 threads on this 2-core machine).
 const THREAD_SECONDS_PER_WORK: f64 = 59.4 / (2.0 * 4096.0 * 125.0);
 
 impl Case for Hit {

@@ -17,7 +17,7 @@ use plan::Plan;
 pub struct TaylorGreen3d;
 
 /// Thread-seconds per unit of [`Plan::work`], measured on the small size's
-/// two k = 2 readings (121 s on 2 threads at 07e35f3).
+/// two k = 2 readings (121 s on 2 threads on this 2-core machine).
 const THREAD_SECONDS_PER_WORK: f64 = 242.0 / (4.0 * 65536.0 * 12.5);
 
 impl Case for TaylorGreen3d {

@@ -106,7 +106,7 @@ fn statistics(plan: &Plan, r: &Run, s: Option<&Shedding>) -> String {
 /// paper's mean C_D and St, `(cd, st)`.
 fn not_gated(plan: &Plan, r: &Run, s: &Shedding, (cd, st): (f64, f64)) -> String {
     format!(
-        "{}, not gated (DESIGN.md 2.2a; the gates hold the low-Mach flux, as in tgv-2d): mean C_D \
+        "{}, not gated (DESIGN.md 2.2a; with the quadratic basis the gates hold the low-Mach flux): mean C_D \
          {:+.1} % and St {:+.1} % from the paper's {cd} and {st}; its dissipation, scaled by the \
          sound speed, damps the wake at Mach {}",
         r.riemann.label(),
