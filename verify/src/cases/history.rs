@@ -3,6 +3,7 @@
 //! rate `-dEk/dt` from them, their CSV file, and their form as checkpoint
 //! data (so a resumed run keeps the samples taken before it stopped).
 
+use crate::harness::{Criterion, Gate};
 use anyhow::Context as _;
 use sphmls::diagnostics::totals;
 use sphmls::turbulence::{FlowStatistics, Tensor};
@@ -125,6 +126,31 @@ pub fn largest_energy_rise(samples: &[Sample]) -> f64 {
         .windows(2)
         .map(|w| (w[1].stats.kinetic_energy - w[0].stats.kinetic_energy) / e0)
         .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The gates of a decaying periodic flow named `name`: a monotonic decay
+/// (the largest rise of Ek between samples over Ek(0) at most `rise`) and
+/// total mass and energy conserved to `drift` (round-off on a periodic
+/// lattice with the symmetric area).
+pub fn decay_gates(name: &str, samples: &[Sample], rise: f64, drift: f64) -> Vec<Gate> {
+    let (dm, de) = conservation_drift(samples);
+    vec![
+        Gate::new(
+            format!("{name}: largest rise of Ek between samples / Ek(0) (monotonic decay)"),
+            largest_energy_rise(samples),
+            Criterion::AtMost(rise),
+        ),
+        Gate::new(
+            format!("{name}: relative drift of total mass"),
+            dm,
+            Criterion::AtMost(drift),
+        ),
+        Gate::new(
+            format!("{name}: relative drift of total energy"),
+            de,
+            Criterion::AtMost(drift),
+        ),
+    ]
 }
 
 /// The largest relative drift of total mass and of total energy from the

@@ -4,8 +4,9 @@
 //! names each in reports; this module selects them (`--set degree`,
 //! `--set reading`) and turns one into the Riemann solver and jump damping.
 
-use crate::harness::{Context, ParamKind, ParamSpec};
-use sphmls::RiemannSolver;
+use super::common;
+use crate::harness::{Context, ParamKind, ParamSpec, Size};
+use sphmls::{JumpResidual, Reconstruction, RiemannSolver};
 
 /// Jump damping alpha of the [`Fix::JumpDamping`] readings (Hermite
 /// residual): the smallest that removes the cubic basis's odd-even mode on
@@ -104,6 +105,92 @@ impl Reading {
     }
 }
 
+/// The readings of the 3D cases, the default last: quick: k = 2 as the
+/// paper states it and with the low-Mach fix; small: those, k = 3 as the
+/// paper states it and the ablation of the cubic basis (one fix at a time);
+/// paper: all but the jump-damping ablation.
+pub fn ablation(size: Size, default: Reading) -> Vec<Reading> {
+    let r = Reading::new;
+    let base = [r(2, Fix::None), r(2, Fix::LowMach)];
+    let cubic: &[Reading] = match size {
+        Size::Quick => &[],
+        Size::Small => &[r(3, Fix::None), r(3, Fix::JumpDamping)],
+        Size::Paper => &[r(3, Fix::None)],
+    };
+    base.into_iter()
+        .chain(cubic.iter().copied())
+        .filter(|&x| x != default)
+        .chain([default])
+        .collect()
+}
+
+/// The scheme settings every reading of a case shares, from the overrides:
+/// sigma, the reconstruction, and the alpha and residual of the damping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SchemeChoices {
+    pub sigma: f64,
+    pub reconstruction: Reconstruction,
+    pub jump_damping: f64,
+    pub jump_residual: JumpResidual,
+}
+
+impl SchemeChoices {
+    pub fn new(ctx: &Context, sigma: f64) -> Self {
+        Self {
+            sigma: ctx.float("sigma").unwrap_or(sigma),
+            reconstruction: ctx
+                .choice("reconstruction")
+                .and_then(Reconstruction::from_name)
+                .unwrap_or(Reconstruction::Conservative),
+            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            jump_residual: ctx
+                .choice("jump_residual")
+                .and_then(JumpResidual::from_name)
+                .unwrap_or(JumpResidual::Hermite),
+        }
+    }
+
+    /// Whether these are the defaults the gates were set for.
+    pub fn is_default(&self, sigma: f64) -> bool {
+        *self
+            == Self {
+                sigma,
+                reconstruction: Reconstruction::Conservative,
+                jump_damping: JUMP_DAMPING,
+                jump_residual: JumpResidual::Hermite,
+            }
+    }
+
+    /// The scheme settings of `reading`.
+    pub fn scheme(&self, reading: Reading) -> common::Scheme {
+        common::Scheme {
+            sigma: self.sigma,
+            degree: reading.degree,
+            reconstruction: self.reconstruction,
+            jump_damping: reading.jump_damping(self.jump_damping),
+            jump_residual: self.jump_residual,
+        }
+    }
+}
+
+/// The basis degrees of `readings`, in order: `2 and 3`.
+pub fn degrees(readings: &[Reading]) -> String {
+    let mut k: Vec<String> = readings.iter().map(|r| r.degree.to_string()).collect();
+    k.dedup();
+    k.join(" and ")
+}
+
+/// `Default reading: <its name>.`, the solver's name where a run has it.
+pub fn default_line<'a>(
+    default: Reading,
+    mut names: impl Iterator<Item = (Reading, &'a str)>,
+) -> String {
+    let name = names
+        .find(|(r, _)| *r == default)
+        .map_or_else(|| default.short_name(), |(_, n)| n.to_string());
+    format!("Default reading: {name}.")
+}
+
 /// The readings of `size_readings` that `--set degree` and `--set reading`
 /// keep; a pair of both that the size does not run is run alone.
 pub fn select(ctx: &Context, size_readings: Vec<Reading>) -> Vec<Reading> {
@@ -190,5 +277,18 @@ mod tests {
         }
         assert_eq!(Fix::from_name("faithful"), None);
         assert_eq!(Reading::new(2, Fix::LowMach).stem(), "k2-low-mach");
+    }
+
+    #[test]
+    fn the_ablation_grows_with_the_size_and_ends_with_the_default() {
+        let default = Reading::new(3, Fix::LowMach);
+        let sizes = [Size::Quick, Size::Small, Size::Paper];
+        let counts = sizes.map(|size| ablation(size, default).len());
+        assert_eq!(counts, [3, 5, 4]);
+        for size in sizes {
+            let set = ablation(size, default);
+            assert_eq!(set.last(), Some(&default));
+            assert_eq!(set.iter().filter(|&&r| r == default).count(), 1);
+        }
     }
 }

@@ -62,32 +62,16 @@ fn initial_gates(runs: &[Run]) -> Vec<Gate> {
 
 fn run_gates(r: &Run) -> Vec<Gate> {
     let name = r.label();
-    let (dm, de) = history::conservation_drift(&r.samples);
-    vec![
-        Gate::new(
-            format!("{name}: largest rise of Ek between samples / Ek(0) (monotonic decay)"),
-            history::largest_energy_rise(&r.samples),
-            Criterion::AtMost(ENERGY_RISE),
+    let mut gates = history::decay_gates(&name, &r.samples, ENERGY_RISE, DRIFT);
+    gates.push(Gate::new(
+        format!(
+            "{name}: largest E(k+1)/E(k), k0 <= k < N/2, at t/tau = {:.3} (no pile-up)",
+            r.spectrum.0
         ),
-        Gate::new(
-            format!(
-                "{name}: largest E(k+1)/E(k), k0 <= k < N/2, at t/tau = {:.3} (no pile-up)",
-                r.spectrum.0
-            ),
-            r.pile_up(),
-            Criterion::AtMost(PILE_UP),
-        ),
-        Gate::new(
-            format!("{name}: relative drift of total mass"),
-            dm,
-            Criterion::AtMost(DRIFT),
-        ),
-        Gate::new(
-            format!("{name}: relative drift of total energy"),
-            de,
-            Criterion::AtMost(DRIFT),
-        ),
-    ]
+        r.pile_up(),
+        Criterion::AtMost(PILE_UP),
+    ));
+    gates
 }
 
 fn convergence_gates(plan: &Plan, runs: &[Run]) -> Vec<Gate> {

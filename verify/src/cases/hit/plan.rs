@@ -2,11 +2,11 @@
 //! the paper's scheme it compares (issue 22).
 
 use super::super::common;
-use super::super::readings::{self, Fix, Reading};
+use super::super::readings::{self, Fix, Reading, SchemeChoices};
 use super::setup::{gas, mu0, MU_EXPONENT, PRANDTL};
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::physics::{Viscosity, ViscosityLaw};
-use sphmls::{AreaForm, JumpResidual, Reconstruction, SchemeOptions};
+use sphmls::{AreaForm, SchemeOptions};
 
 pub const SIGMA: f64 = 1.5;
 /// Time steps per eddy turnover at 32³ (the paper's dt = 0.05 with tau = 12.5).
@@ -27,23 +27,7 @@ pub const DEFAULT: Reading = Reading::new(3, Fix::LowMach);
 /// The readings a size compares, the default last; the small size carries
 /// the ablation of the cubic basis (one fix at a time).
 pub fn size_readings(size: Size) -> Vec<Reading> {
-    let r = Reading::new;
-    match size {
-        Size::Quick => vec![r(2, Fix::None), r(2, Fix::LowMach), DEFAULT],
-        Size::Small => vec![
-            r(2, Fix::None),
-            r(2, Fix::LowMach),
-            r(3, Fix::None),
-            r(3, Fix::JumpDamping),
-            DEFAULT,
-        ],
-        Size::Paper => vec![
-            r(2, Fix::None),
-            r(2, Fix::LowMach),
-            r(3, Fix::None),
-            DEFAULT,
-        ],
-    }
+    readings::ablation(size, DEFAULT)
 }
 
 /// Resolutions, end time in eddy turnovers and, at the quick size, a number
@@ -63,11 +47,8 @@ pub struct Plan {
     pub t_end_tau: f64,
     pub quick_steps: Option<usize>,
     pub seed: u64,
-    pub sigma: f64,
-    pub reconstruction: Reconstruction,
-    /// Alpha and residual of the jump-damping readings.
-    pub jump_damping: f64,
-    pub jump_residual: JumpResidual,
+    /// Sigma, the reconstruction and the jump damping of every reading.
+    pub choices: SchemeChoices,
     pub readings: Vec<Reading>,
 }
 
@@ -80,16 +61,7 @@ impl Plan {
             t_end_tau: t.unwrap_or(t_end_tau),
             quick_steps: if t.is_some() { None } else { quick_steps },
             seed: ctx.int("seed").map_or(SEED, |s| s as u64),
-            sigma: ctx.float("sigma").unwrap_or(SIGMA),
-            reconstruction: ctx
-                .choice("reconstruction")
-                .and_then(Reconstruction::from_name)
-                .unwrap_or(Reconstruction::Conservative),
-            jump_damping: ctx.float("jump_damping").unwrap_or(readings::JUMP_DAMPING),
-            jump_residual: ctx
-                .choice("jump_residual")
-                .and_then(JumpResidual::from_name)
-                .unwrap_or(JumpResidual::Hermite),
+            choices: SchemeChoices::new(ctx, SIGMA),
             readings: readings::select(ctx, size_readings(ctx.size)),
         }
     }
@@ -104,13 +76,7 @@ impl Plan {
 
     /// The scheme settings of a reading, for the sigma check and the labels.
     pub fn scheme(&self, reading: Reading) -> common::Scheme {
-        common::Scheme {
-            sigma: self.sigma,
-            degree: reading.degree,
-            reconstruction: self.reconstruction,
-            jump_damping: reading.jump_damping(self.jump_damping),
-            jump_residual: self.jump_residual,
-        }
+        self.choices.scheme(reading)
     }
 
     /// Steps of a run at n³.

@@ -3,7 +3,7 @@
 
 use super::super::common;
 use super::super::history::{self, Sample};
-use super::super::readings::Fix;
+use super::super::readings::{self, Fix};
 use super::gates::first_per_resolution;
 use super::plan::{steps_per_tau, Plan, DEFAULT, SPECTRUM_TIME, STEPS_PER_TAU_32};
 use super::run::Run;
@@ -15,9 +15,6 @@ use crate::harness::{Cell, Context, Figure, LinePlot, Plot, Section, Series, Sty
 use sphmls::turbulence::Spectrum;
 
 pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
-    let mut degrees: Vec<usize> = plan.readings.iter().map(|r| r.degree).collect();
-    degrees.dedup();
-    let degrees: Vec<String> = degrees.iter().map(usize::to_string).collect();
     let mut lines = vec![
         "Periodic cube [0, 2 pi)³, cell-centred lattice, Eulerian (w = 0).".into(),
         format!(
@@ -44,19 +41,17 @@ pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
             STEPS_PER_TAU_32,
             steps_per_tau(16),
             plan.levels.iter().map(|n| format!("{n}³")).collect::<Vec<_>>().join(", "),
-            degrees.join(" and "),
-            plan.sigma
+            readings::degrees(&plan.readings),
+            plan.choices.sigma
         ),
     ];
     lines.extend(common::reading_lines(runs.iter().filter_map(|r| {
         let options = r.variant.options(plan).ok()?;
         Some((format!("{}³", r.variant.n), options.reading()))
     })));
-    lines.push(format!(
-        "Default reading: {}.",
-        runs.iter()
-            .find(|r| r.variant.reading == DEFAULT)
-            .map_or_else(|| DEFAULT.short_name(), |r| r.reading.clone())
+    lines.push(readings::default_line(
+        DEFAULT,
+        runs.iter().map(|r| (r.variant.reading, r.reading.as_str())),
     ));
     lines
 }

@@ -120,7 +120,7 @@ impl Gathered {
 
 pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let n = variant.n;
-    let (cloud, states) = initial_state(n, plan.sigma, plan.seed)?;
+    let (cloud, states) = initial_state(n, plan.choices.sigma, plan.seed)?;
     let lattice = Lattice::cube(&cloud, n)?;
     let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
     let initial_dilatational = lattice.dilatational_fraction(&velocity)?;

@@ -25,24 +25,7 @@ pub fn gates(plan: &Plan, runs: &[Run], dns: &DnsValues) -> Vec<Gate> {
 
 fn run_gates(r: &Run) -> Vec<Gate> {
     let name = format!("{} {}³", r.label(), r.n);
-    let (dm, de) = history::conservation_drift(&r.samples);
-    vec![
-        Gate::new(
-            format!("{name}: largest rise of Ek between samples / Ek(0) (monotonic decay)"),
-            history::largest_energy_rise(&r.samples),
-            Criterion::AtMost(ENERGY_RISE),
-        ),
-        Gate::new(
-            format!("{name}: relative drift of total mass"),
-            dm,
-            Criterion::AtMost(DRIFT),
-        ),
-        Gate::new(
-            format!("{name}: relative drift of total energy"),
-            de,
-            Criterion::AtMost(DRIFT),
-        ),
-    ]
+    history::decay_gates(&name, &r.samples, ENERGY_RISE, DRIFT)
 }
 
 /// The run of `reading`, `flow` and `n`, if the plan ran it.

@@ -2,10 +2,10 @@
 //! readings of the paper's scheme it compares (issue 22).
 
 use super::super::common;
-use super::super::readings::{self, Fix, Reading};
+use super::super::readings::{self, Fix, Reading, SchemeChoices};
 use crate::harness::{Context, ParamSpec, Size};
 use sphmls::physics::Viscosity;
-use sphmls::{AreaForm, IdealGas, JumpResidual, Primitive, Reconstruction, SchemeOptions};
+use sphmls::{AreaForm, IdealGas, Primitive, SchemeOptions};
 
 pub const SIGMA: f64 = 1.5;
 /// CFL number of the convective time step (the paper does not give one).
@@ -34,23 +34,7 @@ pub const DEFAULT: Reading = Reading::new(3, Fix::LowMach);
 /// the ablation of the cubic basis (one fix at a time); the paper size runs
 /// the readings that tell k = 2 from k = 3 and the paper from its fix.
 pub fn size_readings(size: Size) -> Vec<Reading> {
-    let r = Reading::new;
-    match size {
-        Size::Quick => vec![r(2, Fix::None), r(2, Fix::LowMach), DEFAULT],
-        Size::Small => vec![
-            r(2, Fix::None),
-            r(2, Fix::LowMach),
-            r(3, Fix::None),
-            r(3, Fix::JumpDamping),
-            DEFAULT,
-        ],
-        Size::Paper => vec![
-            r(2, Fix::None),
-            r(2, Fix::LowMach),
-            r(3, Fix::None),
-            DEFAULT,
-        ],
-    }
+    readings::ablation(size, DEFAULT)
 }
 
 /// Resolutions, end time and sample interval of a size.
@@ -133,11 +117,8 @@ pub struct Plan {
     /// Interval of the sampled time series.
     pub sample: f64,
     pub cfl: f64,
-    pub sigma: f64,
-    pub reconstruction: Reconstruction,
-    /// Alpha and residual of the jump-damping readings.
-    pub jump_damping: f64,
-    pub jump_residual: JumpResidual,
+    /// Sigma, the reconstruction and the jump damping of every reading.
+    pub choices: SchemeChoices,
     pub readings: Vec<Reading>,
 }
 
@@ -150,27 +131,14 @@ impl Plan {
             t_end: t.unwrap_or(t_end),
             sample: t.map_or(sample, |t| sample.min(t / 4.0)),
             cfl: ctx.float("cfl").unwrap_or(CFL),
-            sigma: ctx.float("sigma").unwrap_or(SIGMA),
-            reconstruction: ctx
-                .choice("reconstruction")
-                .and_then(Reconstruction::from_name)
-                .unwrap_or(Reconstruction::Conservative),
-            jump_damping: ctx.float("jump_damping").unwrap_or(readings::JUMP_DAMPING),
-            jump_residual: ctx
-                .choice("jump_residual")
-                .and_then(JumpResidual::from_name)
-                .unwrap_or(JumpResidual::Hermite),
+            choices: SchemeChoices::new(ctx, SIGMA),
             readings: readings::select(ctx, size_readings(ctx.size)),
         }
     }
 
     /// Whether the scheme settings are the defaults the gates were set for.
     pub fn is_default(&self) -> bool {
-        self.cfl == CFL
-            && self.sigma == SIGMA
-            && self.reconstruction == Reconstruction::Conservative
-            && self.jump_damping == readings::JUMP_DAMPING
-            && self.jump_residual == JumpResidual::Hermite
+        self.cfl == CFL && self.choices.is_default(SIGMA)
     }
 
     /// The runs: both flows with every reading.
@@ -187,13 +155,7 @@ impl Plan {
 
     /// The scheme settings of a reading, for the sigma check and the labels.
     pub fn scheme(&self, reading: Reading) -> common::Scheme {
-        common::Scheme {
-            sigma: self.sigma,
-            degree: reading.degree,
-            reconstruction: self.reconstruction,
-            jump_damping: reading.jump_damping(self.jump_damping),
-            jump_residual: self.jump_residual,
-        }
+        self.choices.scheme(reading)
     }
 
     /// Particle steps of the plan: n³ particles, t_end / dt steps with

@@ -2,7 +2,7 @@
 //! dissipation against the DNS, the histories (Figs. 22, 23) and Q (Fig. 24).
 
 use super::super::common;
-use super::super::readings::{Fix, Reading};
+use super::super::readings::{self, Fix, Reading};
 use super::dns::{DnsValues, DNS_FILE};
 use super::gates::find;
 use super::plan::{self, Flow, Plan, CFL, DEFAULT, M0, P0_INVISCID, PRANDTL, RE, T_END};
@@ -13,11 +13,6 @@ use crate::harness::{
 use std::f64::consts::PI;
 
 pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
-    let degrees: Vec<String> = {
-        let mut k: Vec<usize> = plan.readings.iter().map(|r| r.degree).collect();
-        k.dedup();
-        k.iter().map(usize::to_string).collect()
-    };
     let mut lines = vec![
         "Periodic cube [0, 2 pi)³, cell-centred lattice, Eulerian (w = 0).".into(),
         format!(
@@ -36,8 +31,8 @@ pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
                 .map(|n| format!("{n}³"))
                 .collect::<Vec<_>>()
                 .join(", "),
-            degrees.join(" and "),
-            plan.sigma,
+            readings::degrees(&plan.readings),
+            plan.choices.sigma,
             plan.cfl,
             plan.t_end
         ),
@@ -46,11 +41,9 @@ pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
         let options = r.variant.options(plan).ok()?;
         Some((r.variant.flow.label().to_string(), options.reading()))
     })));
-    lines.push(format!(
-        "Default reading: {} (the readings table shows why).",
-        runs.iter()
-            .find(|r| r.variant.reading == DEFAULT)
-            .map_or_else(|| DEFAULT.short_name(), |r| r.reading.clone())
+    lines.push(readings::default_line(
+        DEFAULT,
+        runs.iter().map(|r| (r.variant.reading, r.reading.as_str())),
     ));
     lines
 }

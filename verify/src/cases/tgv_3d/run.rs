@@ -74,7 +74,7 @@ fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>)> {
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let gas = variant.flow.gas();
     let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
-    let cloud = Cloud::lattice(domain, [n; 3], plan.sigma)?;
+    let cloud = Cloud::lattice(domain, [n; 3], plan.choices.sigma)?;
     let states = cloud
         .x
         .iter()
