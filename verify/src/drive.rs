@@ -160,6 +160,11 @@ pub struct Driver {
     earlier_wall: f64,
     /// The case's sum of `earlier_wall` over its runs ([`crate::harness::RunControl::resumed_wall`]).
     resumed_wall: std::sync::Arc<std::sync::Mutex<f64>>,
+    /// Held from the start of the run to its end, so that a Ctrl-C between
+    /// two calls of the time loop (while the case samples its state) stops
+    /// the run at the next call with a checkpoint instead of ending the
+    /// process without one.
+    _busy: Busy,
     last_line: Instant,
     first_step: usize,
     particles: usize,
@@ -185,6 +190,7 @@ impl Driver {
         let checkpoint_every = ctx.float("checkpoint_every");
         let checkpoint = dir.join("checkpoints").join(format!("{stem}.ckpt"));
         let mut driver = Driver {
+            _busy: Busy::start(),
             stem: stem.to_string(),
             label,
             end,
@@ -514,7 +520,6 @@ impl Driver {
             &mut dyn FnMut(&Simulation<D>) -> ControlFlow<()>,
         ) -> sphmls::Result<bool>,
     ) -> Result<Outcome> {
-        let _busy = Busy::start();
         let mut failed: Option<anyhow::Error> = None;
         let stopped = |driver: &Self| driver.stop.load(Ordering::SeqCst);
         let result = if stopped(self) {
