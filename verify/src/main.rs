@@ -14,7 +14,7 @@ use verify::cases;
 use verify::config::{read_config, show};
 use verify::harness::{Busy, Case, Context, RunControl, Size, Verbosity};
 use verify::report::fmt_duration;
-use verify::runner::{check_overrides, run_cases};
+use verify::runner::{check_overrides, run_cases, RunSummary};
 
 /// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
 /// with figures, CSV data and pass/fail gates.
@@ -208,57 +208,9 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         Command::Show { case } => select(std::slice::from_ref(case))?,
     };
     let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
-    let usage = |e: anyhow::Error| Failure::usage(format!("{e:#}"));
-    let mut overrides = match &cli.config {
-        Some(path) => read_config(path, &refs).map_err(usage)?,
-        None => BTreeMap::new(),
-    };
-    let mut given = BTreeMap::new();
-    let flags = [
-        ("output_every", cli.output_every.clone()),
-        ("checkpoint_every", cli.checkpoint_every.clone()),
-    ];
-    let flags = flags
-        .into_iter()
-        .filter_map(|(name, value)| Some((name.to_string(), value?)));
-    for (name, value) in cli.set.into_iter().chain(flags) {
-        if given.insert(name.clone(), value.clone()).is_some() {
-            return Err(Failure::usage(format!(
-                "parameter `{name}` is set more than once"
-            )));
-        }
-        overrides.insert(name, value);
-    }
-    check_overrides(&refs, &overrides).map_err(usage)?;
-
-    let reference_dir = match cli.reference_dir {
-        Some(dir) if dir.is_dir() => Some(dir),
-        Some(dir) if dir.exists() => {
-            return Err(Failure::usage(format!(
-                "reference directory {} is not a directory",
-                dir.display()
-            )))
-        }
-        Some(dir) => {
-            return Err(Failure::usage(format!(
-                "reference directory {} does not exist",
-                dir.display()
-            )))
-        }
-        None => Some(PathBuf::from("../shared/reference")).filter(|dir| dir.is_dir()),
-    };
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
-    let threads = cli.threads.unwrap_or(cores);
-    if threads > MAX_THREADS_PER_CORE * cores {
-        return Err(Failure::usage(format!(
-            "--threads {threads} is more than {MAX_THREADS_PER_CORE} times the {cores} core(s) \
-             here (at most {}): the extra threads only wait for one another, and a stop \
-             (Ctrl-C, SIGTERM) waits for every one of them",
-            MAX_THREADS_PER_CORE * cores
-        )));
-    }
+    let overrides = overrides(&cli, &refs)?;
+    let reference_dir = reference_dir(cli.reference_dir)?;
+    let threads = threads(cli.threads)?;
     if let Some(dir) = &cli.resume {
         check_resume_dir(dir, &refs)?;
     }
@@ -292,18 +244,100 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
     }
     check_memory(&refs, &ctx)?;
     if ctx.size == Size::Paper && verbosity != Verbosity::Quiet {
-        let estimates: Vec<String> = refs
-            .iter()
-            .filter_map(|case| Some((case.name(), case.estimated_seconds(&ctx)?)))
-            .map(|(name, secs)| format!("{name} ~{}", fmt_duration(secs)))
-            .collect();
-        if !estimates.is_empty() {
-            println!(
-                "note: --size paper is for people with time; rough estimate with {threads} thread(s) here: {}",
-                estimates.join(", ")
-            );
-        }
+        print_estimates(&refs, &ctx, threads);
     }
+    install_ctrlc(&ctx)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
+    let summary = pool.install(|| run_cases(&refs, &ctx))?;
+    exit_code(&summary, &ctx.out_dir)
+}
+
+/// The parameter overrides of `--config`, `--set` and the flags that stand for
+/// parameters (`--output-every`, `--checkpoint-every`), checked against `refs`.
+fn overrides(cli: &Cli, refs: &[&dyn Case]) -> Result<BTreeMap<String, String>, Failure> {
+    let usage = |e: anyhow::Error| Failure::usage(format!("{e:#}"));
+    let mut overrides = match &cli.config {
+        Some(path) => read_config(path, refs).map_err(usage)?,
+        None => BTreeMap::new(),
+    };
+    let mut given = BTreeMap::new();
+    let flags = [
+        ("output_every", cli.output_every.clone()),
+        ("checkpoint_every", cli.checkpoint_every.clone()),
+    ];
+    let flags = flags
+        .into_iter()
+        .filter_map(|(name, value)| Some((name.to_string(), value?)));
+    for (name, value) in cli.set.iter().cloned().chain(flags) {
+        if given.insert(name.clone(), value.clone()).is_some() {
+            return Err(Failure::usage(format!(
+                "parameter `{name}` is set more than once"
+            )));
+        }
+        overrides.insert(name, value);
+    }
+    check_overrides(refs, &overrides).map_err(usage)?;
+    Ok(overrides)
+}
+
+/// The folder of reference curves: `given` if it is one, else `../shared/reference` where it exists.
+fn reference_dir(given: Option<PathBuf>) -> Result<Option<PathBuf>, Failure> {
+    Ok(match given {
+        Some(dir) if dir.is_dir() => Some(dir),
+        Some(dir) if dir.exists() => {
+            return Err(Failure::usage(format!(
+                "reference directory {} is not a directory",
+                dir.display()
+            )))
+        }
+        Some(dir) => {
+            return Err(Failure::usage(format!(
+                "reference directory {} does not exist",
+                dir.display()
+            )))
+        }
+        None => Some(PathBuf::from("../shared/reference")).filter(|dir| dir.is_dir()),
+    })
+}
+
+/// The worker thread count: `given`, or the available parallelism.
+fn threads(given: Option<usize>) -> Result<usize, Failure> {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let threads = given.unwrap_or(cores);
+    if threads > MAX_THREADS_PER_CORE * cores {
+        return Err(Failure::usage(format!(
+            "--threads {threads} is more than {MAX_THREADS_PER_CORE} times the {cores} core(s) \
+             here (at most {}): the extra threads only wait for one another, and a stop \
+             (Ctrl-C, SIGTERM) waits for every one of them",
+            MAX_THREADS_PER_CORE * cores
+        )));
+    }
+    Ok(threads)
+}
+
+/// Prints the rough time of each case of `refs` that has an estimate.
+fn print_estimates(refs: &[&dyn Case], ctx: &Context, threads: usize) {
+    let estimates: Vec<String> = refs
+        .iter()
+        .filter_map(|case| Some((case.name(), case.estimated_seconds(&ctx)?)))
+        .map(|(name, secs)| format!("{name} ~{}", fmt_duration(secs)))
+        .collect();
+    if !estimates.is_empty() {
+        println!(
+            "note: --size paper is for people with time; rough estimate with {threads} thread(s) here: {}",
+            estimates.join(", ")
+        );
+    }
+}
+
+/// Installs the Ctrl-C handler: it leaves at once outside the time loops, and
+/// inside them asks the runs to stop with a checkpoint (a second one leaves).
+fn install_ctrlc(ctx: &Context) -> Result<(), Failure> {
     let stop = ctx.control.stop.clone();
     let out = ctx.out_dir.clone();
     ctrlc::set_handler(move || {
@@ -322,17 +356,16 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         }
         eprintln!("\nstopping after the current step and saving a checkpoint (Ctrl-C again to quit at once)");
     })
-    .map_err(|e| Failure::from(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
-    let summary = pool.install(|| run_cases(&refs, &ctx))?;
+    .map_err(|e| Failure::from(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
+}
+
+/// The exit of a run: success, or one line on stderr saying why not.
+fn exit_code(summary: &RunSummary, out_dir: &Path) -> Result<ExitCode, Failure> {
     if summary.interrupted {
         return Err(Failure {
             message: format!(
                 "interrupted; the checkpoints are under {0}; continue with the same command and `--resume {0}`",
-                ctx.out_dir.display()
+                out_dir.display()
             ),
             code: 130,
         });
@@ -343,7 +376,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         [] => format!(
             "{} gate(s) failed; see {}",
             summary.failed_gates,
-            ctx.out_dir.join("README.md").display()
+            out_dir.join("README.md").display()
         ),
         [one] => one.clone(),
         many => format!("{} cases failed: {}", many.len(), many.join("; ")),

@@ -292,6 +292,28 @@ fn report(
     scheme: &Scheme,
 ) -> CaseReport {
     let mut gates = Vec::new();
+    let accuracy = accuracy_section(levels, results, &mut gates);
+    robustness_gates(results, &mut gates);
+    CaseReport {
+        setup: setup_lines(levels, scheme),
+        choices: vec![
+            "Conservative area: the paper's areas corrected by the least change onto sum_j A_ij = 0, antisymmetry \
+             kept (solver `conservative_area`, after Chiu, Wang, Hu and Jameson 2012); linear exactness is not \
+             imposed."
+                .into(),
+        ],
+        sections: vec![
+            accuracy,
+            comparison_section(levels, results),
+            audit_section(audit, &mut gates),
+        ],
+        gates,
+    }
+}
+
+/// The default scheme's errors and orders on every cloud, with a gate per
+/// irregular cloud on its error against the lattice's and on its order.
+fn accuracy_section(levels: &[usize], results: &[(Key, Run)], gates: &mut Vec<Gate>) -> Section {
     let h: Vec<f64> = levels.iter().map(|&n| L / n as f64).collect();
     let finest = *levels.last().unwrap_or(&0);
     let errors = |reading: Reading, kind: CloudKind| -> Vec<f64> {
@@ -351,32 +373,6 @@ fn report(
             })
         })
         .collect();
-    let default_failures = results
-        .iter()
-        .filter(|((reading, ..), r)| *reading == Reading::DEFAULT && r.failure.is_some())
-        .count();
-    gates.push(Gate::new(
-        "runs of the default scheme that blew up",
-        default_failures as f64,
-        Criterion::AtMost(0.0),
-    ));
-    // NaN (a run that stopped) fails the gate.
-    let conservative_drift = results
-        .iter()
-        .filter(|((reading, ..), _)| reading.area == AreaForm::Conservative)
-        .map(|(_, r)| r.drift)
-        .fold(0.0_f64, |m, d| {
-            if m.is_nan() || d.is_nan() {
-                f64::NAN
-            } else {
-                m.max(d)
-            }
-        });
-    gates.push(Gate::new(
-        "conservative area: largest relative drift of mass, momentum or energy, every run",
-        conservative_drift,
-        Criterion::AtMost(1e-12),
-    ));
     let mut columns = vec!["cloud".to_string()];
     columns.extend(levels.iter().map(|n| format!("L2(rho) {n}²")));
     columns.extend(
@@ -385,7 +381,7 @@ fn report(
             .map(|w| format!("order {}²-{}²", w[0], w[1])),
     );
     columns.push(format!("error / lattice's at {finest}²"));
-    let accuracy = Section {
+    Section {
         heading: format!("Convected vortex on irregular clouds, default scheme ({})", Reading::DEFAULT.label()),
         paragraphs: vec![
             "The isentropic vortex of the `vortex` case convected one period (u_inf = (2, 0), t = 5), Eulerian, on \
@@ -418,38 +414,58 @@ fn report(
                 slope_triangles: Vec::new(),
             }),
         }],
-    };
-    CaseReport {
-        setup: vec![
-            format!(
-                "Resolutions {}; basis degree {}, sigma = {}, cubic-spline weight, {} reconstruction, Rusanov flux, \
-                 SSP-RK3 with CFL = {}.",
-                levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
-                scheme.degree,
-                fmt_num(scheme.sigma),
-                scheme.reconstruction.name(),
-                fmt_num(CFL)
-            ),
-        ]
-        .into_iter()
-        .chain(common::reading_lines(
-            [Reading::DEFAULT, Reading::PAPER, Reading::CONSERVATIVE]
-                .map(|r| (r.label(), r.options(scheme).reading())),
-        ))
-        .collect(),
-        choices: vec![
-            "Conservative area: the paper's areas corrected by the least change onto sum_j A_ij = 0, antisymmetry \
-             kept (solver `conservative_area`, after Chiu, Wang, Hu and Jameson 2012); linear exactness is not \
-             imposed."
-                .into(),
-        ],
-        sections: vec![
-            accuracy,
-            comparison_section(levels, results),
-            audit_section(audit, &mut gates),
-        ],
-        gates,
     }
+}
+
+/// Gates on the runs of the default scheme that blew up and on the conservative area's drift.
+fn robustness_gates(results: &[(Key, Run)], gates: &mut Vec<Gate>) {
+    let default_failures = results
+        .iter()
+        .filter(|((reading, ..), r)| *reading == Reading::DEFAULT && r.failure.is_some())
+        .count();
+    gates.push(Gate::new(
+        "runs of the default scheme that blew up",
+        default_failures as f64,
+        Criterion::AtMost(0.0),
+    ));
+    // NaN (a run that stopped) fails the gate.
+    let conservative_drift = results
+        .iter()
+        .filter(|((reading, ..), _)| reading.area == AreaForm::Conservative)
+        .map(|(_, r)| r.drift)
+        .fold(0.0_f64, |m, d| {
+            if m.is_nan() || d.is_nan() {
+                f64::NAN
+            } else {
+                m.max(d)
+            }
+        });
+    gates.push(Gate::new(
+        "conservative area: largest relative drift of mass, momentum or energy, every run",
+        conservative_drift,
+        Criterion::AtMost(1e-12),
+    ));
+}
+
+/// The setup lines of the report: resolutions, scheme and the readings run.
+fn setup_lines(levels: &[usize], scheme: &Scheme) -> Vec<String> {
+    vec![
+        format!(
+            "Resolutions {}; basis degree {}, sigma = {}, cubic-spline weight, {} reconstruction, Rusanov flux, \
+             SSP-RK3 with CFL = {}.",
+            levels.iter().map(|n| format!("{n}²")).collect::<Vec<_>>().join(", "),
+            scheme.degree,
+            fmt_num(scheme.sigma),
+            scheme.reconstruction.name(),
+            fmt_num(CFL)
+        ),
+    ]
+    .into_iter()
+    .chain(common::reading_lines(
+        [Reading::DEFAULT, Reading::PAPER, Reading::CONSERVATIVE]
+            .map(|r| (r.label(), r.options(scheme).reading())),
+    ))
+    .collect()
 }
 
 /// The paper's reading and the conservative area beside the default, with the

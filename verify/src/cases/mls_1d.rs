@@ -213,94 +213,33 @@ fn sigma_sweep(size: Size) -> anyhow::Result<(Section, Gate)> {
     let step = sweep_step(size);
     let steps = (2.0 / step).round() as usize;
     let sigmas: Vec<f64> = (0..=steps).map(|k| 1.0 + k as f64 * step).collect();
-    let mids: Vec<Quantity<1>> = (0..3).map(Quantity::derivative).collect();
-    let parts: Vec<Quantity<1>> = (1..3).map(Quantity::derivative).collect();
-    let mid_names = ["u (midpoints)", "u' (midpoints)", "u'' (midpoints)"];
-    let part_names = ["u' (particles)", "u'' (particles)"];
     let mut figures = Vec::new();
     let mut count_series: Vec<Series> = Vec::new();
     let mut count_rows = Vec::new();
     for kind in [CloudKind::Uniform, CloudKind::Random] {
-        let mut err_series: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 5];
-        let (mut mean, mut min, mut max) = (Vec::new(), Vec::new(), Vec::new());
-        for &sigma in &sigmas {
-            let c = cloud::<1>(kind, SWEEP_N, sigma)?;
-            let counts = sphmls::Neighbours::search(&c).map(|nb| neighbour_counts(&nb));
-            if let Ok((me, mi, ma)) = counts {
-                mean.push((sigma, me));
-                min.push((sigma, mi as f64));
-                max.push((sigma, ma as f64));
-            }
-            if let Ok((e, _)) = measure(&c, 2, &mids, &parts) {
-                for (s, v) in err_series
-                    .iter_mut()
-                    .zip(e.midpoints.iter().chain(&e.particles))
-                {
-                    s.push((sigma, *v));
-                }
-            }
-        }
-        for &target in &[1.5, 2.0] {
-            let k = sigmas.iter().position(|s| (s - target).abs() < 1e-9);
-            if let Some(k) = k {
-                let paper = match (kind, target == 1.5) {
-                    (CloudKind::Uniform, true) => "7",
-                    (CloudKind::Uniform, false) => "9",
-                    (CloudKind::Random, true) => "6.094 (mean)",
-                    (CloudKind::Random, false) => "7.875 (mean)",
-                };
-                count_rows.push(vec![
-                    Cell::Text(kind.name().into()),
-                    Cell::Fixed(target, 1),
-                    Cell::Fixed(mean.get(k).map_or(f64::NAN, |p| p.1), 3),
-                    Cell::Int(min.get(k).map_or(-1, |p| p.1 as i64)),
-                    Cell::Int(max.get(k).map_or(-1, |p| p.1 as i64)),
-                    Cell::Text(paper.into()),
-                ]);
-            }
-        }
-        figures.push(Figure {
-            name: format!("sigma-sweep-{}", kind.name()),
-            caption: format!(
-                "L2^N errors against sigma, quadratic basis, N = {SWEEP_N}, {} cloud (Fig. 7). Missing points: the \
-                 moment matrix of some particle is singular.",
-                kind.name()
-            ),
-            plot: Plot::Lines(LinePlot {
-                title: format!("sigma sweep, {} cloud, N = {SWEEP_N}", kind.name()),
-                x_label: "sigma".into(),
-                y_label: "L2 error".into(),
-                log_x: false,
-                log_y: true,
-                series: mid_names
-                    .iter()
-                    .chain(&part_names)
-                    .zip(err_series)
-                    .map(|(name, points)| Series { label: name.to_string(), points, style: Style::Line })
-                    .collect(),
-                slope_triangles: Vec::new(),
-            }),
-        });
+        let sweep = Sweep::run(kind, &sigmas)?;
+        count_rows.extend(count_rows_at_paper_sigmas(kind, &sigmas, &sweep));
+        figures.push(sweep_figure(kind, sweep.errors));
         match kind {
             CloudKind::Uniform => count_series.push(Series {
                 label: "uniform".into(),
-                points: max,
+                points: sweep.max,
                 style: Style::Line,
             }),
             CloudKind::Random => {
                 count_series.push(Series {
                     label: "random mean".into(),
-                    points: mean,
+                    points: sweep.mean,
                     style: Style::Line,
                 });
                 count_series.push(Series {
                     label: "random min".into(),
-                    points: min,
+                    points: sweep.min,
                     style: Style::DashedLine,
                 });
                 count_series.push(Series {
                     label: "random max".into(),
-                    points: max,
+                    points: sweep.max,
                     style: Style::DashedLine,
                 });
             }
@@ -323,35 +262,9 @@ fn sigma_sweep(size: Size) -> anyhow::Result<(Section, Gate)> {
     });
 
     let (main, spread) = smallest_working_sigma(size)?;
-    let mut paragraphs = vec![format!(
-        "Smallest sigma at which every particle of the random cloud (N = {SWEEP_N}, seed {}) has a regular moment \
-         matrix for the quadratic basis, searched down from 2 in steps of {:.3}: **{main:.3}** (paper: 1.37). With \
-         a jitter of +-V/2 the two nearest neighbours of a particle lie closer than 2 dx, so for sigma >= 1 (support \
-         2h >= 2 dx) every particle has at least three weighted points and the quadratic fit cannot fail: our \
-         threshold is at most 1 by construction, and the paper's 1.37 does not follow from the method as written \
-         (it would need a smaller support or a stricter conditioning limit).",
-        SEED + SWEEP_N as u64,
-        sweep_step(size) / 2.0
-    )];
-    paragraphs.push(format!(
-        "Over {} random clouds (seeds {}..): smallest working sigma min {:.3}, mean {:.3}, max {:.3}. The threshold \
-         is set by the widest gap between consecutive particles, so it is a property of one random draw; the paper \
-         reports one draw.",
-        threshold_seeds(size),
-        SEED + 1000,
-        spread.0,
-        spread.1,
-        spread.2
-    ));
-    paragraphs.push(
-        "The paper counts 7 / 9 neighbours on the uniform cloud for sigma = 1.5 / 2, as we do (self included), and \
-         random means of 6.094 / 7.875. On a periodic random cloud of fixed density the expected count is that of the \
-         lattice, 1 + 4 sigma (7 and 9); the paper's lower means suggest a bounded domain or a different count."
-            .into(),
-    );
     let section = Section {
         heading: "sigma sweep and neighbour counts (Figs. 7-8)".into(),
-        paragraphs,
+        paragraphs: threshold_paragraphs(size, main, spread),
         tables: vec![Table {
             name: "neighbour-counts".into(),
             caption: format!("Neighbours per particle at N = {SWEEP_N}, self included, beside the paper's numbers."),
@@ -368,6 +281,138 @@ fn sigma_sweep(size: Size) -> anyhow::Result<(Section, Gate)> {
         Criterion::AtMost(1.0),
     );
     Ok((section, gate))
+}
+
+/// Names of the five quantities of the sweep: three at the midpoints, two at the particles.
+const SWEEP_QUANTITIES: [&str; 5] = [
+    "u (midpoints)",
+    "u' (midpoints)",
+    "u'' (midpoints)",
+    "u' (particles)",
+    "u'' (particles)",
+];
+
+/// The sweep of one cloud kind over sigma at N = `SWEEP_N`, quadratic basis:
+/// the errors of `SWEEP_QUANTITIES` and the neighbour counts, each a list of
+/// (sigma, value) (a sigma whose fit fails has no point).
+struct Sweep {
+    errors: Vec<Vec<(f64, f64)>>,
+    mean: Vec<(f64, f64)>,
+    min: Vec<(f64, f64)>,
+    max: Vec<(f64, f64)>,
+}
+
+impl Sweep {
+    fn run(kind: CloudKind, sigmas: &[f64]) -> anyhow::Result<Sweep> {
+        let mids: Vec<Quantity<1>> = (0..3).map(Quantity::derivative).collect();
+        let parts: Vec<Quantity<1>> = (1..3).map(Quantity::derivative).collect();
+        let mut errors: Vec<Vec<(f64, f64)>> = vec![Vec::new(); SWEEP_QUANTITIES.len()];
+        let (mut mean, mut min, mut max) = (Vec::new(), Vec::new(), Vec::new());
+        for &sigma in sigmas {
+            let c = cloud::<1>(kind, SWEEP_N, sigma)?;
+            let counts = sphmls::Neighbours::search(&c).map(|nb| neighbour_counts(&nb));
+            if let Ok((me, mi, ma)) = counts {
+                mean.push((sigma, me));
+                min.push((sigma, mi as f64));
+                max.push((sigma, ma as f64));
+            }
+            if let Ok((e, _)) = measure(&c, 2, &mids, &parts) {
+                for (s, v) in errors
+                    .iter_mut()
+                    .zip(e.midpoints.iter().chain(&e.particles))
+                {
+                    s.push((sigma, *v));
+                }
+            }
+        }
+        Ok(Sweep {
+            errors,
+            mean,
+            min,
+            max,
+        })
+    }
+}
+
+/// Rows of the neighbour-count table at sigma = 1.5 and 2.0, beside the paper's counts.
+fn count_rows_at_paper_sigmas(kind: CloudKind, sigmas: &[f64], sweep: &Sweep) -> Vec<Vec<Cell>> {
+    let mut rows = Vec::new();
+    for &target in &[1.5, 2.0] {
+        let k = sigmas.iter().position(|s| (s - target).abs() < 1e-9);
+        if let Some(k) = k {
+            let paper = match (kind, target == 1.5) {
+                (CloudKind::Uniform, true) => "7",
+                (CloudKind::Uniform, false) => "9",
+                (CloudKind::Random, true) => "6.094 (mean)",
+                (CloudKind::Random, false) => "7.875 (mean)",
+            };
+            rows.push(vec![
+                Cell::Text(kind.name().into()),
+                Cell::Fixed(target, 1),
+                Cell::Fixed(sweep.mean.get(k).map_or(f64::NAN, |p| p.1), 3),
+                Cell::Int(sweep.min.get(k).map_or(-1, |p| p.1 as i64)),
+                Cell::Int(sweep.max.get(k).map_or(-1, |p| p.1 as i64)),
+                Cell::Text(paper.into()),
+            ]);
+        }
+    }
+    rows
+}
+
+/// The figure of the errors of one cloud kind against sigma (Fig. 7).
+fn sweep_figure(kind: CloudKind, errors: Vec<Vec<(f64, f64)>>) -> Figure {
+    Figure {
+        name: format!("sigma-sweep-{}", kind.name()),
+        caption: format!(
+            "L2^N errors against sigma, quadratic basis, N = {SWEEP_N}, {} cloud (Fig. 7). Missing points: the \
+             moment matrix of some particle is singular.",
+            kind.name()
+        ),
+        plot: Plot::Lines(LinePlot {
+            title: format!("sigma sweep, {} cloud, N = {SWEEP_N}", kind.name()),
+            x_label: "sigma".into(),
+            y_label: "L2 error".into(),
+            log_x: false,
+            log_y: true,
+            series: SWEEP_QUANTITIES
+                .iter()
+                .zip(errors)
+                .map(|(name, points)| Series { label: name.to_string(), points, style: Style::Line })
+                .collect(),
+            slope_triangles: Vec::new(),
+        }),
+    }
+}
+
+/// The paragraphs on the smallest working sigma (`main` for the main seed,
+/// `spread` = (min, mean, max) over the threshold seeds) and the neighbour counts.
+fn threshold_paragraphs(size: Size, main: f64, spread: (f64, f64, f64)) -> Vec<String> {
+    vec![
+        format!(
+            "Smallest sigma at which every particle of the random cloud (N = {SWEEP_N}, seed {}) has a regular moment \
+             matrix for the quadratic basis, searched down from 2 in steps of {:.3}: **{main:.3}** (paper: 1.37). With \
+             a jitter of +-V/2 the two nearest neighbours of a particle lie closer than 2 dx, so for sigma >= 1 (support \
+             2h >= 2 dx) every particle has at least three weighted points and the quadratic fit cannot fail: our \
+             threshold is at most 1 by construction, and the paper's 1.37 does not follow from the method as written \
+             (it would need a smaller support or a stricter conditioning limit).",
+            SEED + SWEEP_N as u64,
+            sweep_step(size) / 2.0
+        ),
+        format!(
+            "Over {} random clouds (seeds {}..): smallest working sigma min {:.3}, mean {:.3}, max {:.3}. The threshold \
+             is set by the widest gap between consecutive particles, so it is a property of one random draw; the paper \
+             reports one draw.",
+            threshold_seeds(size),
+            SEED + 1000,
+            spread.0,
+            spread.1,
+            spread.2
+        ),
+        "The paper counts 7 / 9 neighbours on the uniform cloud for sigma = 1.5 / 2, as we do (self included), and \
+         random means of 6.094 / 7.875. On a periodic random cloud of fixed density the expected count is that of the \
+         lattice, 1 + 4 sigma (7 and 9); the paper's lower means suggest a bounded domain or a different count."
+            .into(),
+    ]
 }
 
 /// Smallest sigma (on a grid of half the sweep step) above which every

@@ -298,6 +298,24 @@ pub fn report_study(
     spacing: impl Fn(usize) -> f64,
 ) -> (Vec<Section>, Vec<Gate>) {
     let h: Vec<f64> = levels.iter().map(|&n| spacing(n)).collect();
+    let (table, mut gates) = orders_table(curves, levels, &h);
+    let figures = error_figures(curves, &h);
+    let comparison = sigma_comparison(curves, levels, &mut gates);
+    let orders = Section {
+        heading: "Errors and orders of convergence".into(),
+        paragraphs: vec![
+            "Each row is one quantity on one configuration. The fitted order is the least-squares slope of \
+             ln(error) against ln(dx) over all levels; EOC finest is the pairwise order of the two finest levels."
+                .into(),
+        ],
+        tables: vec![table],
+        figures,
+    };
+    (vec![orders, comparison], gates)
+}
+
+/// The table of errors and orders of every curve at spacings `h`, and an order gate per curve.
+fn orders_table(curves: &[Curve], levels: &[usize], h: &[f64]) -> (Table, Vec<Gate>) {
     let mut columns: Vec<String> = ["degree", "cloud", "sigma", "location", "quantity"]
         .iter()
         .map(|s| s.to_string())
@@ -307,7 +325,7 @@ pub fn report_study(
     let mut rows = Vec::new();
     let mut gates = Vec::new();
     for c in curves {
-        let conv = convergence(&h, &c.errors, h.len());
+        let conv = convergence(h, &c.errors, h.len());
         let expected = c.expected();
         let verdict = if !conv.fitted.is_finite() {
             "n/a"
@@ -354,7 +372,11 @@ pub fn report_study(
         columns,
         rows,
     };
+    (table, gates)
+}
 
+/// One log-log figure of the errors against the spacings `h` per (location, degree, sigma).
+fn error_figures(curves: &[Curve], h: &[f64]) -> Vec<Figure> {
     let mut figures = Vec::new();
     let mut keys: Vec<(Location, usize, u64)> = curves
         .iter()
@@ -406,7 +428,12 @@ pub fn report_study(
             }),
         });
     }
+    figures
+}
 
+/// The sigma 1.5 vs 2.0 comparison of the midpoint reconstruction, with a gate
+/// per configuration of the reconstructed field itself (pushed onto `gates`).
+fn sigma_comparison(curves: &[Curve], levels: &[usize], gates: &mut Vec<Gate>) -> Section {
     // The paper: "the choice of sigma = 2.0 leads to a larger error than that of
     // sigma = 1.5 for all the discretizations".
     let mut cmp_rows = Vec::new();
@@ -472,7 +499,7 @@ pub fn report_study(
                 .into(),
         );
     }
-    let comparison = Section {
+    Section {
         heading: "sigma = 1.5 against sigma = 2.0".into(),
         paragraphs: cmp_paragraphs,
         tables: vec![Table {
@@ -484,16 +511,5 @@ pub fn report_study(
             rows: cmp_rows,
         }],
         figures: Vec::new(),
-    };
-    let orders = Section {
-        heading: "Errors and orders of convergence".into(),
-        paragraphs: vec![
-            "Each row is one quantity on one configuration. The fitted order is the least-squares slope of \
-             ln(error) against ln(dx) over all levels; EOC finest is the pairwise order of the two finest levels."
-                .into(),
-        ],
-        tables: vec![table],
-        figures,
-    };
-    (vec![orders, comparison], gates)
+    }
 }
