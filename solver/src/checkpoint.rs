@@ -25,6 +25,8 @@ pub const MAGIC: &[u8; 8] = b"SPHMLSCK";
 /// Version of the layout this build writes and reads. 2: the same layout, but
 /// the extra data that callers store changed meaning (the verify harness's
 /// begins with the run's wall time), so files of version 1 are refused.
+/// Callers version their extra data themselves (the harness's payload has a
+/// version of its own), so a change of theirs leaves this one as it is.
 pub const VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 4 + 8 + 8;
 

@@ -2,8 +2,9 @@
 //! `error:` line on stderr, and no panic. Every run writes into its own
 //! temporary folder, never into the repository's `reports/`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Output;
+use verify::drive::payload::Payload;
 
 /// A fresh, empty temporary output folder for one test.
 fn fresh_out(tag: &str) -> PathBuf {
@@ -489,13 +490,15 @@ fn output_every_writes_vtu_files_and_a_pvd_index() {
 }
 
 /// The final checkpoint of every run under `out`, by file name.
-/// A checkpoint's bytes with the run's wall time so far (the first value of
-/// its extra data, which the harness's driver records) set to zero: all that
-/// a straight and a resumed run must share bit for bit.
+/// A checkpoint's bytes with the run's wall time so far (which the harness's
+/// payload records) set to zero: all that a straight and a resumed run must
+/// share bit for bit.
 fn without_wall_time(bytes: &[u8]) -> Vec<u8> {
     fn zeroed<const D: usize>(bytes: &[u8]) -> Option<Vec<u8>> {
         let mut c = sphmls::checkpoint::Checkpoint::<D>::from_bytes(bytes).ok()?;
-        *c.extra.first_mut()? = 0.0;
+        let mut payload = Payload::decode(&c.extra, Path::new("checkpoint")).ok()?;
+        payload.wall_seconds = 0.0;
+        c.extra = payload.encode();
         Some(c.to_bytes())
     }
     zeroed::<2>(bytes)

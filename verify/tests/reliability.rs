@@ -7,6 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use verify::drive::payload::Payload;
 
 /// A fresh, empty temporary folder for one test.
 fn scratch(tag: &str) -> PathBuf {
@@ -334,6 +335,37 @@ fn a_refused_resume_leaves_the_earlier_report() {
         index.contains("this run failed; the folder keeps the earlier report"),
         "{index}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_checkpoint_of_an_older_harness_payload_is_refused_naming_both_versions() {
+    let dir = scratch("resume-payload-v1");
+    let out = dir.join("out");
+    let args = ["--set", "t_end=0.2", "--checkpoint-every", "0.1"];
+    succeeds(&vortex_args(&out, &args));
+    let path = std::fs::read_dir(out.join("vortex/checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "ckpt"))
+        .expect("a checkpoint");
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut checkpoint = sphmls::checkpoint::Checkpoint::<2>::from_bytes(&bytes).unwrap();
+    // Version 1: the driver's record without a version marker, then the case's values.
+    let p = Payload::decode(&checkpoint.extra, &path).unwrap();
+    checkpoint.extra = vec![p.wall_seconds, p.next_output, p.next_checkpoint, 0.0];
+    checkpoint.write(&path).unwrap();
+    let mut resume = args.to_vec();
+    resume.extend(["--resume", path_str(&out)]);
+    let line = refused(
+        &vortex_args(&out, &resume),
+        &[
+            path_str(&path),
+            "harness payload version 1",
+            "reads version 2",
+        ],
+    );
+    assert!(line.contains("without --resume"), "{line}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -705,7 +737,9 @@ fn final_state(case_dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
             if path.extension().is_some_and(|x| x == "ckpt") {
                 let mut checkpoint =
                     sphmls::checkpoint::Checkpoint::<2>::from_bytes(&bytes).expect("whole");
-                checkpoint.extra[0] = 0.0;
+                let mut payload = Payload::decode(&checkpoint.extra, &path).expect("a payload");
+                payload.wall_seconds = 0.0;
+                checkpoint.extra = payload.encode();
                 (path, checkpoint.to_bytes())
             } else {
                 (path, bytes)

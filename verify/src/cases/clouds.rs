@@ -7,7 +7,7 @@
 use super::common::{self, Scheme};
 use super::vortex::{exact, L};
 use crate::convergence::convergence;
-use crate::drive::{loop_parameters, Driver, End, Outcome};
+use crate::drive::{loop_parameters, CaseData, Driver, End, Outcome};
 use crate::harness::{
     fmt_num, Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamSpec, Plot,
     Section, Series, Size, Style, Table,
@@ -173,7 +173,7 @@ fn run_one(
     );
     let (mut driver, _) = Driver::start(ctx, "clouds", &stem, label, &mut sim, End::Time(T_END))?;
     let mut closest = f64::INFINITY;
-    let outcome = driver.advance_observed(&mut sim, T_END, CFL, &Vec::<f64>::new, |sim| {
+    let outcome = driver.advance_observed(&mut sim, T_END, CFL, &CaseData::new, |sim| {
         if lagrangian && sim.steps % 10 == 0 {
             closest = closest.min(sim.cloud.closest_pair().unwrap_or(f64::NAN));
         }
@@ -186,7 +186,7 @@ fn run_one(
             closest,
         });
     }
-    driver.finish(&sim, &[])?;
+    driver.finish(&sim, &CaseData::new())?;
     let end = totals(&sim.cloud, &sim.states);
     let error = l2_norm(
         sim.cloud

@@ -3,6 +3,7 @@
 //! rate `-dEk/dt` from them, their CSV file, and their form as checkpoint
 //! data (so a resumed run keeps the samples taken before it stopped).
 
+use crate::drive::CaseData;
 use crate::harness::{Criterion, Gate};
 use anyhow::Context as _;
 use sphmls::diagnostics::totals;
@@ -83,24 +84,15 @@ impl Sample {
     }
 }
 
-/// The samples as checkpoint data: their count, then each sample.
-pub fn encode(samples: &[Sample]) -> Vec<f64> {
-    let mut data = vec![samples.len() as f64];
-    data.extend(samples.iter().flat_map(|s| s.to_data()));
-    data
+/// `data` with the series `samples`: each sample's [`SAMPLE_LEN`] numbers, row after row.
+pub fn with_samples(data: CaseData, samples: &[Sample]) -> CaseData {
+    data.with_rows("samples", samples.iter().map(|s| s.to_data()))
 }
 
-/// The samples [`encode`] wrote at the front of `data`, and the data after
-/// them; `None` if `data` is too short.
-pub fn decode(data: &[f64]) -> Option<(Vec<Sample>, &[f64])> {
-    let (&count, rest) = data.split_first()?;
-    let len = (count as usize).checked_mul(SAMPLE_LEN)?;
-    let (samples, rest) = (rest.len() >= len).then(|| rest.split_at(len))?;
-    let samples = samples
-        .chunks_exact(SAMPLE_LEN)
-        .map(|c| Sample::from_data(c.try_into().expect("chunks of SAMPLE_LEN")))
-        .collect();
-    Some((samples, rest))
+/// The samples [`with_samples`] put in `data`; `None` if the series is missing or damaged.
+pub fn samples(data: &CaseData) -> Option<Vec<Sample>> {
+    let rows = data.rows::<SAMPLE_LEN>("samples")?;
+    Some(rows.iter().map(Sample::from_data).collect())
 }
 
 /// `-dEk/dt` at each sample: centred differences inside, one-sided at the ends.
@@ -268,12 +260,11 @@ mod tests {
             energy: 13.0 + k,
         };
         let samples = [sample(0.0), sample(1.0), sample(2.0)];
-        let mut data = encode(&samples);
-        data.push(42.0);
-        let (back, rest) = decode(&data).unwrap();
-        assert_eq!(rest, [42.0]);
-        assert_eq!(back, samples);
-        assert!(decode(&data[..20]).is_none());
-        assert!(decode(&[]).is_none());
+        let data = with_samples(CaseData::new(), &samples);
+        assert_eq!(super::samples(&data).unwrap(), samples);
+        let values = data.series("samples").unwrap();
+        let cut = CaseData::new().with("samples", values[..20].iter().copied());
+        assert!(super::samples(&cut).is_none());
+        assert!(super::samples(&CaseData::new()).is_none());
     }
 }

@@ -10,7 +10,7 @@ use super::analysis::{
 use super::plan::{Plan, STEADY_TOLERANCE, UNIT};
 use super::setup::{free_stream, set_up};
 use super::Cylinder;
-use crate::drive::{Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::{Case, Context};
 use anyhow::{anyhow, bail};
 use sphmls::forces::{WallFit, WallSampler};
@@ -81,42 +81,36 @@ impl Record {
         }
     }
 
-    /// As checkpoint data: the number of history rows and the rows (time or
-    /// step, pressure C_D, viscous C_D, C_L), then the number of residual
-    /// rows and the rows (step, residual).
-    fn encode(&self) -> Vec<f64> {
-        let mut data = vec![self.history.len() as f64];
-        for (t, c) in &self.history {
-            data.extend([*t, c.cd_pressure, c.cd_viscous, c.cl]);
-        }
-        data.push(self.residual.len() as f64);
-        for (step, r) in &self.residual {
-            data.extend([*step, *r]);
-        }
-        data
+    /// As checkpoint data: `history` (rows time or step, pressure C_D,
+    /// viscous C_D, C_L) and `residual` (rows step, residual).
+    fn encode(&self) -> CaseData {
+        CaseData::new()
+            .with_rows(
+                "history",
+                self.history
+                    .iter()
+                    .map(|(t, c)| [*t, c.cd_pressure, c.cd_viscous, c.cl]),
+            )
+            .with_rows("residual", self.residual.iter().map(|&(s, r)| [s, r]))
     }
 
     /// The inverse of [`Record::encode`]; `None` if the data do not have its
-    /// layout.
-    fn decode(data: &[f64]) -> Option<Self> {
-        let (&n, rest) = data.split_first()?;
-        let (rows, rest) = rest.split_at_checked((n as usize).checked_mul(4)?)?;
-        let history = rows
-            .chunks_exact(4)
-            .map(|r| {
+    /// series.
+    fn decode(data: &CaseData) -> Option<Self> {
+        let history = data
+            .rows::<4>("history")?
+            .into_iter()
+            .map(|[t, cd_pressure, cd_viscous, cl]| {
                 let c = Coefficients {
-                    cd_pressure: r[1],
-                    cd_viscous: r[2],
-                    cl: r[3],
+                    cd_pressure,
+                    cd_viscous,
+                    cl,
                 };
-                (r[0], c)
+                (t, c)
             })
             .collect();
-        let (&m, rows) = rest.split_first()?;
-        if rows.len() != (m as usize).checked_mul(2)? {
-            return None;
-        }
-        let residual = rows.chunks_exact(2).map(|r| (r[0], r[1])).collect();
+        let residual = data.rows::<2>("residual")?;
+        let residual = residual.into_iter().map(|[s, r]| (s, r)).collect();
         Some(Record { history, residual })
     }
 }
@@ -283,8 +277,10 @@ mod tests {
             Some(Record::default())
         );
         let data = record.encode();
-        assert_eq!(Record::decode(&data[..data.len() - 1]), None);
-        assert_eq!(Record::decode(&[5.0, 1.0]), None);
+        let residual = data.series("residual").unwrap();
+        let cut = data.clone().with("residual", residual[1..].iter().copied());
+        assert_eq!(Record::decode(&cut), None);
+        assert_eq!(Record::decode(&CaseData::new().with("history", [])), None);
         assert!(!Record::default().converged());
     }
 }

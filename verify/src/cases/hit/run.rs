@@ -4,7 +4,7 @@
 use super::super::history::{self, Sample};
 use super::plan::{steps_per_tau, Plan, Variant, SAMPLES_PER_TAU, SPECTRUM_TIME};
 use super::setup::{initial_state, tau, K0};
-use crate::drive::{Driver, End, Outcome, StepSize};
+use crate::drive::{CaseData, Driver, End, Outcome, StepSize};
 use crate::harness::Context;
 use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
 use sphmls::{Point, Simulation, State, Transport};
@@ -75,44 +75,40 @@ struct Gathered {
 }
 
 impl Gathered {
-    /// As checkpoint data: `done`, the CFL number, the samples, then the
-    /// spectrum if taken (its t/tau, shell count, wavenumbers, energies).
-    fn encode(&self) -> Vec<f64> {
-        let mut data = vec![self.done as f64, self.max_cfl];
-        data.extend(history::encode(&self.samples));
+    /// As checkpoint data: `done`, `max_cfl`, the samples and, once taken,
+    /// the spectrum (`spectrum_time` in t/tau, `wavenumber`, `energy`).
+    fn encode(&self) -> CaseData {
+        let mut data = CaseData::new()
+            .with("done", [self.done as f64])
+            .with("max_cfl", [self.max_cfl]);
+        data = history::with_samples(data, &self.samples);
         if let Some((t, s)) = &self.spectrum {
-            data.extend([*t, s.energy.len() as f64]);
-            data.extend(&s.wavenumber);
-            data.extend(&s.energy);
+            data = data
+                .with("spectrum_time", [*t])
+                .with("wavenumber", s.wavenumber.iter().copied())
+                .with("energy", s.energy.iter().copied());
         }
         data
     }
 
     /// The inverse of [`Gathered::encode`]; `None` if the data do not have
-    /// its layout.
-    fn decode(data: &[f64]) -> Option<Self> {
-        let [done, max_cfl, rest @ ..] = data else {
-            return None;
-        };
-        let (samples, rest) = history::decode(rest)?;
-        let spectrum = match rest {
-            [] => None,
-            [t, shells, values @ ..] if values.len() == 2 * *shells as usize => {
-                let (wavenumber, energy) = values.split_at(*shells as usize);
-                Some((
-                    *t,
-                    Spectrum {
-                        wavenumber: wavenumber.to_vec(),
-                        energy: energy.to_vec(),
-                    },
-                ))
+    /// its series.
+    fn decode(data: &CaseData) -> Option<Self> {
+        let spectrum = match data.value("spectrum_time") {
+            None => None,
+            Some(t) => {
+                let wavenumber = data.series("wavenumber")?.to_vec();
+                let energy = data.series("energy")?.to_vec();
+                if wavenumber.len() != energy.len() {
+                    return None;
+                }
+                Some((t, Spectrum { wavenumber, energy }))
             }
-            _ => return None,
         };
         Some(Self {
-            done: *done as usize,
-            max_cfl: *max_cfl,
-            samples,
+            done: data.value("done")? as usize,
+            max_cfl: data.value("max_cfl")?,
+            samples: history::samples(data)?,
             spectrum,
         })
     }

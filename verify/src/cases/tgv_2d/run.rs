@@ -1,7 +1,7 @@
 //! One tgv-2d run: the time loop with its samples, |u| maps and checkpoints.
 
 use super::plan::{Plan, Variant, RHO0, SAMPLE, U0};
-use crate::drive::{Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
 use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, Simulation, Transport};
 use std::f64::consts::PI;
@@ -9,7 +9,7 @@ use std::time::Instant;
 
 /// One sample of the time series: kinetic energy and maximum speed
 /// normalised by their initial values.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     pub t: f64,
     pub max_speed: f64,
@@ -122,45 +122,58 @@ fn speed_map(sim: &Simulation<2>) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-/// The samples, the sample counter and the maps of a run, as checkpoint data.
-fn encode(k: usize, samples: &[Sample], maps: &[Map]) -> Vec<f64> {
-    let mut data = vec![k as f64, samples.len() as f64];
-    for s in samples {
-        data.extend([s.t, s.max_speed, s.energy, s.min_distance]);
-    }
-    data.push(maps.len() as f64);
-    for (t, points) in maps {
-        data.extend([*t, points.len() as f64]);
-        data.extend(points.iter().flat_map(|&(x, y, v)| [x, y, v]));
-    }
-    data
+/// The sample counter, the samples and the maps of a run, as checkpoint data:
+/// `next_sample`, `samples` (rows t, max speed, energy, min distance), and
+/// the maps' `map_times`, `map_sizes` (points per map) and `map_points`
+/// (rows x, y, speed, map after map).
+fn encode(k: usize, samples: &[Sample], maps: &[Map]) -> CaseData {
+    CaseData::new()
+        .with("next_sample", [k as f64])
+        .with_rows(
+            "samples",
+            samples
+                .iter()
+                .map(|s| [s.t, s.max_speed, s.energy, s.min_distance]),
+        )
+        .with("map_times", maps.iter().map(|(t, _)| *t))
+        .with(
+            "map_sizes",
+            maps.iter().map(|(_, points)| points.len() as f64),
+        )
+        .with_rows(
+            "map_points",
+            maps.iter()
+                .flat_map(|(_, points)| points.iter().map(|&(x, y, v)| [x, y, v])),
+        )
 }
 
-/// The inverse of [`encode`]; `None` if the data do not have its layout.
-fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
-    let mut it = data.iter().copied();
-    let mut next = || it.next();
-    let k = next()? as usize;
-    let samples = (0..next()? as usize)
-        .map(|_| {
-            Some(Sample {
-                t: next()?,
-                max_speed: next()?,
-                energy: next()?,
-                min_distance: next()?,
-            })
+/// The inverse of [`encode`]; `None` if the data do not have its series.
+fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
+    let samples = data
+        .rows::<4>("samples")?
+        .into_iter()
+        .map(|[t, max_speed, energy, min_distance]| Sample {
+            t,
+            max_speed,
+            energy,
+            min_distance,
         })
-        .collect::<Option<Vec<_>>>()?;
-    let maps = (0..next()? as usize)
-        .map(|_| {
-            let t = next()?;
-            let points = (0..next()? as usize)
-                .map(|_| Some((next()?, next()?, next()?)))
-                .collect::<Option<Vec<_>>>()?;
-            Some((t, points))
+        .collect();
+    let times = data.series("map_times")?;
+    let sizes = data.series("map_sizes")?;
+    let mut points = data.rows::<3>("map_points")?.into_iter();
+    if times.len() != sizes.len() || sizes.iter().sum::<f64>() != points.len() as f64 {
+        return None;
+    }
+    let maps = times
+        .iter()
+        .zip(sizes)
+        .map(|(&t, &size)| {
+            let map = points.by_ref().take(size as usize);
+            (t, map.map(|[x, y, v]| (x, y, v)).collect())
         })
-        .collect::<Option<Vec<_>>>()?;
-    next().is_none().then_some((k, samples, maps))
+        .collect();
+    Some((data.value("next_sample")? as usize, samples, maps))
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
@@ -263,4 +276,30 @@ pub fn exact_speed(t: f64, re: f64) -> f64 {
 }
 pub fn exact_energy(t: f64, re: f64) -> f64 {
     (-16.0 * PI * PI * t / re).exp()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_and_maps_read_back_from_their_checkpoint_data() {
+        let samples = [0.0, 0.5].map(|t| Sample {
+            t,
+            max_speed: 1.0 - t,
+            energy: 1.0 - 2.0 * t,
+            min_distance: 0.1,
+        });
+        let maps: Vec<Map> = vec![
+            (0.0, vec![(0.0, 0.0, 1.0), (0.5, 0.0, 0.5)]),
+            (1.0, vec![]),
+            (2.0, vec![(0.5, 0.5, 0.25)]),
+        ];
+        let data = encode(3, &samples, &maps);
+        let (k, back, back_maps) = decode(&data).unwrap();
+        assert_eq!((k, back.as_slice(), back_maps), (3, &samples[..], maps));
+        let short = data.clone().with("map_sizes", [2.0, 0.0]);
+        assert!(decode(&short).is_none());
+        assert!(decode(&data.with("map_points", [1.0])).is_none());
+    }
 }

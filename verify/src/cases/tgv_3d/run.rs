@@ -2,7 +2,7 @@
 
 use super::super::history::{self, Sample};
 use super::plan::{Flow, Plan, Variant};
-use crate::drive::{Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
 use sphmls::turbulence::{q_criterion, velocity_gradients};
 use sphmls::{Cloud, Domain, Simulation, Transport};
@@ -57,18 +57,14 @@ impl Run {
     }
 }
 
-/// The checkpoint data of a run: the sample counter, then the samples.
-fn encode(k: usize, samples: &[Sample]) -> Vec<f64> {
-    let mut data = vec![k as f64];
-    data.extend(history::encode(samples));
-    data
+/// The checkpoint data of a run: the sample counter `next_sample` and the samples.
+fn encode(k: usize, samples: &[Sample]) -> CaseData {
+    history::with_samples(CaseData::new().with("next_sample", [k as f64]), samples)
 }
 
-/// The inverse of [`encode`]; `None` if the data do not have its layout.
-fn decode(data: &[f64]) -> Option<(usize, Vec<Sample>)> {
-    let (&k, rest) = data.split_first()?;
-    let (samples, rest) = history::decode(rest)?;
-    rest.is_empty().then_some((k as usize, samples))
+/// The inverse of [`encode`]; `None` if the data do not have its series.
+fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
+    Some((data.value("next_sample")? as usize, history::samples(data)?))
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {

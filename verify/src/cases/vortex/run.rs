@@ -3,7 +3,7 @@
 
 use super::plan::{Config, Plan};
 use super::setup::{exact, initial};
-use crate::drive::{Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
 use sphmls::diagnostics::{l2_norm, totals, Totals};
 use sphmls::{IdealGas, Simulation};
@@ -45,12 +45,12 @@ pub fn run_one(cfg: Config, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Res
     let (mut driver, _) =
         Driver::start(ctx, "vortex", &stem, label, &mut sim, End::Time(plan.t_end))?;
     let clock = Instant::now();
-    let outcome = driver.advance(&mut sim, plan.t_end, plan.cfl, &Vec::<f64>::new)?;
+    let outcome = driver.advance(&mut sim, plan.t_end, plan.cfl, &CaseData::new)?;
     if let Outcome::BlewUp(err) = outcome {
         return blown_up(cfg, n, &sim, &gas, err, clock, ctx);
     }
     let earlier_wall = driver.earlier_wall_seconds();
-    driver.finish(&sim, &[])?;
+    driver.finish(&sim, &CaseData::new())?;
     debug_assert_eq!(n_particles, n * n);
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
     let end = totals(&sim.cloud, &sim.states);

@@ -4,7 +4,7 @@
 
 use super::plan::{Plan, HEIGHT, HOLD_STEPS, RHO, SPEED};
 use super::setup::{channel_sim, Flow};
-use crate::drive::{Driver, End, Outcome, StepSize};
+use crate::drive::{CaseData, Driver, End, Outcome, StepSize};
 use crate::harness::Context;
 use anyhow::bail;
 use sphmls::boundary::WallKind;
@@ -67,15 +67,15 @@ fn drive(
     let label = format!("walls {stem} {}", plan.describe());
     let (mut driver, _) = Driver::start(ctx, "walls", stem, label, sim, end)?;
     let outcome = match end {
-        End::Time(t) => driver.advance(sim, t, plan.cfl, &Vec::new)?,
+        End::Time(t) => driver.advance(sim, t, plan.cfl, &CaseData::new)?,
         End::Steps(steps) => {
-            driver.advance_steps(sim, steps, StepSize::Cfl(plan.cfl), &Vec::new)?
+            driver.advance_steps(sim, steps, StepSize::Cfl(plan.cfl), &CaseData::new)?
         }
     };
     if let Outcome::BlewUp(e) = outcome {
         bail!("walls {stem}: {e}");
     }
-    driver.finish(sim, &[])
+    driver.finish(sim, &CaseData::new())
 }
 
 /// One start-up run.

@@ -17,6 +17,9 @@
 //! which may end it earlier). With walls, only the fluid particles count:
 //! the ghosts are neither in the particle count nor in the per-step
 //! diagnostics nor in the `.vtu` files.
+//!
+//! A checkpoint carries the driver's record of the run and the case's data
+//! ([`CaseData`]) as a [`payload::Payload`] of its own version.
 
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
@@ -29,6 +32,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use sphmls::checkpoint::Checkpoint;
 use sphmls::diagnostics::extremes;
 use sphmls::{Simulation, SolverError};
+
+pub mod payload;
+pub use payload::CaseData;
+use payload::Payload;
 
 use crate::harness::{Busy, Context, ParamKind, ParamSpec, RunControl, Verbosity};
 use crate::outdir::write_atomic;
@@ -176,7 +183,7 @@ impl Driver {
     /// Starts the run `stem` of `case` on `sim` (built as at its start),
     /// which ends at `end`. `label` describes the run and its settings; a
     /// checkpoint of another label is refused. With `--resume`, a checkpoint
-    /// of this run is loaded into `sim` and its extra data returned.
+    /// of this run is loaded into `sim` and the case's data it holds returned.
     pub fn start<const D: usize>(
         ctx: &Context,
         case: &str,
@@ -184,7 +191,7 @@ impl Driver {
         label: String,
         sim: &mut Simulation<D>,
         end: End,
-    ) -> Result<(Self, Option<Vec<f64>>)> {
+    ) -> Result<(Self, Option<CaseData>)> {
         let dir = ctx.case_dir(case);
         let output_every = ctx.float("output_every");
         let checkpoint_every = ctx.float("checkpoint_every");
@@ -238,9 +245,9 @@ impl Driver {
                         driver.label
                     );
                 }
-                let data = saved.extra.clone();
+                let payload = Payload::decode(&saved.extra, &path)?;
                 saved.restore_into(sim, &path)?;
-                extra = Some(driver.take_own_data(&data, &path)?);
+                extra = Some(driver.take_record(payload));
                 driver.bring_outputs(&root.join(case).join("vtu"))?;
             }
         }
@@ -259,48 +266,34 @@ impl Driver {
         self.earlier_wall
     }
 
-    /// The driver's part of a checkpoint's extra data: the run's wall seconds
-    /// so far over every process, next output and checkpoint times, then the
-    /// output times.
-    fn own_data(&self) -> Vec<f64> {
-        let mut data = vec![
-            self.earlier_wall + self.clock.elapsed().as_secs_f64(),
-            self.next_output,
-            self.next_checkpoint,
-            self.outputs.len() as f64,
-        ];
-        data.extend(self.outputs.iter().map(|(t, _)| *t));
-        data
+    /// The payload of a checkpoint now: the driver's record and the case's `data`.
+    fn payload(&self, data: CaseData) -> Payload {
+        Payload {
+            wall_seconds: self.earlier_wall + self.clock.elapsed().as_secs_f64(),
+            next_output: self.next_output,
+            next_checkpoint: self.next_checkpoint,
+            output_times: self.outputs.iter().map(|(t, _)| *t).collect(),
+            case: data,
+        }
     }
 
-    /// Loads the driver's part of a checkpoint's extra data (see
-    /// [`Driver::own_data`]); returns the case's part.
-    fn take_own_data(&mut self, data: &[f64], path: &Path) -> Result<Vec<f64>> {
-        let bad = || {
-            anyhow::anyhow!(
-                "checkpoint {} lacks the run's output record",
-                path.display()
-            )
-        };
-        let [wall, next_output, next_checkpoint, count] = data.get(..4).ok_or_else(bad)? else {
-            return Err(bad());
-        };
-        self.earlier_wall = *wall;
-        *self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner()) += *wall;
-        let count = *count as usize;
-        let times = data.get(4..4 + count).ok_or_else(bad)?;
-        self.outputs = times
+    /// Loads the driver's record of a resumed checkpoint's `payload`; returns the case's data.
+    fn take_record(&mut self, payload: Payload) -> CaseData {
+        self.earlier_wall = payload.wall_seconds;
+        *self.resumed_wall.lock().unwrap_or_else(|e| e.into_inner()) += payload.wall_seconds;
+        self.outputs = payload
+            .output_times
             .iter()
             .enumerate()
             .map(|(k, t)| (*t, self.vtu_name(k)))
             .collect();
         if self.output_every.is_some() {
-            self.next_output = *next_output;
+            self.next_output = payload.next_output;
         }
         if self.checkpoint_every.is_some() {
-            self.next_checkpoint = *next_checkpoint;
+            self.next_checkpoint = payload.next_checkpoint;
         }
-        Ok(data[4 + count..].to_vec())
+        payload.case
     }
 
     /// Makes the outputs a resumed run lists exist in its own `vtu/`
@@ -414,13 +407,12 @@ impl Driver {
             .with_context(|| format!("writing {}", pvd.display()))
     }
 
-    /// Writes the checkpoint of the run now, with the case's `extra` data.
-    fn save<const D: usize>(&mut self, sim: &Simulation<D>, extra: &[f64]) -> Result<()> {
+    /// Writes the checkpoint of the run now, with the case's `data`.
+    fn save<const D: usize>(&mut self, sim: &Simulation<D>, data: CaseData) -> Result<()> {
         if let Some(every) = self.checkpoint_every {
             self.next_checkpoint = ((sim.time / every).floor() + 1.0) * every;
         }
-        let mut data = self.own_data();
-        data.extend_from_slice(extra);
+        let data = self.payload(data).encode();
         if let Some(parent) = self.checkpoint.parent() {
             std::fs::create_dir_all(parent)
                 .with_context(|| format!("creating {}", parent.display()))?;
@@ -439,7 +431,7 @@ impl Driver {
         sim: &mut Simulation<D>,
         target: f64,
         cfl: f64,
-        extra: &dyn Fn() -> Vec<f64>,
+        extra: &dyn Fn() -> CaseData,
     ) -> Result<Outcome> {
         self.advance_observed(sim, target, cfl, extra, |_| {})
     }
@@ -453,7 +445,7 @@ impl Driver {
         sim: &mut Simulation<D>,
         target: f64,
         cfl: f64,
-        extra: &dyn Fn() -> Vec<f64>,
+        extra: &dyn Fn() -> CaseData,
         mut after_step: impl FnMut(&Simulation<D>),
     ) -> Result<Outcome> {
         self.drive(sim, extra, |sim, observe| {
@@ -472,7 +464,7 @@ impl Driver {
         sim: &mut Simulation<D>,
         steps: usize,
         size: StepSize,
-        extra: &dyn Fn() -> Vec<f64>,
+        extra: &dyn Fn() -> CaseData,
     ) -> Result<Outcome> {
         self.advance_steps_with(sim, steps, extra, |sim| {
             let dt = match size {
@@ -492,7 +484,7 @@ impl Driver {
         &mut self,
         sim: &mut Simulation<D>,
         steps: usize,
-        extra: &dyn Fn() -> Vec<f64>,
+        extra: &dyn Fn() -> CaseData,
         mut step: impl FnMut(&mut Simulation<D>) -> sphmls::Result<ControlFlow<()>>,
     ) -> Result<Outcome> {
         self.drive(sim, extra, |sim, observe| {
@@ -514,7 +506,7 @@ impl Driver {
     fn drive<const D: usize>(
         &mut self,
         sim: &mut Simulation<D>,
-        extra: &dyn Fn() -> Vec<f64>,
+        extra: &dyn Fn() -> CaseData,
         steps: impl FnOnce(
             &mut Simulation<D>,
             &mut dyn FnMut(&Simulation<D>) -> ControlFlow<()>,
@@ -535,7 +527,7 @@ impl Driver {
                     io = self.output(sim);
                 }
                 if io.is_ok() && sim.time >= self.next_checkpoint {
-                    io = self.save(sim, &extra());
+                    io = self.save(sim, extra());
                 }
                 if let Err(e) = io {
                     failed = Some(e);
@@ -555,7 +547,7 @@ impl Driver {
         match result {
             Ok(true) => Ok(Outcome::Reached),
             Ok(false) => {
-                self.save(sim, &extra())?;
+                self.save(sim, extra())?;
                 if let Some(bar) = &self.bar {
                     bar.abandon();
                 }
@@ -580,12 +572,12 @@ impl Driver {
     /// Ends a run that reached its end: the last output, a final checkpoint
     /// (when checkpoints are on) that a resumed case loads instead of running
     /// again, and the closing progress line.
-    pub fn finish<const D: usize>(mut self, sim: &Simulation<D>, extra: &[f64]) -> Result<()> {
+    pub fn finish<const D: usize>(mut self, sim: &Simulation<D>, extra: &CaseData) -> Result<()> {
         if self.output_every.is_some() && self.outputs.last().map(|o| o.0) != Some(sim.time) {
             self.output(sim)?;
         }
         if self.checkpoint_every.is_some() {
-            self.save(sim, extra)?;
+            self.save(sim, extra.clone())?;
         }
         let line = format!(
             "{}: t = {} after {} steps, {:.2e} particle-steps/s",
