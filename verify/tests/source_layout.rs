@@ -139,7 +139,11 @@ fn no_function_of_the_harness_is_over_the_limit() {
             }
         }
     }
-    assert!(count > 100, "only {count} functions found under {}", src.display());
+    assert!(
+        count > 100,
+        "only {count} functions found under {}",
+        src.display()
+    );
     assert!(
         long.is_empty(),
         "functions over {MAX_FN_LINES} lines:\n{}",
