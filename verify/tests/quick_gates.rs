@@ -122,7 +122,7 @@ fn tgv_3d_quick_gates_pass() {
     for stem in [
         "timeseries-inviscid-k2-paper-16.csv",
         "timeseries-re1600-k2-low-mach-16.csv",
-        "timeseries-re1600-k3-low-mach-16.csv",
+        "timeseries-re1600-k3-low-mach+jump-damping-16.csv",
         "readings.csv",
         "peak-dissipation.csv",
         "fig23-dissipation-re1600.png",
@@ -137,7 +137,7 @@ fn hit_quick_gates_pass() {
     for stem in [
         "timeseries-k2-paper-16.csv",
         "timeseries-k2-low-mach-16.csv",
-        "timeseries-k3-low-mach-16.csv",
+        "timeseries-k3-low-mach+jump-damping-16.csv",
         "readings.csv",
         "initial-conditions.csv",
         "fig20-spectrum.png",

@@ -108,14 +108,15 @@ impl Reading {
 /// The readings of the 3D cases, the default last: quick: k = 2 as the
 /// paper states it and with the low-Mach fix; small: those, k = 3 as the
 /// paper states it and the ablation of the cubic basis (one fix at a time);
-/// paper: all but the jump-damping ablation.
+/// paper: all but the jump-damping ablation, whose 16³ runs lose more
+/// energy than the paper's own k = 3.
 pub fn ablation(size: Size, default: Reading) -> Vec<Reading> {
     let r = Reading::new;
     let base = [r(2, Fix::None), r(2, Fix::LowMach)];
     let cubic: &[Reading] = match size {
         Size::Quick => &[],
-        Size::Small => &[r(3, Fix::None), r(3, Fix::JumpDamping)],
-        Size::Paper => &[r(3, Fix::None)],
+        Size::Small => &[r(3, Fix::None), r(3, Fix::JumpDamping), r(3, Fix::LowMach)],
+        Size::Paper => &[r(3, Fix::None), r(3, Fix::LowMach)],
     };
     base.into_iter()
         .chain(cubic.iter().copied())
@@ -281,10 +282,10 @@ mod tests {
 
     #[test]
     fn the_ablation_grows_with_the_size_and_ends_with_the_default() {
-        let default = Reading::new(3, Fix::LowMach);
+        let default = Reading::new(3, Fix::LowMachJumpDamping);
         let sizes = [Size::Quick, Size::Small, Size::Paper];
         let counts = sizes.map(|size| ablation(size, default).len());
-        assert_eq!(counts, [3, 5, 4]);
+        assert_eq!(counts, [3, 6, 5]);
         for size in sizes {
             let set = ablation(size, default);
             assert_eq!(set.last(), Some(&default));

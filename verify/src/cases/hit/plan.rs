@@ -22,7 +22,7 @@ const CUBIC_COST: f64 = 1.5;
 /// The reading the case calls default: tgv-3d's (the paper's Fig. 19 curve
 /// is not public, so no run here can pick one; the readings table shows
 /// what each does to the decay and the spectrum).
-pub const DEFAULT: Reading = Reading::new(3, Fix::LowMach);
+pub const DEFAULT: Reading = Reading::new(3, Fix::LowMachJumpDamping);
 
 /// The readings a size compares, the default last; the small size carries
 /// the ablation of the cubic basis (one fix at a time).

@@ -25,10 +25,12 @@ pub fn inviscid_sound_speed() -> f64 {
 /// Cost of a k = 3 run over a k = 2 one (16³: 1.2 inviscid, 1.5 at Re = 1600).
 const CUBIC_COST: f64 = 1.5;
 
-/// The reading the case calls default: the one that keeps the most of the
-/// inviscid vortex's energy and comes closest to the DNS with the fewest
-/// fixes (the report's readings table shows why).
-pub const DEFAULT: Reading = Reading::new(3, Fix::LowMach);
+/// The reading the case calls default: the cubic basis with the low-Mach
+/// flux keeps the most of the inviscid vortex's energy at 16³, but at 32³
+/// it grows a mode once the energy has decayed (NOTES.md); jump damping on
+/// top keeps the decay monotonic at both resolutions (the report's readings
+/// table shows each reading's numbers).
+pub const DEFAULT: Reading = Reading::new(3, Fix::LowMachJumpDamping);
 
 /// The readings a size compares, the default last. The small size carries
 /// the ablation of the cubic basis (one fix at a time); the paper size runs

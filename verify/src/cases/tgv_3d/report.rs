@@ -2,6 +2,7 @@
 //! dissipation against the DNS, the histories (Figs. 22, 23) and Q (Fig. 24).
 
 use super::super::common;
+use super::super::history;
 use super::super::readings::{self, Fix, Reading};
 use super::dns::{DnsValues, DNS_FILE};
 use super::gates::find;
@@ -122,10 +123,11 @@ pub fn readings_section(plan: &Plan, runs: &[Run], dns: &DnsValues) -> Section {
                  (the paper's Fig. 22: the less the scheme dissipates, the more it keeps), and at Re = 1600 the \
                  error of the peak of -dEk/dt, its time and the error of Ek(10) against the 512³ spectral DNS \
                  (peak {:.5} at t = {}, Ek(10) = {}). The default reading is the one with the fewest fixes that \
-                 keeps the most energy and comes closest to the DNS.",
+                 decays monotonically at every resolution, keeps the most energy and comes closest to the DNS.",
                 plan.t_end, dns.peak, dns.peak_time, dns.ek10
             ),
             cubic_verdict(plan, runs),
+            growth_note(runs),
         ]
         .into_iter()
         .filter(|p| !p.is_empty())
@@ -161,6 +163,14 @@ fn cubic_verdict(plan: &Plan, runs: &[Run]) -> String {
             let p = find(runs, paper, Flow::Inviscid, n)?;
             let l = find(runs, low_mach, Flow::Inviscid, n)?;
             let (a, b) = (p.final_energy_ratio(), l.final_energy_ratio());
+            if let Some(why) = &p.failure {
+                return Some(format!(
+                    "At {n}³ the {} stops before t = {} ({why}), so it cannot keep more of the inviscid \
+                     vortex's energy than the {}'s {b:.4}: the cubic basis grows a mode once the energy has \
+                     decayed (NOTES.md).",
+                    p.reading, plan.t_end, l.reading
+                ));
+            }
             let verdict = if a > b {
                 "the cubic basis alone removes the low-Mach dissipation the quadratic basis needs a fix for."
                     .to_string()
@@ -186,16 +196,38 @@ fn cubic_verdict(plan: &Plan, runs: &[Run]) -> String {
         .unwrap_or_default()
 }
 
+/// The inviscid runs whose kinetic energy rises between two samples: the
+/// growing mode of the cubic basis, which the default's jump damping removes.
+fn growth_note(runs: &[Run]) -> String {
+    let grown: Vec<String> = runs
+        .iter()
+        .filter(|r| r.is_flow(Flow::Inviscid))
+        .filter_map(|r| {
+            let rise = history::largest_energy_rise(&r.samples);
+            (rise > 0.0).then(|| format!("{} at {}³ (up to {rise:.3} Ek(0))", r.reading, r.n))
+        })
+        .collect();
+    if grown.is_empty() {
+        return String::new();
+    }
+    format!(
+        "The inviscid kinetic energy rises between samples in {}: a growing mode, not physics (an \
+         inviscid vortex can only lose energy to the scheme). The default reading adds jump damping for \
+         it.",
+        grown.join(", ")
+    )
+}
+
 pub fn runs_section(runs: &[Run], plan: &Plan, threads: usize) -> Section {
     let rows = runs
         .iter()
         .map(|r| {
-            let (dm, de) = super::super::history::conservation_drift(&r.samples);
+            let (dm, de) = history::conservation_drift(&r.samples);
             vec![
                 Cell::Text(r.label()),
                 Cell::Int(r.n as i64),
                 Cell::Fixed(r.final_energy_ratio(), 4),
-                Cell::Sci(super::super::history::largest_energy_rise(&r.samples)),
+                Cell::Sci(history::largest_energy_rise(&r.samples)),
                 Cell::Sci(dm),
                 Cell::Sci(de),
                 Cell::Fixed(
