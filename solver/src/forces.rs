@@ -102,22 +102,24 @@ pub enum WallFit {
 }
 
 impl WallFit {
-    /// Parses `ghosts` or `one-sided`.
+    /// Every fit, the default first.
+    pub const ALL: [Self; 2] = [Self::Ghosts, Self::OneSided];
+
+    /// Parses a [`WallFit::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "ghosts" => Some(Self::Ghosts),
-            "one-sided" => Some(Self::OneSided),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|f| f.name() == name)
     }
 
     /// The name [`WallFit::from_name`] parses.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Ghosts => "ghosts",
             Self::OneSided => "one-sided",
         }
     }
+
+    /// Every [`WallFit::name`], for parameter lists.
+    pub const NAMES: [&'static str; 2] = [Self::ALL[0].name(), Self::ALL[1].name()];
 }
 
 /// Samples the traction at fixed wall points of a simulation whose cloud

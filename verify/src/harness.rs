@@ -9,11 +9,12 @@
 //! line overrides with `--set NAME=VALUE` or a TOML case file (`--config`,
 //! see [`crate::config`]); the runner validates every override before any
 //! case runs, [`Case::validate`] checks their combination, and the case reads
-//! them through [`Context::float`], [`Context::int`] and [`Context::choice`].
+//! them through [`Context::get`] with the [`Param`] its [`ParamSpec`] names.
 //! Cases with a time loop run each simulation through [`crate::drive`], which
 //! adds output, checkpoints, resume and progress.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
+use std::marker::PhantomData;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -118,6 +119,8 @@ pub struct RunControl {
     /// Whether `--force` lets verify write into folders it did not make
     /// (see [`crate::outdir`]).
     pub force: bool,
+    /// The names of the parameters read through [`Context::get`] so far.
+    pub read: Arc<Mutex<BTreeSet<&'static str>>>,
 }
 
 /// The simulations a case started and those that blew up.
@@ -142,6 +145,11 @@ impl RunControl {
     pub fn take_tally(&self) -> RunTally {
         let mut tally = self.tally.lock().unwrap_or_else(|e| e.into_inner());
         std::mem::take(&mut *tally)
+    }
+
+    /// The names of the parameters read so far ([`Context::get`]).
+    pub fn parameters_read(&self) -> BTreeSet<&'static str> {
+        self.read.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// Counts a simulation that starts.
@@ -180,24 +188,92 @@ impl Context {
         self.out_dir.join(case)
     }
 
-    /// The override of the [`ParamKind::Float`] parameter `name`, or `None`
-    /// when it is not overridden (the case then uses its own defaults).
-    pub fn float(&self, name: &str) -> Option<f64> {
-        self.overrides.get(name)?.trim().parse().ok()
-    }
-
-    /// The override of the [`ParamKind::Int`] parameter `name`, or `None`
-    /// when it is not overridden.
-    pub fn int(&self, name: &str) -> Option<i64> {
-        self.overrides.get(name)?.trim().parse().ok()
-    }
-
-    /// The override of the [`ParamKind::Choice`] parameter `name`, or `None`
-    /// when it is not overridden.
-    pub fn choice(&self, name: &str) -> Option<&str> {
-        self.overrides.get(name).map(|v| v.trim())
+    /// The override of `param`, or `None` when it is not overridden (the
+    /// case then uses its own default); records that `param` was read.
+    pub fn get<T: ParamValue>(&self, param: &Param<T>) -> Option<T> {
+        let mut read = self.control.read.lock().unwrap_or_else(|e| e.into_inner());
+        read.insert(param.name);
+        T::parse(self.overrides.get(param.name)?.trim())
     }
 }
+
+/// The name and value type of a case parameter: the one key by which a case
+/// declares it ([`ParamSpec::name`] is [`Param::name`]) and reads it
+/// ([`Context::get`]), so a read cannot name an undeclared parameter.
+#[derive(Debug)]
+pub struct Param<T> {
+    name: &'static str,
+    value: PhantomData<fn() -> T>,
+}
+
+impl<T> Clone for Param<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<T> Copy for Param<T> {}
+
+impl<T> Param<T> {
+    /// The parameter `name` of values `T`.
+    pub const fn new(name: &'static str) -> Self {
+        Param {
+            name,
+            value: PhantomData,
+        }
+    }
+
+    /// Its name on the command line, e.g. `sigma`.
+    pub const fn name(&self) -> &'static str {
+        self.name
+    }
+}
+
+/// The value type of a [`Param`], read from its command-line text.
+pub trait ParamValue: Sized {
+    /// The value `text` stands for; `None` if it stands for none (values
+    /// have passed their [`ParamKind::check`] before a case reads them).
+    fn parse(text: &str) -> Option<Self>;
+}
+
+impl ParamValue for f64 {
+    fn parse(text: &str) -> Option<Self> {
+        text.parse().ok()
+    }
+}
+
+impl ParamValue for i64 {
+    fn parse(text: &str) -> Option<Self> {
+        text.parse().ok()
+    }
+}
+
+impl ParamValue for String {
+    fn parse(text: &str) -> Option<Self> {
+        Some(text.to_string())
+    }
+}
+
+/// Options of the solver read by their `from_name`.
+macro_rules! by_name {
+    ($($t:ty),*) => {
+        $(impl ParamValue for $t {
+            fn parse(text: &str) -> Option<Self> {
+                <$t>::from_name(text)
+            }
+        })*
+    };
+}
+
+by_name!(
+    sphmls::AreaForm,
+    sphmls::Reconstruction,
+    sphmls::FaceGradient,
+    sphmls::JumpResidual,
+    sphmls::RiemannSolver,
+    sphmls::boundary::NoSlipGhosts,
+    sphmls::forces::WallFit
+);
 
 /// A parameter a case accepts on the command line (`--set NAME=VALUE`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -600,21 +676,27 @@ mod tests {
     }
 
     #[test]
-    fn context_returns_overrides_by_kind() {
+    fn context_returns_overrides_by_type_and_records_the_reads() {
         let ctx = Context {
             size: Size::Quick,
             out_dir: PathBuf::from("unused"),
             reference_dir: None,
             threads: 1,
-            overrides: [("sigma", "2.5"), ("n", "64"), ("flux", "hllc")]
+            overrides: [("sigma", "2.5"), ("n", "64"), ("riemann", " low-mach ")]
                 .map(|(k, v)| (k.to_string(), v.to_string()))
                 .into(),
             control: RunControl::default(),
         };
-        assert_eq!(ctx.float("sigma"), Some(2.5));
-        assert_eq!(ctx.int("n"), Some(64));
-        assert_eq!(ctx.choice("flux"), Some("hllc"));
-        assert_eq!(ctx.float("cfl"), None);
-        assert_eq!(ctx.int("degree"), None);
+        assert_eq!(ctx.get(&Param::<f64>::new("sigma")), Some(2.5));
+        assert_eq!(ctx.get(&Param::<i64>::new("n")), Some(64));
+        assert_eq!(
+            ctx.get(&Param::new("riemann")),
+            Some(sphmls::RiemannSolver::RusanovLowMach)
+        );
+        assert_eq!(ctx.get(&Param::<f64>::new("cfl")), None);
+        assert_eq!(
+            ctx.control.parameters_read(),
+            ["cfl", "n", "riemann", "sigma"].into()
+        );
     }
 }

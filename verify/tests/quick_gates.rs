@@ -1,4 +1,5 @@
-//! Every gate of the paper's cases passes at `--size quick`. The runner prints
+//! Every gate of the paper's cases passes at `--size quick`, and every
+//! parameter a case declares is read by its run. The runner prints
 //! one line per gate with the measured value and its bound, so a failure shows
 //! the numbers in the captured output.
 
@@ -46,6 +47,17 @@ fn assert_quick_gates_pass_with(name: &str, set: &[(&str, &str)]) -> Vec<String>
     assert!(summary.errors.is_empty(), "{name}: {:?}", summary.errors);
     assert_eq!(summary.failed_gates, 0, "{name}: gates failed:\n{gates}");
     assert!(summary.passed_gates > 0, "{name} has no gates");
+    let read = ctx.control.parameters_read();
+    let unread: Vec<&str> = case
+        .parameters()
+        .iter()
+        .map(|p| p.name)
+        .filter(|n| !read.contains(n))
+        .collect();
+    assert!(
+        unread.is_empty(),
+        "{name} declares parameters its run never reads: {unread:?}"
+    );
     let mut files: Vec<String> = std::fs::read_dir(&dir)
         .expect("the case folder")
         .map(|e| {

@@ -1,6 +1,7 @@
 //! Parameters shared by the cases that run the scheme, and the check that
 //! sigma leaves enough neighbours for the basis degree.
 
+use crate::cases::params;
 use anyhow::{anyhow, Result};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::{
@@ -13,7 +14,7 @@ use crate::harness::{Context, ParamKind, ParamSpec};
 /// Smoothing length over spacing, eq. (8).
 pub fn sigma(default: f64) -> ParamSpec {
     ParamSpec {
-        name: "sigma",
+        name: params::SIGMA.name(),
         help: "smoothing length over particle spacing, h = sigma V^(1/D) (eq. 8)",
         kind: ParamKind::Float {
             default,
@@ -27,7 +28,7 @@ pub fn sigma(default: f64) -> ParamSpec {
 /// MLS basis degree.
 pub fn degree() -> ParamSpec {
     ParamSpec {
-        name: "degree",
+        name: params::DEGREE.name(),
         help: "MLS basis degree k",
         kind: ParamKind::Int {
             default: 2,
@@ -41,7 +42,7 @@ pub fn degree() -> ParamSpec {
 /// Variables the midpoint reconstruction fits.
 pub fn reconstruction() -> ParamSpec {
     ParamSpec {
-        name: "reconstruction",
+        name: params::RECONSTRUCTION.name(),
         help: "variables reconstructed at the midpoints (eq. 16)",
         kind: ParamKind::Choice {
             default: "conservative",
@@ -54,7 +55,7 @@ pub fn reconstruction() -> ParamSpec {
 /// End time, CFL number.
 pub fn t_end(default: f64, unset: Option<&'static str>) -> ParamSpec {
     ParamSpec {
-        name: "t_end",
+        name: params::T_END.name(),
         help: "end time of every run",
         kind: ParamKind::Float {
             default,
@@ -68,7 +69,7 @@ pub fn t_end(default: f64, unset: Option<&'static str>) -> ParamSpec {
 /// CFL number of the convective time step.
 pub fn cfl(default: f64) -> ParamSpec {
     ParamSpec {
-        name: "cfl",
+        name: params::CFL.name(),
         help: "CFL number of the time step",
         kind: ParamKind::Float {
             default,
@@ -82,7 +83,7 @@ pub fn cfl(default: f64) -> ParamSpec {
 /// Particles per axis of a single run; unset, the size's resolutions.
 pub fn resolution(default: i64, max: i64, help: &'static str) -> ParamSpec {
     ParamSpec {
-        name: "n",
+        name: params::N.name(),
         help,
         kind: ParamKind::Int {
             default,
@@ -97,7 +98,7 @@ pub fn resolution(default: i64, max: i64, help: &'static str) -> ParamSpec {
 /// means where that is not the symmetric form.
 pub fn area(help: &'static str, unset: Option<&'static str>) -> ParamSpec {
     ParamSpec {
-        name: "area",
+        name: params::AREA.name(),
         help,
         kind: ParamKind::Choice {
             default: "symmetric",
@@ -110,7 +111,7 @@ pub fn area(help: &'static str, unset: Option<&'static str>) -> ParamSpec {
 /// Reynolds number; a positive one keeps the viscosity positive.
 pub fn reynolds(default: f64, help: &'static str) -> ParamSpec {
     ParamSpec {
-        name: "re",
+        name: params::RE.name(),
         help,
         kind: ParamKind::Float {
             default,
@@ -124,7 +125,7 @@ pub fn reynolds(default: f64, help: &'static str) -> ParamSpec {
 /// Mach number of the reference speed, which sets the pressure level.
 pub fn mach(default: f64, help: &'static str) -> ParamSpec {
     ParamSpec {
-        name: "mach",
+        name: params::MACH.name(),
         help,
         kind: ParamKind::Float {
             default,
@@ -138,7 +139,7 @@ pub fn mach(default: f64, help: &'static str) -> ParamSpec {
 /// One Riemann solver only; unset, both (DESIGN.md 2.2a).
 pub fn riemann() -> ParamSpec {
     ParamSpec {
-        name: "riemann",
+        name: params::RIEMANN.name(),
         help: "run only this Riemann solver: the paper's Rusanov or the low-Mach correction",
         kind: ParamKind::Choice {
             default: "rusanov",
@@ -151,7 +152,7 @@ pub fn riemann() -> ParamSpec {
 /// `--set wall_ghosts`: how the no-slip ghosts continue the velocity.
 pub fn wall_ghosts() -> ParamSpec {
     ParamSpec {
-        name: "wall_ghosts",
+        name: params::WALL_GHOSTS.name(),
         help: "no-slip ghost velocity: odd about the wall (DESIGN.md 3) or odd plus the Taylor term d² d_nn u (second order)",
         kind: ParamKind::Choice {
             default: "taylor",
@@ -163,9 +164,7 @@ pub fn wall_ghosts() -> ParamSpec {
 
 /// The no-slip ghosts of `--set wall_ghosts=...`, Taylor by default.
 pub fn wall_ghosts_choice(ctx: &Context) -> NoSlipGhosts {
-    ctx.choice("wall_ghosts")
-        .and_then(NoSlipGhosts::from_name)
-        .unwrap_or_default()
+    ctx.get(&params::WALL_GHOSTS).unwrap_or_default()
 }
 
 /// The report line on the no-slip ghost velocity of a run.
@@ -190,7 +189,7 @@ pub fn wall_ghosts_text(ghosts: NoSlipGhosts) -> String {
 /// `--set face_gradient`: the face gradient of the viscous flux.
 pub fn face_gradient(default: &'static str) -> ParamSpec {
     ParamSpec {
-        name: "face_gradient",
+        name: params::FACE_GRADIENT.name(),
         help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
         kind: ParamKind::Choice {
             default,
@@ -203,7 +202,7 @@ pub fn face_gradient(default: &'static str) -> ParamSpec {
 /// `--set jump_damping`: the odd-even damping alpha of the reconstruction.
 pub fn jump_damping(default: f64) -> ParamSpec {
     ParamSpec {
-        name: "jump_damping",
+        name: params::JUMP_DAMPING.name(),
         help: "odd-even damping alpha of the reconstruction (0: the paper's scheme)",
         kind: ParamKind::Float {
             default,
@@ -237,7 +236,7 @@ pub fn reading_lines(runs: impl IntoIterator<Item = (String, Reading)>) -> Vec<S
 /// gradients ([`JumpResidual`]).
 pub fn jump_residual() -> ParamSpec {
     ParamSpec {
-        name: "jump_residual",
+        name: params::JUMP_RESIDUAL.name(),
         help: "gradients of the jump damping's residual: the fits' at the midpoint, at the particles (trapezoid), or \
                those plus the Hessians' end correction (hermite)",
         kind: ParamKind::Choice {
@@ -250,7 +249,7 @@ pub fn jump_residual() -> ParamSpec {
 
 /// The Riemann solver `--set riemann=...` picks, if any.
 pub fn riemann_override(ctx: &Context) -> Option<RiemannSolver> {
-    ctx.choice("riemann").and_then(RiemannSolver::from_name)
+    ctx.get(&params::RIEMANN)
 }
 
 /// The scheme settings `sigma`, `degree`, `reconstruction`, `jump_damping`
@@ -282,16 +281,18 @@ impl Scheme {
     pub fn new(ctx: &Context, default_sigma: f64) -> Self {
         let defaults = Self::defaults(default_sigma);
         Scheme {
-            sigma: ctx.float("sigma").unwrap_or(defaults.sigma),
-            degree: ctx.int("degree").map_or(defaults.degree, |k| k as usize),
+            sigma: ctx.get(&params::SIGMA).unwrap_or(defaults.sigma),
+            degree: ctx
+                .get(&params::DEGREE)
+                .map_or(defaults.degree, |k| k as usize),
             reconstruction: ctx
-                .choice("reconstruction")
-                .and_then(Reconstruction::from_name)
+                .get(&params::RECONSTRUCTION)
                 .unwrap_or(defaults.reconstruction),
-            jump_damping: ctx.float("jump_damping").unwrap_or(defaults.jump_damping),
+            jump_damping: ctx
+                .get(&params::JUMP_DAMPING)
+                .unwrap_or(defaults.jump_damping),
             jump_residual: ctx
-                .choice("jump_residual")
-                .and_then(JumpResidual::from_name)
+                .get(&params::JUMP_RESIDUAL)
                 .unwrap_or(defaults.jump_residual),
         }
     }

@@ -4,6 +4,7 @@
 use super::mls_accuracy::{
     cloud, measure, neighbour_counts, report_study, study, CloudKind, Quantity, QuantitySpec, SEED,
 };
+use crate::cases::params;
 use crate::harness::{
     Case, CaseReport, Cell, Context, Criterion, Figure, Gate, LinePlot, ParamKind, ParamSpec, Plot,
     Section, Series, Size, Style, Table,
@@ -48,7 +49,7 @@ const SMALL_SECONDS_2_THREADS: f64 = 0.94;
 pub(super) fn study_parameters() -> Vec<ParamSpec> {
     vec![
         ParamSpec {
-            name: "sigma",
+            name: params::SIGMA.name(),
             help: "run the convergence study at this sigma only",
             kind: ParamKind::Float {
                 default: 1.5,
@@ -58,7 +59,7 @@ pub(super) fn study_parameters() -> Vec<ParamSpec> {
             unset: Some("the study runs sigma = 1.5 and 2.0"),
         },
         ParamSpec {
-            name: "degree",
+            name: params::DEGREE.name(),
             help: "basis degree of the convergence study",
             kind: ParamKind::Int {
                 default: 2,
@@ -73,8 +74,10 @@ pub(super) fn study_parameters() -> Vec<ParamSpec> {
 /// The basis degrees and sigmas the convergence study runs: the `degree` and
 /// `sigma` overrides, or k = 2, 3 and sigma = 1.5, 2.0.
 pub(super) fn study_configs(ctx: &Context) -> (Vec<usize>, Vec<f64>) {
-    let degrees = ctx.int("degree").map_or(vec![2, 3], |k| vec![k as usize]);
-    let sigmas = ctx.float("sigma").map_or(vec![1.5, 2.0], |s| vec![s]);
+    let degrees = ctx
+        .get(&params::DEGREE)
+        .map_or(vec![2, 3], |k| vec![k as usize]);
+    let sigmas = ctx.get(&params::SIGMA).map_or(vec![1.5, 2.0], |s| vec![s]);
     (degrees, sigmas)
 }
 

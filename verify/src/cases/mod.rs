@@ -10,6 +10,7 @@ mod hit;
 mod mls_1d;
 mod mls_2d;
 mod mls_accuracy;
+mod params;
 mod readings;
 mod tgv_2d;
 mod tgv_3d;

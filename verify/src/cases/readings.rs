@@ -5,6 +5,7 @@
 //! `--set reading`) and turns one into the Riemann solver and jump damping.
 
 use super::common;
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::{JumpResidual, Reconstruction, RiemannSolver};
 
@@ -138,15 +139,13 @@ pub struct SchemeChoices {
 impl SchemeChoices {
     pub fn new(ctx: &Context, sigma: f64) -> Self {
         Self {
-            sigma: ctx.float("sigma").unwrap_or(sigma),
+            sigma: ctx.get(&params::SIGMA).unwrap_or(sigma),
             reconstruction: ctx
-                .choice("reconstruction")
-                .and_then(Reconstruction::from_name)
+                .get(&params::RECONSTRUCTION)
                 .unwrap_or(Reconstruction::Conservative),
-            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            jump_damping: ctx.get(&params::JUMP_DAMPING).unwrap_or(JUMP_DAMPING),
             jump_residual: ctx
-                .choice("jump_residual")
-                .and_then(JumpResidual::from_name)
+                .get(&params::JUMP_RESIDUAL)
                 .unwrap_or(JumpResidual::Hermite),
         }
     }
@@ -195,8 +194,8 @@ pub fn default_line<'a>(
 /// The readings of `size_readings` that `--set degree` and `--set reading`
 /// keep; a pair of both that the size does not run is run alone.
 pub fn select(ctx: &Context, size_readings: Vec<Reading>) -> Vec<Reading> {
-    let degree = ctx.int("degree").map(|k| k as usize);
-    let fix = ctx.choice("reading").and_then(Fix::from_name);
+    let degree = ctx.get(&params::DEGREE).map(|k| k as usize);
+    let fix = ctx.get(&params::READING);
     let kept: Vec<Reading> = size_readings
         .into_iter()
         .filter(|r| degree.is_none_or(|k| k == r.degree) && fix.is_none_or(|f| f == r.fix))
@@ -210,7 +209,7 @@ pub fn select(ctx: &Context, size_readings: Vec<Reading>) -> Vec<Reading> {
 /// `--set degree`: the readings of one basis degree.
 pub fn degree_param(default: Reading) -> ParamSpec {
     ParamSpec {
-        name: "degree",
+        name: params::DEGREE.name(),
         help: "run only the readings of this MLS basis degree k",
         kind: ParamKind::Int {
             default: default.degree as i64,
@@ -224,7 +223,7 @@ pub fn degree_param(default: Reading) -> ParamSpec {
 /// `--set reading`: the readings with one fix.
 pub fn reading_param(default: Reading) -> ParamSpec {
     ParamSpec {
-        name: "reading",
+        name: params::READING.name(),
         help: "run only this reading: the paper's scheme, or it with the low-Mach flux or with jump damping",
         kind: ParamKind::Choice {
             default: default.fix.name(),
@@ -237,7 +236,7 @@ pub fn reading_param(default: Reading) -> ParamSpec {
 /// `--set jump_damping`: alpha of the damping readings.
 pub fn jump_damping_param() -> ParamSpec {
     ParamSpec {
-        name: "jump_damping",
+        name: params::JUMP_DAMPING.name(),
         help: "odd-even damping alpha of the jump-damping readings",
         kind: ParamKind::Float {
             default: JUMP_DAMPING,
@@ -251,7 +250,7 @@ pub fn jump_damping_param() -> ParamSpec {
 /// `--set jump_residual`: the damping readings' residual, Hermite by default.
 pub fn jump_residual_param() -> ParamSpec {
     ParamSpec {
-        name: "jump_residual",
+        name: params::JUMP_RESIDUAL.name(),
         help: "gradients of the jump damping's residual (see `verify list vortex`)",
         kind: ParamKind::Choice {
             default: "hermite",

@@ -37,7 +37,7 @@ pub mod payload;
 pub use payload::CaseData;
 use payload::Payload;
 
-use crate::harness::{Busy, Context, ParamKind, ParamSpec, RunControl, Verbosity};
+use crate::harness::{Busy, Context, Param, ParamKind, ParamSpec, RunControl, Verbosity};
 use crate::outdir::write_atomic;
 use crate::report::COMMIT;
 
@@ -45,11 +45,16 @@ use crate::report::COMMIT;
 /// its checkpoint; a checkpoint of another commit still resumes.
 const COMMIT_SEPARATOR: &str = " · verify ";
 
+/// Simulated time between ParaView outputs of every run.
+pub const OUTPUT_EVERY: Param<f64> = Param::new("output_every");
+/// Simulated time between checkpoints of every run.
+pub const CHECKPOINT_EVERY: Param<f64> = Param::new("checkpoint_every");
+
 /// The parameters every case with a time loop accepts.
 pub fn loop_parameters() -> Vec<ParamSpec> {
     vec![
         ParamSpec {
-            name: "output_every",
+            name: OUTPUT_EVERY.name(),
             help:
                 "simulated time between ParaView (.vtu) outputs of every run, also `--output-every`",
             kind: ParamKind::Float {
@@ -60,7 +65,7 @@ pub fn loop_parameters() -> Vec<ParamSpec> {
             unset: Some("no .vtu output"),
         },
         ParamSpec {
-            name: "checkpoint_every",
+            name: CHECKPOINT_EVERY.name(),
             help: "simulated time between checkpoints of every run, also `--checkpoint-every`",
             kind: ParamKind::Float {
                 default: 1.0,
@@ -193,8 +198,8 @@ impl Driver {
         end: End,
     ) -> Result<(Self, Option<CaseData>)> {
         let dir = ctx.case_dir(case);
-        let output_every = ctx.float("output_every");
-        let checkpoint_every = ctx.float("checkpoint_every");
+        let output_every = ctx.get(&OUTPUT_EVERY);
+        let checkpoint_every = ctx.get(&CHECKPOINT_EVERY);
         let checkpoint = dir.join("checkpoints").join(format!("{stem}.ckpt"));
         let mut driver = Driver {
             _busy: Busy::start(),

@@ -3,6 +3,7 @@
 
 use super::Cylinder;
 use crate::cases::common::{self, Scheme};
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::forces::WallFit;
@@ -131,9 +132,9 @@ impl Plan {
             steps,
             t_end,
         } = size_plan(ctx.size, case.steady());
-        let n_theta = ctx.int("n_theta").map_or(n_theta, |n| n as usize);
+        let n_theta = ctx.get(&params::N_THETA).map_or(n_theta, |n| n as usize);
         // The quick cloud keeps square cells (its few rings reach 8 D).
-        let n_rings = match ctx.int("n_rings") {
+        let n_rings = match ctx.get(&params::N_RINGS) {
             Some(n) => Some(n as usize),
             None if ctx.size == Size::Quick => None,
             None => Some(paper_rings(n_theta)),
@@ -147,26 +148,19 @@ impl Plan {
         };
         Plan {
             n_theta,
-            outer_radius: ctx.float("outer_radius").unwrap_or(outer_radius),
+            outer_radius: ctx.get(&params::OUTER_RADIUS).unwrap_or(outer_radius),
             n_rings,
-            mach: ctx.float("mach").unwrap_or(mach),
-            steps: ctx.int("steps").map_or(steps, |n| n as usize),
-            t_end: ctx.float("t_end").unwrap_or(t_end),
-            area: ctx
-                .choice("area")
-                .and_then(AreaForm::from_name)
-                .unwrap_or(AreaForm::Strong),
+            mach: ctx.get(&params::MACH).unwrap_or(mach),
+            steps: ctx.get(&params::STEPS).map_or(steps, |n| n as usize),
+            t_end: ctx.get(&params::T_END).unwrap_or(t_end),
+            area: ctx.get(&params::AREA).unwrap_or(AreaForm::Strong),
             face_gradient: ctx
-                .choice("face_gradient")
-                .and_then(FaceGradient::from_name)
+                .get(&params::FACE_GRADIENT)
                 .unwrap_or(FaceGradient::Corrected),
-            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
-            wall_fit: ctx
-                .choice("wall_fit")
-                .and_then(WallFit::from_name)
-                .unwrap_or_default(),
+            jump_damping: ctx.get(&params::JUMP_DAMPING).unwrap_or(JUMP_DAMPING),
+            wall_fit: ctx.get(&params::WALL_FIT).unwrap_or_default(),
             wall_ghosts: common::wall_ghosts_choice(ctx),
-            cfl: ctx.float("cfl").unwrap_or(case.default_cfl()),
+            cfl: ctx.get(&params::CFL).unwrap_or(case.default_cfl()),
             riemann,
             scheme: Scheme::new(ctx, SIGMA),
         }
@@ -254,27 +248,30 @@ pub fn describe_size(case: &Cylinder, size: Size) -> String {
     )
 }
 
+/// The area forms a cylinder runs: the paper's and the strong form.
+const AREAS: [&str; 2] = [AreaForm::Symmetric.name(), AreaForm::Strong.name()];
+
 /// The `--set` parameters of `case` but the driver's.
 pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
     let mut p = vec![common::sigma(SIGMA), common::degree()];
     p.extend(cloud_parameters());
     p.extend([
         ParamSpec {
-            name: "area",
+            name: params::AREA.name(),
             help: "area form of DESIGN.md 2.2b",
             kind: ParamKind::Choice {
                 default: "strong",
-                options: &["symmetric", "strong"],
+                options: &AREAS,
             },
             unset: None,
         },
         common::face_gradient("corrected"),
         ParamSpec {
-            name: "wall_fit",
+            name: params::WALL_FIT.name(),
             help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
             kind: ParamKind::Choice {
                 default: "ghosts",
-                options: &["ghosts", "one-sided"],
+                options: &WallFit::NAMES,
             },
             unset: None,
         },
@@ -286,7 +283,7 @@ pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
     ]);
     p.push(if case.steady() {
         ParamSpec {
-            name: "steps",
+            name: params::STEPS.name(),
             help: "most local time steps towards the steady state",
             kind: ParamKind::Int {
                 default: 1500,
@@ -305,7 +302,7 @@ pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
 fn cloud_parameters() -> [ParamSpec; 4] {
     [
         ParamSpec {
-            name: "n_theta",
+            name: params::N_THETA.name(),
             help: "points around the cylinder (the paper: 120)",
             kind: ParamKind::Int {
                 default: 60,
@@ -315,7 +312,7 @@ fn cloud_parameters() -> [ParamSpec; 4] {
             unset: Some("the size's: 40, 60, 120"),
         },
         ParamSpec {
-            name: "outer_radius",
+            name: params::OUTER_RADIUS.name(),
             help: "radius of the far-field circle",
             kind: ParamKind::Float {
                 default: PAPER_OUTER_RADIUS,
@@ -325,7 +322,7 @@ fn cloud_parameters() -> [ParamSpec; 4] {
             unset: Some("8 at quick, 20 otherwise"),
         },
         ParamSpec {
-            name: "n_rings",
+            name: params::N_RINGS.name(),
             help: "rings of particles out to outer_radius (the paper's 10800 = 120 x 90)",
             kind: ParamKind::Int {
                 default: 90,
@@ -335,7 +332,7 @@ fn cloud_parameters() -> [ParamSpec; 4] {
             unset: Some("3/4 of n_theta (square cells at quick)"),
         },
         ParamSpec {
-            name: "mach",
+            name: params::MACH.name(),
             help: "free-stream Mach number",
             kind: ParamKind::Float {
                 default: 0.1,

@@ -11,6 +11,7 @@ mod report;
 mod run;
 mod setup;
 
+use crate::cases::params;
 use crate::drive::loop_parameters;
 use crate::harness::{Case, CaseReport, Context, ParamSpec, Size};
 use plan::Plan;
@@ -66,7 +67,7 @@ impl Case for Hit {
     }
 
     fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
-        if let Some(n) = ctx.int("n").filter(|&n| n / 2 <= K0 as i64) {
+        if let Some(n) = ctx.get(&params::N).filter(|&n| n / 2 <= K0 as i64) {
             anyhow::bail!(
                 "n = {n} leaves no wavenumber shell k0 <= k < n/2 (k0 = {K0}) for the spectrum \
                  gates; use n >= {}",

@@ -4,6 +4,7 @@
 use super::super::common;
 use super::super::readings::{self, Fix, Reading, SchemeChoices};
 use super::setup::{gas, mu0, MU_EXPONENT, PRANDTL};
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::physics::{Viscosity, ViscosityLaw};
 use sphmls::{AreaForm, SchemeOptions};
@@ -55,12 +56,12 @@ pub struct Plan {
 impl Plan {
     pub fn new(ctx: &Context) -> Self {
         let (levels, t_end_tau, quick_steps) = size_plan(ctx.size);
-        let t = ctx.float("t_end");
+        let t = ctx.get(&params::T_END);
         Plan {
-            levels: ctx.int("n").map_or(levels, |n| vec![n as usize]),
+            levels: ctx.get(&params::N).map_or(levels, |n| vec![n as usize]),
             t_end_tau: t.unwrap_or(t_end_tau),
             quick_steps: if t.is_some() { None } else { quick_steps },
-            seed: ctx.int("seed").map_or(SEED, |s| s as u64),
+            seed: ctx.get(&params::SEED).map_or(SEED, |s| s as u64),
             choices: SchemeChoices::new(ctx, SIGMA),
             readings: readings::select(ctx, size_readings(ctx.size)),
         }
@@ -148,7 +149,7 @@ pub fn parameters() -> Vec<ParamSpec> {
             "run only this resolution, particles per axis (64 is the opt-in paper level)",
         ),
         ParamSpec {
-            name: "t_end",
+            name: params::T_END.name(),
             help: "end time in eddy turnovers t/tau",
             kind: ParamKind::Float {
                 default: 1.0,
@@ -158,7 +159,7 @@ pub fn parameters() -> Vec<ParamSpec> {
             unset: Some("the size's end time (quick: a few steps, small 1, paper 4)"),
         },
         ParamSpec {
-            name: "seed",
+            name: params::SEED.name(),
             help: "seed of the random initial fields (ChaCha8)",
             kind: ParamKind::Int {
                 default: SEED as i64,

@@ -4,6 +4,7 @@
 use super::super::common;
 use super::super::readings;
 pub use super::super::readings::{Fix, Reading, JUMP_DAMPING};
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::physics::Viscosity;
 use sphmls::{AreaForm, JumpResidual, Reconstruction, SchemeOptions};
@@ -87,28 +88,23 @@ impl Plan {
         let (levels, t_end) = size_plan(ctx.size);
         let readings = readings::select(ctx, size_readings(ctx.size));
         Plan {
-            levels: ctx.int("n").map_or(levels, |n| vec![n as usize]),
-            t_end: ctx.float("t_end").unwrap_or(t_end),
-            re: ctx.float("re").unwrap_or(RE),
-            mach: ctx.float("mach").unwrap_or(MACH),
-            cfl: ctx.float("cfl").unwrap_or(CFL),
-            shift: ctx.float("shift").unwrap_or(SHIFT),
-            sigma: ctx.float("sigma"),
-            area: ctx
-                .choice("area")
-                .and_then(AreaForm::from_name)
-                .unwrap_or(AreaForm::Symmetric),
+            levels: ctx.get(&params::N).map_or(levels, |n| vec![n as usize]),
+            t_end: ctx.get(&params::T_END).unwrap_or(t_end),
+            re: ctx.get(&params::RE).unwrap_or(RE),
+            mach: ctx.get(&params::MACH).unwrap_or(MACH),
+            cfl: ctx.get(&params::CFL).unwrap_or(CFL),
+            shift: ctx.get(&params::SHIFT).unwrap_or(SHIFT),
+            sigma: ctx.get(&params::SIGMA),
+            area: ctx.get(&params::AREA).unwrap_or(AreaForm::Symmetric),
             reconstruction: ctx
-                .choice("reconstruction")
-                .and_then(Reconstruction::from_name)
+                .get(&params::RECONSTRUCTION)
                 .unwrap_or(Reconstruction::Conservative),
-            jump_damping: ctx.float("jump_damping").unwrap_or(JUMP_DAMPING),
+            jump_damping: ctx.get(&params::JUMP_DAMPING).unwrap_or(JUMP_DAMPING),
             jump_residual: ctx
-                .choice("jump_residual")
-                .and_then(JumpResidual::from_name)
+                .get(&params::JUMP_RESIDUAL)
                 .unwrap_or(JumpResidual::Hermite),
             readings,
-            lagrangian: ctx.choice("ale").map(|a| a == "lagrangian-shifting"),
+            lagrangian: ctx.get(&params::ALE).map(|a| a == "lagrangian-shifting"),
         }
     }
 
@@ -228,7 +224,7 @@ pub fn parameters() -> Vec<ParamSpec> {
         common::reynolds(RE, "Reynolds number rho0 U L / mu"),
         common::mach(MACH, "Mach number U / c0 (sets the background pressure p0)"),
         ParamSpec {
-            name: "ale",
+            name: params::ALE.name(),
             help: "run only the Eulerian or the Lagrangian+shifting variants",
             kind: ParamKind::Choice {
                 default: "eulerian",
@@ -237,7 +233,7 @@ pub fn parameters() -> Vec<ParamSpec> {
             unset: Some("both"),
         },
         ParamSpec {
-            name: "shift",
+            name: params::SHIFT.name(),
             help: "particle-shifting coefficient C of the Lagrangian variants (DESIGN.md 2.3)",
             kind: ParamKind::Float {
                 default: SHIFT,

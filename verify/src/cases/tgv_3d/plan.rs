@@ -3,6 +3,7 @@
 
 use super::super::common;
 use super::super::readings::{self, Fix, Reading, SchemeChoices};
+use crate::cases::params;
 use crate::harness::{Context, ParamSpec, Size};
 use sphmls::physics::Viscosity;
 use sphmls::{AreaForm, IdealGas, Primitive, SchemeOptions};
@@ -127,12 +128,12 @@ pub struct Plan {
 impl Plan {
     pub fn new(ctx: &Context) -> Self {
         let (levels, t_end, sample) = size_plan(ctx.size);
-        let t = ctx.float("t_end");
+        let t = ctx.get(&params::T_END);
         Plan {
-            levels: ctx.int("n").map_or(levels, |n| vec![n as usize]),
+            levels: ctx.get(&params::N).map_or(levels, |n| vec![n as usize]),
             t_end: t.unwrap_or(t_end),
             sample: t.map_or(sample, |t| sample.min(t / 4.0)),
-            cfl: ctx.float("cfl").unwrap_or(CFL),
+            cfl: ctx.get(&params::CFL).unwrap_or(CFL),
             choices: SchemeChoices::new(ctx, SIGMA),
             readings: readings::select(ctx, size_readings(ctx.size)),
         }

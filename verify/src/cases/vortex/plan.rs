@@ -3,6 +3,7 @@
 //! or jittered cloud) and the settings a context overrides.
 
 use super::super::common::{self, Scheme};
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::AreaForm;
 
@@ -60,13 +61,13 @@ impl Plan {
     pub fn new(ctx: &Context) -> Self {
         Plan {
             levels: ctx
-                .int("n")
+                .get(&params::N)
                 .map_or_else(|| levels(ctx.size), |n| vec![n as usize]),
-            t_end: ctx.float("t_end").unwrap_or(T_END),
-            cfl: ctx.float("cfl").unwrap_or(CFL),
+            t_end: ctx.get(&params::T_END).unwrap_or(T_END),
+            cfl: ctx.get(&params::CFL).unwrap_or(CFL),
             scheme: Scheme::new(ctx, SIGMA),
-            lagrangian: ctx.choice("ale").map(|a| a == "lagrangian"),
-            area: ctx.choice("area").and_then(AreaForm::from_name),
+            lagrangian: ctx.get(&params::ALE).map(|a| a == "lagrangian"),
+            area: ctx.get(&params::AREA),
         }
     }
 
@@ -179,7 +180,7 @@ impl Config {
 pub fn parameters() -> Vec<ParamSpec> {
     vec![
         ParamSpec {
-            name: "n",
+            name: params::N.name(),
             help: "run only this resolution, particles per axis",
             kind: ParamKind::Int {
                 default: 32,
@@ -194,7 +195,7 @@ pub fn parameters() -> Vec<ParamSpec> {
         common::jump_damping(0.0),
         common::jump_residual(),
         ParamSpec {
-            name: "ale",
+            name: params::ALE.name(),
             help: "run only the Eulerian (w = 0) or the Lagrangian (w = u) configurations",
             kind: ParamKind::Choice {
                 default: "eulerian",

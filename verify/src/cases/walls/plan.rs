@@ -2,6 +2,7 @@
 //! scheme, each overridable (`verify list`).
 
 use super::super::common::{self, Scheme};
+use crate::cases::params;
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::physics::Viscosity;
@@ -94,26 +95,22 @@ pub struct Plan {
 impl Plan {
     /// The plan of `ctx`: its overrides over the defaults.
     pub fn new(ctx: &Context) -> Self {
-        let n = ctx.int("n").map(|n| n as usize);
+        let n = ctx.get(&params::N).map(|n| n as usize);
         Plan {
             levels: n.map_or_else(|| levels(ctx.size), |n| vec![n]),
             hold_n: n.unwrap_or(HOLD_N),
-            re: ctx.float("re").unwrap_or(RE),
-            mach: ctx.float("mach").unwrap_or(MACH),
-            t_visc: ctx.float("t_end").unwrap_or(T_VISC),
-            cfl: ctx.float("cfl").unwrap_or(CFL),
+            re: ctx.get(&params::RE).unwrap_or(RE),
+            mach: ctx.get(&params::MACH).unwrap_or(MACH),
+            t_visc: ctx.get(&params::T_END).unwrap_or(T_VISC),
+            cfl: ctx.get(&params::CFL).unwrap_or(CFL),
             scheme: Scheme::new(ctx, SIGMA),
-            area: ctx
-                .choice("area")
-                .and_then(AreaForm::from_name)
-                .unwrap_or(AreaForm::Symmetric),
+            area: ctx.get(&params::AREA).unwrap_or(AreaForm::Symmetric),
             riemann: common::riemann_override(ctx).map_or(FLUXES.to_vec(), |r| vec![r]),
             ghosts: common::wall_ghosts_choice(ctx),
             face_gradient: ctx
-                .choice("face_gradient")
-                .and_then(FaceGradient::from_name)
+                .get(&params::FACE_GRADIENT)
                 .unwrap_or(FaceGradient::Corrected),
-            jump_damping: ctx.float("jump_damping").unwrap_or(0.0),
+            jump_damping: ctx.get(&params::JUMP_DAMPING).unwrap_or(0.0),
         }
     }
 
@@ -197,7 +194,7 @@ pub fn parameters() -> Vec<ParamSpec> {
         common::reynolds(RE, "Reynolds number U H / nu"),
         common::mach(MACH, "Mach number U / c (sets the pressure)"),
         ParamSpec {
-            name: "t_end",
+            name: params::T_END.name(),
             help: "end of the start-up runs in viscous time nu t / H² (t = 0.5 at Re = 10)",
             kind: ParamKind::Float {
                 default: T_VISC,
