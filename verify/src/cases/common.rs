@@ -45,7 +45,7 @@ pub fn reconstruction() -> ParamSpec {
         name: params::RECONSTRUCTION.name(),
         help: "variables reconstructed at the midpoints (eq. 16)",
         kind: ParamKind::Choice {
-            default: "conservative",
+            default: Reconstruction::Conservative.name(),
             options: &Reconstruction::NAMES,
         },
         unset: None,
@@ -101,7 +101,7 @@ pub fn area(help: &'static str, unset: Option<&'static str>) -> ParamSpec {
         name: params::AREA.name(),
         help,
         kind: ParamKind::Choice {
-            default: "symmetric",
+            default: AreaForm::Symmetric.name(),
             options: &AreaForm::NAMES,
         },
         unset,
@@ -142,7 +142,7 @@ pub fn riemann() -> ParamSpec {
         name: params::RIEMANN.name(),
         help: "run only this Riemann solver: the paper's Rusanov or the low-Mach correction",
         kind: ParamKind::Choice {
-            default: "rusanov",
+            default: RiemannSolver::Rusanov.name(),
             options: &RiemannSolver::NAMES,
         },
         unset: Some("both"),
@@ -155,7 +155,7 @@ pub fn wall_ghosts() -> ParamSpec {
         name: params::WALL_GHOSTS.name(),
         help: "no-slip ghost velocity: odd about the wall (DESIGN.md 3) or odd plus the Taylor term d² d_nn u (second order)",
         kind: ParamKind::Choice {
-            default: "taylor",
+            default: NoSlipGhosts::Taylor.name(),
             options: &NoSlipGhosts::NAMES,
         },
         unset: None,
@@ -187,12 +187,12 @@ pub fn wall_ghosts_text(ghosts: NoSlipGhosts) -> String {
 }
 
 /// `--set face_gradient`: the face gradient of the viscous flux.
-pub fn face_gradient(default: &'static str) -> ParamSpec {
+pub fn face_gradient(default: FaceGradient) -> ParamSpec {
     ParamSpec {
         name: params::FACE_GRADIENT.name(),
         help: "face gradient of the viscous flux: the fits' (eq. 17) or corrected along x_j - x_i",
         kind: ParamKind::Choice {
-            default,
+            default: default.name(),
             options: &FaceGradient::NAMES,
         },
         unset: None,
@@ -240,7 +240,7 @@ pub fn jump_residual() -> ParamSpec {
         help: "gradients of the jump damping's residual: the fits' at the midpoint, at the particles (trapezoid), or \
                those plus the Hessians' end correction (hermite)",
         kind: ParamKind::Choice {
-            default: "midpoint",
+            default: JumpResidual::Midpoint.name(),
             options: &JumpResidual::NAMES,
         },
         unset: None,

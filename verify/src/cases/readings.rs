@@ -253,7 +253,7 @@ pub fn jump_residual_param() -> ParamSpec {
         name: params::JUMP_RESIDUAL.name(),
         help: "gradients of the jump damping's residual (see `verify list vortex`)",
         kind: ParamKind::Choice {
-            default: "hermite",
+            default: JumpResidual::Hermite.name(),
             options: &sphmls::JumpResidual::NAMES,
         },
         unset: None,

@@ -260,17 +260,17 @@ pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
             name: params::AREA.name(),
             help: "area form of DESIGN.md 2.2b",
             kind: ParamKind::Choice {
-                default: "strong",
+                default: AreaForm::Strong.name(),
                 options: &AREAS,
             },
             unset: None,
         },
-        common::face_gradient("corrected"),
+        common::face_gradient(FaceGradient::Corrected),
         ParamSpec {
             name: params::WALL_FIT.name(),
             help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
             kind: ParamKind::Choice {
-                default: "ghosts",
+                default: WallFit::Ghosts.name(),
                 options: &WallFit::NAMES,
             },
             unset: None,

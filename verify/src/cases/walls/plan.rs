@@ -206,7 +206,7 @@ pub fn parameters() -> Vec<ParamSpec> {
         common::cfl(CFL),
         common::riemann(),
         common::wall_ghosts(),
-        common::face_gradient("corrected"),
+        common::face_gradient(FaceGradient::Corrected),
         common::jump_damping(0.0),
     ]
 }
