@@ -324,7 +324,7 @@ fn threads(given: Option<usize>) -> Result<usize, Failure> {
 fn print_estimates(refs: &[&dyn Case], ctx: &Context, threads: usize) {
     let estimates: Vec<String> = refs
         .iter()
-        .filter_map(|case| Some((case.name(), case.estimated_seconds(&ctx)?)))
+        .filter_map(|case| Some((case.name(), case.estimated_seconds(ctx)?)))
         .map(|(name, secs)| format!("{name} ~{}", fmt_duration(secs)))
         .collect();
     if !estimates.is_empty() {
