@@ -11,26 +11,22 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod ale;
+pub mod analysis;
 pub mod boundary;
-pub mod checkpoint;
 pub mod cloud;
-pub mod conservative_area;
-pub mod diagnostics;
 pub mod error;
-pub mod forces;
-pub mod io;
 pub mod linear;
 pub mod mls;
 pub mod neighbours;
-pub mod options;
+pub mod output;
 pub mod physics;
 pub mod reading;
 pub mod scheme;
 pub mod simd;
-pub mod stability;
 pub mod time;
-pub mod turbulence;
-pub mod vtu;
+
+pub use analysis::{diagnostics, forces, stability, turbulence};
+pub use output::{checkpoint, io, vtu};
 
 pub use ale::Transport;
 pub use boundary::{Boundary, Circle, Segment, Side, Wall, WallKind};

@@ -5,9 +5,9 @@
 //! updated, and left out of dt, totals and the state checks.
 
 use crate::ale::Transport;
+use crate::analysis::diagnostics::{totals, Totals};
 use crate::boundary::{Boundary, Wall};
 use crate::cloud::{Cloud, Point};
-use crate::diagnostics::{totals, Totals};
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::physics::State;
@@ -421,7 +421,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Replaces the state of a simulation built as at the start of a run
     /// (same options, transport and initial cloud) with a saved one, e.g.
-    /// from a [`Checkpoint`](crate::checkpoint::Checkpoint). Moving particles
+    /// from a [`Checkpoint`](crate::output::checkpoint::Checkpoint). Moving particles
     /// get their geometry rebuilt on the saved positions, as the step that
     /// produced them did; fixed (Eulerian) nodes keep the geometry of the
     /// initial nodes, which the saved positions must equal.

@@ -17,7 +17,7 @@ pub enum AreaForm {
     Strong,
     /// The paper's areas corrected, by the least change, onto the closure
     /// `sum_j A_ij = 0` on any cloud, antisymmetry kept
-    /// ([`crate::conservative_area`]): exactly conservative and free-stream
+    /// ([`crate::scheme::conservative_area`]): exactly conservative and free-stream
     /// preserving without the per-particle term of eq. (10), and stable on
     /// jittered clouds, but first order in its truncation error off the
     /// lattice. Periodic domains only.

@@ -3,8 +3,8 @@
 //! (eq. 16), the numerical flux (eqs. 14-15), and the volume rate of the ALE
 //! transport (DESIGN.md 2.3).
 
+use super::conservative_area;
 use crate::cloud::{Cloud, Point};
-use crate::conservative_area;
 use crate::error::{Result, SolverError};
 use crate::linear::Linear;
 use crate::mls::{depends_on_axis, Basis, MlsOperators, MAX_TERMS};
@@ -17,7 +17,7 @@ use crate::simd;
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
-pub use crate::options::{AreaForm, FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
+use super::options::{AreaForm, FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
 
 /// Everything that depends on the particle positions only: neighbour lists,
 /// MLS operators, and the interaction pairs with their area vectors.
