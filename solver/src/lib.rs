@@ -2,8 +2,27 @@
 //!
 //! The SPH-MLS method for the compressible Navier-Stokes equations of
 //! Ramírez, Eirís, Couceiro, París and Nogueira, *J. Comput. Phys.* 2022.
-//! Data flows one way: [`cloud`] → [`neighbours`] → [`mls`] operators →
-//! residual → time step → diagnostics.
+//!
+//! Data flows one way, and the top-level modules are the method in that order:
+//! - [`cloud`]: the particles, their volumes and smoothing lengths (eq. 8);
+//! - [`neighbours`]: the supports `|x_j - x_i| <= 2 h_i`;
+//! - [`mls`]: the MLS basis, weight and operators (Section 3.1, eqs. 11-13);
+//! - [`physics`]: the state, the ideal gas, the Euler and viscous fluxes and
+//!   the Riemann solvers (Section 2, eqs. 3-6, 14-15, 17);
+//! - [`scheme`]: the residual of eq. (10) over the interaction pairs and
+//!   their area vectors (eq. 7), with its [`SchemeOptions`]; [`reading`]
+//!   names a configuration of it;
+//! - [`ale`] and [`boundary`]: the transport velocity w of the ALE
+//!   formulation, and walls by ghost particles;
+//! - [`time`]: the SSP Runge-Kutta step and the CFL time step, the
+//!   [`Simulation`] that owns the cloud and its states.
+//!
+//! After the time step, apart from the method: [`analysis`] measures a
+//! state ([`diagnostics`], [`forces`] on a body, [`turbulence`] statistics
+//! and spectra, the linear [`stability`] of the scheme) and [`output`]
+//! writes it ([`vtu`] for ParaView, [`checkpoint`] to restart, [`io`] as
+//! CSV). [`error`], [`linear`] (the values MLS operators act on) and
+//! [`simd`] (the run-time vector dispatch) serve all of them.
 
 // `!(x > 0.0)` is how these checks reject NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -25,6 +44,8 @@ pub mod scheme;
 pub mod simd;
 pub mod time;
 
+// The paths from before the grouping (`sphmls::forces`, `sphmls::vtu`, ...),
+// which the verify and bench crates use.
 pub use analysis::{diagnostics, forces, stability, turbulence};
 pub use output::{checkpoint, io, vtu};
 

@@ -1,4 +1,6 @@
-//! What leaves the solver.
+//! What leaves the solver: ParaView files ([`vtu`]), checkpoints to restart
+//! a run bit for bit ([`checkpoint`]), and plain CSV of the particle states
+//! ([`io`]).
 
 pub mod checkpoint;
 pub mod io;

@@ -1,0 +1,477 @@
+//! The interaction pairs of eq. (10) and their area vectors: for each
+//! particle i, every j != i with `A_ij` above round-off, j in i's support or
+//! i in j's, with `A_ij = V_i g_ij - V_j g_ji` (eq. 7, [`AreaForm::Symmetric`]),
+//! its collocation limit `2 V_i g_ij` ([`AreaForm::Strong`]), or the former
+//! corrected onto `sum_j A_ij = 0` ([`conservative_area`]), `g_ij` the MLS
+//! gradient weights. Each unordered pair becomes one [`Face`], whose Riemann
+//! problem both particles share (pair form of DESIGN.md 2.2).
+
+use super::conservative_area;
+use super::options::{AreaForm, SchemeOptions};
+use crate::cloud::{Cloud, Point};
+use crate::error::{Result, SolverError};
+use crate::mls::MlsOperators;
+use crate::neighbours::Neighbours;
+use rayon::prelude::*;
+
+/// The slot side of j on an antisymmetric face: `A_ji = -A_ij`, so j takes
+/// minus i's flux and the face computes only one.
+pub(super) const REVERSED: u8 = 2;
+
+/// One unordered pair {i, j}: the midpoint Riemann problem is solved once and
+/// its flux used by both particles (pair form of DESIGN.md 2.2).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Face<const D: usize> {
+    pub(super) i: u32,
+    pub(super) j: u32,
+    /// `x_j - x_i`.
+    pub(super) separation: Point<D>,
+    /// `n_ij` and `|A_ij|` (zero when j does not act on i).
+    pub(super) normal_i: Point<D>,
+    pub(super) magnitude_i: f64,
+    /// `n_ji` and `|A_ji|` (zero when i does not act on j).
+    pub(super) normal_j: Point<D>,
+    pub(super) magnitude_j: f64,
+    /// `A_ji = -A_ij` exactly (always for the symmetric area): one flux serves both.
+    pub(super) antisymmetric: bool,
+}
+
+/// Pairs with `|A_ij|` at most this fraction of `(V_i/h_i + V_j/h_j)/2` (the
+/// scale of an area vector) are dropped: their area is the round-off of
+/// gradient weights that cancel exactly. On a 3D lattice at sigma = 1.5, 12% of
+/// the pairs have `|A_ij| ~ 1e-47 V/h`, the smallest genuine ones `1e-4 V/h`;
+/// each would cost a Riemann problem and contribute nothing. The criterion is
+/// symmetric in i and j, so the symmetric area keeps or drops both directions.
+pub(super) const ROUND_OFF_AREA: f64 = 1e-13;
+
+/// Particles per parallel task when the pairs are built.
+const PAIR_BLOCK: usize = 256;
+
+/// Slot markers of [`Reverse`]: no such slot.
+pub(super) const NO_SLOT: u32 = u32::MAX;
+
+/// The neighbour lists seen from the other side: for every slot (i, j), the
+/// slot of i in j's list if j's support holds i; and for each particle i the
+/// particles j (in increasing j) whose support holds i while i's does not
+/// hold j, with the slot of i in j's list.
+pub(super) struct Reverse {
+    slot: Vec<u32>,
+    only_offsets: Vec<usize>,
+    only: Vec<(u32, u32)>,
+}
+
+impl Reverse {
+    /// One pass over the lists in increasing i: the i looked up in j's list
+    /// come in increasing order, so a cursor per list finds each in turn.
+    /// The slots must fit in u32 (checked by the caller).
+    pub(super) fn of<const D: usize>(nb: &Neighbours<D>) -> Self {
+        let n = nb.len();
+        let mut cursor: Vec<usize> = (0..n).map(|j| nb.slots(j).start).collect();
+        let mut slot = vec![NO_SLOT; nb.total()];
+        let mut lonely = 0;
+        for i in 0..n {
+            for (k, &j) in nb.slots(i).zip(nb.of(i)) {
+                let j = j as usize;
+                let list = nb.of(j);
+                let start = nb.slots(j).start;
+                let mut c = cursor[j];
+                while c - start < list.len() && (list[c - start] as usize) < i {
+                    c += 1;
+                }
+                cursor[j] = c;
+                if c - start < list.len() && list[c - start] as usize == i {
+                    slot[k] = c as u32;
+                } else {
+                    lonely += 1;
+                }
+            }
+        }
+        // The slots (j, i) without a reverse, bucketed by i.
+        let mut only_offsets = vec![0usize; n + 1];
+        let mut only = Vec::new();
+        if lonely > 0 {
+            for j in 0..n {
+                for (k, &i) in nb.slots(j).zip(nb.of(j)) {
+                    if slot[k] == NO_SLOT {
+                        only_offsets[i as usize + 1] += 1;
+                    }
+                }
+            }
+            for i in 0..n {
+                only_offsets[i + 1] += only_offsets[i];
+            }
+            let mut fill = only_offsets[..n].to_vec();
+            only = vec![(0u32, 0u32); only_offsets[n]];
+            for j in 0..n {
+                for (k, &i) in nb.slots(j).zip(nb.of(j)) {
+                    if slot[k] == NO_SLOT {
+                        let i = i as usize;
+                        only[fill[i]] = (j as u32, k as u32);
+                        fill[i] += 1;
+                    }
+                }
+            }
+        }
+        Self {
+            slot,
+            only_offsets,
+            only,
+        }
+    }
+
+    /// The particles j whose support holds i but not i's support j.
+    #[inline]
+    fn only_of(&self, i: usize) -> &[(u32, u32)] {
+        if self.only.is_empty() {
+            &[]
+        } else {
+            &self.only[self.only_offsets[i]..self.only_offsets[i + 1]]
+        }
+    }
+}
+
+/// The candidate partners j != i of particle i in increasing j: those in i's
+/// support (with their slot in i's list, and the slot of i in j's list if
+/// any) and those only whose support holds i, merged.
+struct Candidates<'a> {
+    i: u32,
+    first_slot: usize,
+    direct: &'a [u32],
+    reverse: &'a [u32],
+    only: &'a [(u32, u32)],
+    a: usize,
+    b: usize,
+}
+
+impl<'a> Candidates<'a> {
+    fn of<const D: usize>(nb: &'a Neighbours<D>, reverse: &'a Reverse, i: usize) -> Self {
+        let slots = nb.slots(i);
+        Self {
+            i: i as u32,
+            first_slot: slots.start,
+            direct: nb.of(i),
+            reverse: &reverse.slot[slots],
+            only: reverse.only_of(i),
+            a: 0,
+            b: 0,
+        }
+    }
+}
+
+impl Iterator for Candidates<'_> {
+    /// `(j, slot of j in i's list, slot of i in j's list)`.
+    type Item = (u32, Option<usize>, Option<usize>);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let only = self.only.get(self.b).copied();
+            let item = match (self.direct.get(self.a).copied(), only) {
+                (None, None) => return None,
+                (Some(j), only) if only.is_none_or(|(jo, _)| j < jo) => {
+                    let r = self.reverse[self.a];
+                    self.a += 1;
+                    let back = (r != NO_SLOT).then_some(r as usize);
+                    (j, Some(self.first_slot + self.a - 1), back)
+                }
+                (_, Some((jo, r))) => {
+                    self.b += 1;
+                    (jo, None, Some(r as usize))
+                }
+                (_, None) => unreachable!("handled above"),
+            };
+            if item.0 != self.i {
+                return Some(item);
+            }
+        }
+    }
+}
+
+/// The interaction pairs of every particle in CSR form: the pair arrays of
+/// [`Geometry`](super::Geometry).
+pub(super) struct Pairs<const D: usize> {
+    pub(super) offsets: Vec<usize>,
+    pub(super) index: Vec<u32>,
+    pub(super) separation: Vec<Point<D>>,
+    pub(super) area: Vec<Point<D>>,
+    pub(super) normal: Vec<Point<D>>,
+    pub(super) magnitude: Vec<f64>,
+    pub(super) area_sum: Vec<Point<D>>,
+}
+
+/// The part of the pair arrays a block of particles fills.
+struct PairSlices<'a, const D: usize> {
+    index: &'a mut [u32],
+    separation: &'a mut [Point<D>],
+    area: &'a mut [Point<D>],
+    normal: &'a mut [Point<D>],
+    magnitude: &'a mut [f64],
+    counts: &'a mut [usize],
+    area_sum: &'a mut [Point<D>],
+}
+
+impl<const D: usize> Pairs<D> {
+    /// The candidates with `A_ij` above round-off, written straight into arrays sized by
+    /// the candidate counts, then closed up where a candidate was dropped.
+    pub(super) fn build(
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        nb: &Neighbours<D>,
+        operators: &MlsOperators<D>,
+        reverse: &Reverse,
+    ) -> Self {
+        let n = nb.len();
+        let mut bound = vec![0usize; n + 1];
+        bound[1..].par_iter_mut().enumerate().for_each(|(i, b)| {
+            // i's own list less i itself, and those only j's support gives.
+            let own = nb.of(i).binary_search(&(i as u32)).is_ok();
+            *b = nb.count(i) - usize::from(own) + reverse.only_of(i).len();
+        });
+        for i in 0..n {
+            bound[i + 1] += bound[i];
+        }
+        let room = bound[n];
+        let mut index = vec![0u32; room];
+        let mut separation = vec![[0.0; D]; room];
+        let mut area = vec![[0.0; D]; room];
+        let mut normal = vec![[0.0; D]; room];
+        let mut magnitude = vec![0.0; room];
+        let mut counts = vec![0usize; n];
+        let mut area_sum = vec![[0.0; D]; n];
+        let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
+        {
+            let mut rest = PairSlices {
+                index: &mut index,
+                separation: &mut separation,
+                area: &mut area,
+                normal: &mut normal,
+                magnitude: &mut magnitude,
+                counts: &mut counts,
+                area_sum: &mut area_sum,
+            };
+            for start in (0..n).step_by(PAIR_BLOCK) {
+                let end = n.min(start + PAIR_BLOCK);
+                let (head, tail) = rest.split(bound[end] - bound[start], end - start);
+                blocks.push((start, head));
+                rest = tail;
+            }
+        }
+        blocks.into_par_iter().for_each(|(start, block)| {
+            block.fill(cloud, options, nb, operators, reverse, start, &bound);
+        });
+        // Close the gaps left by dropped candidates (none on most clouds).
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        for i in 0..n {
+            let at = offsets[i];
+            let from = bound[i];
+            if at != from {
+                let len = counts[i];
+                index.copy_within(from..from + len, at);
+                separation.copy_within(from..from + len, at);
+                area.copy_within(from..from + len, at);
+                normal.copy_within(from..from + len, at);
+                magnitude.copy_within(from..from + len, at);
+            }
+            offsets.push(at + counts[i]);
+        }
+        let total = offsets[n];
+        index.truncate(total);
+        separation.truncate(total);
+        area.truncate(total);
+        normal.truncate(total);
+        magnitude.truncate(total);
+        Self {
+            offsets,
+            index,
+            separation,
+            area,
+            normal,
+            magnitude,
+            area_sum,
+        }
+    }
+
+    /// Replaces the paper's areas by the conservative ones of
+    /// [`conservative_area`], with their normals and magnitudes; their sums
+    /// `sum_j A_ij` vanish to the solve's tolerance and are set to zero, so
+    /// that the pair form conserves exactly.
+    pub(super) fn conserve(&mut self, cloud: &Cloud<D>) -> Result<()> {
+        if let Some(d) = (0..D).find(|&d| !cloud.domain.periodic[d]) {
+            return Err(SolverError::invalid(
+                "area",
+                "conservative",
+                format!("the conservative area needs a domain periodic along every axis (axis {d} is bounded)"),
+            ));
+        }
+        let graph = conservative_area::PairGraph {
+            offsets: &self.offsets,
+            partner: &self.index,
+        };
+        conservative_area::correct(&graph, &mut self.area)?;
+        for ((a, n), m) in self
+            .area
+            .iter()
+            .zip(&mut self.normal)
+            .zip(&mut self.magnitude)
+        {
+            *m = a.iter().map(|c| c * c).sum::<f64>().sqrt();
+            *n = if *m > 0.0 {
+                std::array::from_fn(|d| a[d] / *m)
+            } else {
+                [0.0; D]
+            };
+        }
+        self.area_sum.iter_mut().for_each(|s| *s = [0.0; D]);
+        Ok(())
+    }
+
+    /// Each unordered pair once, in the order of the particles and their
+    /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
+    /// both sides have it. Also the face and side of every pair slot.
+    pub(super) fn faces(&self) -> (Vec<Face<D>>, Vec<(u32, u8)>) {
+        let n = self.area_sum.len();
+        let total = self.index.len();
+        let mut faces = Vec::with_capacity(total / 2 + 1);
+        let mut slot_face = vec![(u32::MAX, 0u8); total];
+        // `cursor[j]`: where the search for a lower index in j's pairs
+        // resumes; the lower indices come in increasing order.
+        let mut cursor: Vec<usize> = self.offsets[..n].to_vec();
+        for i in 0..n {
+            for k in self.offsets[i]..self.offsets[i + 1] {
+                let j = self.index[k] as usize;
+                let reverse = if j < i {
+                    if slot_face[k].0 != u32::MAX {
+                        continue; // created from j's side
+                    }
+                    None
+                } else {
+                    let end = self.offsets[j + 1];
+                    let mut c = cursor[j];
+                    while c < end && (self.index[c] as usize) < i {
+                        c += 1;
+                    }
+                    cursor[j] = c;
+                    (c < end && self.index[c] as usize == i).then_some(c)
+                };
+                let f = faces.len() as u32;
+                slot_face[k] = (f, 0);
+                let (normal_j, magnitude_j, antisymmetric) = match reverse {
+                    Some(r) => {
+                        let anti = (0..D).all(|d| self.area[r][d] == -self.area[k][d]);
+                        slot_face[r] = (f, if anti { REVERSED } else { 1 });
+                        (self.normal[r], self.magnitude[r], anti)
+                    }
+                    None => ([0.0; D], 0.0, false),
+                };
+                faces.push(Face {
+                    i: i as u32,
+                    j: j as u32,
+                    separation: self.separation[k],
+                    normal_i: self.normal[k],
+                    magnitude_i: self.magnitude[k],
+                    normal_j,
+                    magnitude_j,
+                    antisymmetric,
+                });
+            }
+        }
+        (faces, slot_face)
+    }
+}
+
+impl<'a, const D: usize> PairSlices<'a, D> {
+    /// The first `room` pair entries and `particles` particles, and the rest.
+    fn split(self, room: usize, particles: usize) -> (Self, Self) {
+        let (index, index_rest) = self.index.split_at_mut(room);
+        let (separation, separation_rest) = self.separation.split_at_mut(room);
+        let (area, area_rest) = self.area.split_at_mut(room);
+        let (normal, normal_rest) = self.normal.split_at_mut(room);
+        let (magnitude, magnitude_rest) = self.magnitude.split_at_mut(room);
+        let (counts, counts_rest) = self.counts.split_at_mut(particles);
+        let (area_sum, area_sum_rest) = self.area_sum.split_at_mut(particles);
+        (
+            Self {
+                index,
+                separation,
+                area,
+                normal,
+                magnitude,
+                counts,
+                area_sum,
+            },
+            Self {
+                index: index_rest,
+                separation: separation_rest,
+                area: area_rest,
+                normal: normal_rest,
+                magnitude: magnitude_rest,
+                counts: counts_rest,
+                area_sum: area_sum_rest,
+            },
+        )
+    }
+
+    /// The pairs of the block's particles `start..`: for each, its candidates
+    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the separation from
+    /// i's list, or negated from j's when j is not in i's support).
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        self,
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        nb: &Neighbours<D>,
+        operators: &MlsOperators<D>,
+        reverse: &Reverse,
+        start: usize,
+        bound: &[usize],
+    ) {
+        for (local, (count, sum_out)) in self
+            .counts
+            .iter_mut()
+            .zip(self.area_sum.iter_mut())
+            .enumerate()
+        {
+            let i = start + local;
+            let mut at = bound[i] - bound[start];
+            let first = at;
+            let mut sum = [0.0; D];
+            for (j, slot_ij, slot_ji) in Candidates::of(nb, reverse, i) {
+                let ju = j as usize;
+                let s: Point<D> = match (slot_ij, slot_ji) {
+                    (Some(k), _) => nb.separations(i)[k - nb.slots(i).start],
+                    (None, Some(r)) => {
+                        let s = nb.separations(ju)[r - nb.slots(ju).start];
+                        std::array::from_fn(|d| -s[d])
+                    }
+                    (None, None) => unreachable!("a candidate comes from one side at least"),
+                };
+                let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
+                let area: Point<D> = match options.area {
+                    AreaForm::Symmetric | AreaForm::Conservative => {
+                        let g_ji = slot_ji.map_or([0.0; D], |r| operators.gradient_weight(ju, r));
+                        std::array::from_fn(|d| {
+                            cloud.volume[i] * g_ij[d] - cloud.volume[ju] * g_ji[d]
+                        })
+                    }
+                    AreaForm::Strong => std::array::from_fn(|d| 2.0 * cloud.volume[i] * g_ij[d]),
+                };
+                let norm = area.iter().map(|c| c * c).sum::<f64>().sqrt();
+                let scale = 0.5 * (cloud.volume[i] / cloud.h[i] + cloud.volume[ju] / cloud.h[ju]);
+                if norm > ROUND_OFF_AREA * scale {
+                    self.index[at] = j;
+                    self.separation[at] = s;
+                    self.area[at] = area;
+                    self.normal[at] = std::array::from_fn(|d| area[d] / norm);
+                    self.magnitude[at] = norm;
+                    for d in 0..D {
+                        sum[d] += area[d];
+                    }
+                    at += 1;
+                }
+            }
+            *count = at - first;
+            *sum_out = sum;
+        }
+    }
+}
