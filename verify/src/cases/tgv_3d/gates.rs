@@ -10,7 +10,7 @@ use super::run::Run;
 use crate::harness::{Criterion, Gate};
 
 /// Largest rise of Ek between samples over Ek(0): the decay is monotonic.
-const ENERGY_RISE: f64 = 1e-6;
+pub const ENERGY_RISE: f64 = 1e-6;
 /// Relative drift of total mass and energy: round-off on a periodic lattice.
 const DRIFT: f64 = 1e-12;
 

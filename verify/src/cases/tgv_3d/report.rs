@@ -5,7 +5,7 @@ use super::super::common;
 use super::super::history;
 use super::super::readings::{self, Fix, Reading};
 use super::dns::{DnsValues, DNS_FILE};
-use super::gates::find;
+use super::gates::{find, ENERGY_RISE};
 use super::plan::{self, Flow, Plan, CFL, DEFAULT, M0, P0_INVISCID, PRANDTL, RE, T_END};
 use super::run::Run;
 use crate::harness::{
@@ -196,15 +196,17 @@ fn cubic_verdict(plan: &Plan, runs: &[Run]) -> String {
         .unwrap_or_default()
 }
 
-/// The inviscid runs whose kinetic energy rises between two samples: the
-/// growing mode of the cubic basis, which the default's jump damping removes.
+/// The inviscid runs whose kinetic energy rises between two samples by more
+/// than the monotonic-decay gate allows: the growing mode of the cubic
+/// basis, which the default's jump damping removes.
 fn growth_note(runs: &[Run]) -> String {
     let grown: Vec<String> = runs
         .iter()
         .filter(|r| r.is_flow(Flow::Inviscid))
         .filter_map(|r| {
             let rise = history::largest_energy_rise(&r.samples);
-            (rise > 0.0).then(|| format!("{} at {}³ (up to {rise:.3} Ek(0))", r.reading, r.n))
+            (rise > ENERGY_RISE)
+                .then(|| format!("{} at {}³ (up to {rise:.3} Ek(0))", r.reading, r.n))
         })
         .collect();
     if grown.is_empty() {
