@@ -9,6 +9,7 @@ pub mod drive;
 pub mod harness;
 pub mod outdir;
 pub mod plot;
+pub mod problem;
 pub mod report;
 pub mod runner;
 pub mod tables;

@@ -1,0 +1,387 @@
+//! A problem-description layer: a flow written as a [`Problem`] (domain,
+//! cloud, initial state, walls and far fields, scheme, transport, sources,
+//! time stepping) and run through the same [`Driver`] as the paper's cases,
+//! so it gets progress, `.vtu`/`.pvd` output, checkpoints, `--resume` and a
+//! clean stop on Ctrl-C from the command line ([`RunOptions`]).
+//!
+//! ```no_run
+//! use verify::problem::{CloudSpec, Problem, RunOptions};
+//! use sphmls::{Domain, Primitive};
+//! # fn main() -> anyhow::Result<()> {
+//! let opts = RunOptions::from_args("pulse");
+//! let n = opts.param("n", 64)?;
+//! let solution = Problem::new("pulse", Domain::periodic([0.0; 2], [1.0; 2])?)
+//!     .cloud(CloudSpec::Lattice { n: [n, n] })
+//!     .initial(|x| Primitive { rho: 1.0, u: [0.1, 0.0], p: 1.0 + 0.01 * (6.3 * x[0]).sin() })
+//!     .until(0.5)
+//!     .run(&opts)?;
+//! println!("mass drift {:e}", solution.mass_drift());
+//! # Ok(()) }
+//! ```
+
+pub mod cloud_file;
+pub mod options;
+pub mod riemann;
+
+pub use options::RunOptions;
+
+use crate::drive::{Driver, End, Outcome};
+use crate::harness::Gate;
+use anyhow::{bail, Context as _, Result};
+use sphmls::boundary::{NoSlipGhosts, Surface};
+use sphmls::diagnostics::Totals;
+use sphmls::time::{body_force, Source};
+use sphmls::{Cloud, Domain, Point, PolarCloud, Primitive, SchemeOptions, Simulation, Transport, Wall, WallKind};
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Where the particles of a problem come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CloudSpec<const D: usize> {
+    /// A cell-centred lattice of `n[d]` particles along axis d ([`Cloud::lattice`]).
+    Lattice { n: [usize; D] },
+    /// The lattice jittered by `amplitude` spacings, seeded ([`Cloud::jittered`]).
+    Jittered { n: [usize; D], amplitude: f64, seed: u64 },
+    /// Random particles relaxed by `sweeps` repulsion sweeps, a blue-noise
+    /// cloud of a periodic box ([`Cloud::relaxed_random`]).
+    BlueNoise { n: [usize; D], sweeps: usize, seed: u64 },
+    /// Positions and volumes read from a CSV or `.vtu` file
+    /// ([`cloud_file::read_cloud`]).
+    File(PathBuf),
+    /// Positions and volumes given in code.
+    Points { x: Vec<Point<D>>, volume: Vec<f64> },
+}
+
+impl CloudSpec<2> {
+    /// The particles of a polar (O-type) cloud around a circular body
+    /// ([`PolarCloud::build`]); they fill the box `[-R, R]²` of its outer
+    /// radius R, which the problem's domain must hold.
+    pub fn polar(polar: &PolarCloud) -> Result<Self> {
+        let cloud = polar.build(1.0)?;
+        Ok(CloudSpec::Points { x: cloud.x, volume: cloud.volume })
+    }
+}
+
+/// How the time steps are sized.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum March {
+    /// The global CFL step with this Courant number.
+    Cfl(f64),
+    /// A fixed step (the run ends after a number of steps, [`Problem::steps`]).
+    Fixed(f64),
+    /// Local time steps at this Courant number, for steady states (a number
+    /// of steps; the clock advances by the smallest particle's step).
+    Local(f64),
+}
+
+/// What a problem's observer sees after each step: `Break` ends the run
+/// there (a steady state reached).
+type Observer<const D: usize> = Box<dyn FnMut(&Simulation<D>) -> ControlFlow<()> + Send>;
+
+/// A flow to run: build it with the methods below, then [`Problem::run`].
+pub struct Problem<const D: usize> {
+    name: String,
+    domain: Domain<D>,
+    cloud: Option<CloudSpec<D>>,
+    sigma: f64,
+    initial: Option<Box<dyn Fn(&Point<D>) -> Primitive<D> + Send + Sync>>,
+    walls: Vec<(Boundary<D>, Arc<dyn Surface<D>>)>,
+    options: SchemeOptions,
+    transport: Transport<D>,
+    source: Option<Source<D>>,
+    end: Option<End>,
+    march: March,
+    observer: Option<Observer<D>>,
+}
+
+/// A boundary condition of a problem; far-field states are primitive and
+/// turned conservative with the scheme's gas when the problem is built.
+#[derive(Clone, Copy, Debug)]
+enum Boundary<const D: usize> {
+    Kind(WallKind<D>),
+    FarField(Primitive<D>),
+}
+
+impl<const D: usize> Problem<D> {
+    /// A problem named `name` (the file stem of its checkpoint and `.vtu`
+    /// files) in `domain`. Defaults: sigma 1.5, the paper's scheme
+    /// ([`SchemeOptions::default`]), Eulerian particles, CFL steps of 0.5.
+    pub fn new(name: &str, domain: Domain<D>) -> Self {
+        Self {
+            name: name.to_string(),
+            domain,
+            cloud: None,
+            sigma: 1.5,
+            initial: None,
+            walls: Vec::new(),
+            options: SchemeOptions::default(),
+            transport: Transport::Eulerian,
+            source: None,
+            end: None,
+            march: March::Cfl(0.5),
+            observer: None,
+        }
+    }
+
+    /// The particles.
+    pub fn cloud(mut self, spec: CloudSpec<D>) -> Self {
+        self.cloud = Some(spec);
+        self
+    }
+
+    /// The smoothing length over the particle spacing, `h = sigma V^(1/D)`.
+    pub fn sigma(mut self, sigma: f64) -> Self {
+        self.sigma = sigma;
+        self
+    }
+
+    /// The initial state at each position.
+    pub fn initial(mut self, state: impl Fn(&Point<D>) -> Primitive<D> + Send + Sync + 'static) -> Self {
+        self.initial = Some(Box::new(state));
+        self
+    }
+
+    /// A wall of any [`WallKind`] (a moving no-slip wall, say) on `surface`.
+    pub fn wall(mut self, kind: WallKind<D>, surface: impl Surface<D> + 'static) -> Self {
+        self.walls.push((Boundary::Kind(kind), Arc::new(surface)));
+        self
+    }
+
+    /// A no-slip adiabatic wall at rest on `surface`.
+    pub fn no_slip(self, surface: impl Surface<D> + 'static) -> Self {
+        let kind = WallKind::NoSlip { velocity: [0.0; D], ghosts: NoSlipGhosts::default() };
+        self.wall(kind, surface)
+    }
+
+    /// A slip (inviscid) wall on `surface`.
+    pub fn slip(self, surface: impl Surface<D> + 'static) -> Self {
+        self.wall(WallKind::Slip, surface)
+    }
+
+    /// A far field holding the free stream `state` on `surface`.
+    pub fn far_field(mut self, surface: impl Surface<D> + 'static, state: Primitive<D>) -> Self {
+        self.walls.push((Boundary::FarField(state), Arc::new(surface)));
+        self
+    }
+
+    /// The scheme: basis, flux, viscosity, gas, ...
+    pub fn scheme(mut self, options: SchemeOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// How the particles move (Eulerian, Lagrangian, ALE).
+    pub fn transport(mut self, transport: Transport<D>) -> Self {
+        self.transport = transport;
+        self
+    }
+
+    /// A source term `S(x, t, U)` per unit volume.
+    pub fn source(mut self, source: Source<D>) -> Self {
+        self.source = Some(source);
+        self
+    }
+
+    /// A body force per unit mass `g` ([`body_force`]).
+    pub fn body_force(self, g: Point<D>) -> Self {
+        self.source(body_force(g))
+    }
+
+    /// Runs to the simulated time `t_end`.
+    pub fn until(mut self, t_end: f64) -> Self {
+        self.end = Some(End::Time(t_end));
+        self
+    }
+
+    /// Runs `steps` steps (or until the observer ends the run).
+    pub fn steps(mut self, steps: usize) -> Self {
+        self.end = Some(End::Steps(steps));
+        self
+    }
+
+    /// How the steps are sized.
+    pub fn march(mut self, march: March) -> Self {
+        self.march = march;
+        self
+    }
+
+    /// Calls `observe` after every step; its `Break` ends a run of
+    /// [`Problem::steps`] (a steady state). What it records is not in the
+    /// checkpoints: a resumed run shows it the steps after the resume only.
+    pub fn observe(mut self, observe: impl FnMut(&Simulation<D>) -> ControlFlow<()> + Send + 'static) -> Self {
+        self.observer = Some(Box::new(observe));
+        self
+    }
+
+    /// The simulation at t = 0: the cloud, the initial state, the walls.
+    pub fn build(&self) -> Result<Simulation<D>> {
+        self.build_inner().with_context(|| format!("problem `{}`", self.name))
+    }
+
+    fn build_inner(&self) -> Result<Simulation<D>> {
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
+            bail!("the name `{}` must be a file stem of letters, digits, `-`, `_` and `.`", self.name);
+        }
+        let Some(initial) = &self.initial else {
+            bail!("no initial state: give one with .initial(|x| Primitive {{ .. }})");
+        };
+        let cloud = self.make_cloud()?;
+        let gas = self.options.gas;
+        let states = cloud.x.iter().map(|x| gas.conservative(&initial(x))).collect();
+        let walls: Vec<Wall<D>> = self
+            .walls
+            .iter()
+            .map(|(bc, surface)| Wall {
+                kind: match *bc {
+                    Boundary::Kind(kind) => kind,
+                    Boundary::FarField(w) => WallKind::FarField { state: gas.conservative(&w) },
+                },
+                surface: surface.clone(),
+            })
+            .collect();
+        let mut sim = if walls.is_empty() {
+            Simulation::new(cloud, states, self.options, self.transport.clone())?
+        } else {
+            Simulation::with_walls(cloud, states, self.options, self.transport.clone(), walls)?
+        };
+        sim.source = self.source.clone();
+        Ok(sim)
+    }
+
+    /// The cloud of the [`CloudSpec`], in the problem's domain.
+    fn make_cloud(&self) -> Result<Cloud<D>> {
+        let (domain, sigma) = (self.domain.clone(), self.sigma);
+        let (x, volume, origin) = match self.cloud.clone() {
+            None => bail!("no cloud: give one with .cloud(CloudSpec::..)"),
+            Some(CloudSpec::Lattice { n }) => return Ok(Cloud::lattice(domain, n, sigma)?),
+            Some(CloudSpec::Jittered { n, amplitude, seed }) => {
+                return Ok(Cloud::jittered(domain, n, sigma, amplitude, seed)?)
+            }
+            Some(CloudSpec::BlueNoise { n, sweeps, seed }) => {
+                return Ok(Cloud::relaxed_random(domain, n, sigma, sweeps, seed)?)
+            }
+            Some(CloudSpec::File(path)) => {
+                let (x, volume) = cloud_file::read_cloud(&path)?;
+                (x, volume, path.display().to_string())
+            }
+            Some(CloudSpec::Points { x, volume }) => (x, volume, "the cloud's points".to_string()),
+        };
+        for (i, p) in x.iter().enumerate() {
+            if let Some(d) = (0..D).find(|&d| !(domain.lo[d]..=domain.hi[d]).contains(&p[d])) {
+                bail!(
+                    "{origin}: particle {i} at {p:?} lies outside the domain [{}, {}] along axis {d}",
+                    domain.lo[d],
+                    domain.hi[d]
+                );
+            }
+        }
+        Ok(Cloud::new(domain, x, volume, sigma)?)
+    }
+
+    /// What the run's checkpoints are labelled with: a checkpoint of other
+    /// settings is refused on `--resume`. The initial state and the source
+    /// are closures and not part of it.
+    fn label(&self, sim: &Simulation<D>, settings: &str) -> String {
+        let walls: Vec<String> = self.walls.iter().map(|(bc, s)| format!("{bc:?} on {s:?}")).collect();
+        format!(
+            "problem {}: {} particles, sigma {}, {:?}, {}, {:?}, {:?}, walls [{}], {settings}",
+            self.name,
+            sim.n_fluid(),
+            self.sigma,
+            self.options,
+            self.transport.name(),
+            self.end,
+            self.march,
+            walls.join("; "),
+        )
+    }
+
+    /// Builds the problem and runs it through the driver with the command
+    /// line `opts`, in a pool of `--threads` threads. Errors: a problem
+    /// that cannot be built, a state that leaves the physical range (the
+    /// step and time named), a stop on Ctrl-C (the checkpoint named).
+    pub fn run(self, opts: &RunOptions) -> Result<Solution<D>> {
+        let threads = opts.threads();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        pool.install(|| self.run_here(opts))
+    }
+
+    fn run_here(mut self, opts: &RunOptions) -> Result<Solution<D>> {
+        let Some(end) = self.end else {
+            bail!("problem `{}`: no end: give one with .until(t_end) or .steps(n)", self.name);
+        };
+        let ctx = opts.context()?;
+        let mut sim = self.build()?;
+        let initial = sim.totals();
+        let label = self.label(&sim, &opts.settings());
+        let (mut driver, _) = Driver::start(&ctx, opts.program(), &self.name, label, &mut sim, end)?;
+        let clock = Instant::now();
+        let mut observer = self.observer.take();
+        let mut observe = |s: &Simulation<D>| observer.as_mut().map_or(ControlFlow::Continue(()), |o| o(s));
+        let none = Vec::new;
+        let outcome = match (end, self.march) {
+            (End::Time(t_end), March::Cfl(cfl)) => driver.advance_observed(&mut sim, t_end, cfl, &none, |s| {
+                let _ = observe(s);
+            })?,
+            (End::Time(_), march) => bail!("problem `{}`: {march:?} steps need an end in steps: .steps(n)", self.name),
+            (End::Steps(steps), march) => driver.advance_steps_with(&mut sim, steps, &none, |s| {
+                match march {
+                    March::Cfl(cfl) => s.step(s.stable_dt(cfl))?,
+                    March::Fixed(dt) => s.step(dt)?,
+                    March::Local(cfl) => s.step_local(cfl).map(|_| ())?,
+                }
+                Ok(observe(s))
+            })?,
+        };
+        if let Outcome::BlewUp(e) = outcome {
+            bail!("problem `{}` stopped at step {} (t = {:e}): {e}", self.name, sim.steps, sim.time);
+        }
+        let wall_seconds = driver.earlier_wall_seconds() + clock.elapsed().as_secs_f64();
+        driver.finish(&sim, &[])?;
+        Ok(Solution { sim, initial, wall_seconds })
+    }
+}
+
+/// A finished run.
+pub struct Solution<const D: usize> {
+    /// The simulation at its end.
+    pub sim: Simulation<D>,
+    /// The totals of the fluid particles at t = 0.
+    pub initial: Totals<D>,
+    /// Wall seconds of the run, those of the processes it resumed from included.
+    pub wall_seconds: f64,
+}
+
+impl<const D: usize> Solution<D> {
+    /// Position, volume and primitive state of every fluid particle.
+    pub fn particles(&self) -> impl Iterator<Item = (&Point<D>, f64, Primitive<D>)> + '_ {
+        let gas = self.sim.options.gas;
+        let n = self.sim.n_fluid();
+        self.sim.cloud.x[..n]
+            .iter()
+            .zip(&self.sim.cloud.volume)
+            .zip(self.sim.fluid_states())
+            .map(move |((x, v), u)| (x, *v, gas.primitive(u)))
+    }
+
+    /// The relative change of the total mass since t = 0.
+    pub fn mass_drift(&self) -> f64 {
+        (self.sim.totals().mass - self.initial.mass) / self.initial.mass
+    }
+}
+
+/// Prints each gate as `ok` or `FAILED` with its measured value and
+/// criterion; an error names the gates that failed.
+pub fn check(gates: &[Gate]) -> Result<()> {
+    for g in gates {
+        let verdict = if g.passed() { "ok    " } else { "FAILED" };
+        println!("{verdict} {}: {:.4e} ({})", g.name, g.measured, g.criterion.describe());
+    }
+    let failed: Vec<&str> = gates.iter().filter(|g| !g.passed()).map(|g| g.name.as_str()).collect();
+    if !failed.is_empty() {
+        bail!("{} of {} checks failed: {}", failed.len(), gates.len(), failed.join(", "));
+    }
+    Ok(())
+}
