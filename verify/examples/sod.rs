@@ -22,8 +22,16 @@ use verify::problem::{check, CloudSpec, Problem, RunOptions};
 /// The end time: the waves have not yet met across the periodic boundary.
 const T_END: f64 = 0.2;
 /// The high- and low-pressure states of Sod's problem.
-const HIGH: Primitive<1> = Primitive { rho: 1.0, u: [0.0], p: 1.0 };
-const LOW: Primitive<1> = Primitive { rho: 0.125, u: [0.0], p: 0.1 };
+const HIGH: Primitive<1> = Primitive {
+    rho: 1.0,
+    u: [0.0],
+    p: 1.0,
+};
+const LOW: Primitive<1> = Primitive {
+    rho: 0.125,
+    u: [0.0],
+    p: 0.1,
+};
 /// The largest L1(rho) error over [0, 2] at 2N particles (measured 7.7e-3
 /// at 2N = 800 with the linear basis, 1.4e-2 at 400).
 const L1_TOLERANCE: f64 = 1.2e-2;
@@ -42,11 +50,23 @@ fn main() -> Result<()> {
     for particles in [n, 2 * n] {
         let solution = Problem::new(&format!("sod-{particles}"), Domain::periodic([0.0], [2.0])?)
             .cloud(CloudSpec::Lattice { n: [particles] })
-            .scheme(SchemeOptions { degree, ..Default::default() })
-            .initial(|x| if (0.5..1.5).contains(&x[0]) { HIGH } else { LOW })
+            .scheme(SchemeOptions {
+                degree,
+                ..Default::default()
+            })
+            .initial(|x| {
+                if (0.5..1.5).contains(&x[0]) {
+                    HIGH
+                } else {
+                    LOW
+                }
+            })
             .until(T_END)
             .run(&opts)?;
-        let l1: f64 = solution.particles().map(|(x, v, w)| v * (w.rho - exact(x[0])).abs()).sum();
+        let l1: f64 = solution
+            .particles()
+            .map(|(x, v, w)| v * (w.rho - exact(x[0])).abs())
+            .sum();
         println!(
             "N = {particles:5}: L1(rho) = {l1:.4e}, mass drift {:+.1e}, {} steps, {:.2} s",
             solution.mass_drift(),
@@ -58,9 +78,17 @@ fn main() -> Result<()> {
     let order = (rows[0].0 / rows[1].0).log2();
     println!("observed order of L1(rho): {order:.3}");
     check(&[
-        Gate::new("L1(rho) ratio, 2N over N", rows[1].0 / rows[0].0, Criterion::AtMost(0.9)),
+        Gate::new(
+            "L1(rho) ratio, 2N over N",
+            rows[1].0 / rows[0].0,
+            Criterion::AtMost(0.9),
+        ),
         Gate::new("observed order of L1(rho)", order, Criterion::AtLeast(0.5)),
         Gate::new("L1(rho) at 2N", rows[1].0, Criterion::AtMost(L1_TOLERANCE)),
-        Gate::new("largest mass drift", rows[0].1.max(rows[1].1), Criterion::AtMost(1e-12)),
+        Gate::new(
+            "largest mass drift",
+            rows[0].1.max(rows[1].1),
+            Criterion::AtMost(1e-12),
+        ),
     ])
 }

@@ -31,7 +31,10 @@ use anyhow::{bail, Context as _, Result};
 use sphmls::boundary::{NoSlipGhosts, Surface};
 use sphmls::diagnostics::Totals;
 use sphmls::time::{body_force, Source};
-use sphmls::{Cloud, Domain, Point, PolarCloud, Primitive, SchemeOptions, Simulation, Transport, Wall, WallKind};
+use sphmls::{
+    Cloud, Domain, Point, PolarCloud, Primitive, SchemeOptions, Simulation, Transport, Wall,
+    WallKind,
+};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -43,10 +46,18 @@ pub enum CloudSpec<const D: usize> {
     /// A cell-centred lattice of `n[d]` particles along axis d ([`Cloud::lattice`]).
     Lattice { n: [usize; D] },
     /// The lattice jittered by `amplitude` spacings, seeded ([`Cloud::jittered`]).
-    Jittered { n: [usize; D], amplitude: f64, seed: u64 },
+    Jittered {
+        n: [usize; D],
+        amplitude: f64,
+        seed: u64,
+    },
     /// Random particles relaxed by `sweeps` repulsion sweeps, a blue-noise
     /// cloud of a periodic box ([`Cloud::relaxed_random`]).
-    BlueNoise { n: [usize; D], sweeps: usize, seed: u64 },
+    BlueNoise {
+        n: [usize; D],
+        sweeps: usize,
+        seed: u64,
+    },
     /// Positions and volumes read from a CSV or `.vtu` file
     /// ([`cloud_file::read_cloud`]).
     File(PathBuf),
@@ -60,7 +71,10 @@ impl CloudSpec<2> {
     /// radius R, which the problem's domain must hold.
     pub fn polar(polar: &PolarCloud) -> Result<Self> {
         let cloud = polar.build(1.0)?;
-        Ok(CloudSpec::Points { x: cloud.x, volume: cloud.volume })
+        Ok(CloudSpec::Points {
+            x: cloud.x,
+            volume: cloud.volume,
+        })
     }
 }
 
@@ -138,7 +152,10 @@ impl<const D: usize> Problem<D> {
     }
 
     /// The initial state at each position.
-    pub fn initial(mut self, state: impl Fn(&Point<D>) -> Primitive<D> + Send + Sync + 'static) -> Self {
+    pub fn initial(
+        mut self,
+        state: impl Fn(&Point<D>) -> Primitive<D> + Send + Sync + 'static,
+    ) -> Self {
         self.initial = Some(Box::new(state));
         self
     }
@@ -151,7 +168,10 @@ impl<const D: usize> Problem<D> {
 
     /// A no-slip adiabatic wall at rest on `surface`.
     pub fn no_slip(self, surface: impl Surface<D> + 'static) -> Self {
-        let kind = WallKind::NoSlip { velocity: [0.0; D], ghosts: NoSlipGhosts::default() };
+        let kind = WallKind::NoSlip {
+            velocity: [0.0; D],
+            ghosts: NoSlipGhosts::default(),
+        };
         self.wall(kind, surface)
     }
 
@@ -162,7 +182,8 @@ impl<const D: usize> Problem<D> {
 
     /// A far field holding the free stream `state` on `surface`.
     pub fn far_field(mut self, surface: impl Surface<D> + 'static, state: Primitive<D>) -> Self {
-        self.walls.push((Boundary::FarField(state), Arc::new(surface)));
+        self.walls
+            .push((Boundary::FarField(state), Arc::new(surface)));
         self
     }
 
@@ -210,33 +231,51 @@ impl<const D: usize> Problem<D> {
     /// Calls `observe` after every step; its `Break` ends a run of
     /// [`Problem::steps`] (a steady state). What it records is not in the
     /// checkpoints: a resumed run shows it the steps after the resume only.
-    pub fn observe(mut self, observe: impl FnMut(&Simulation<D>) -> ControlFlow<()> + Send + 'static) -> Self {
+    pub fn observe(
+        mut self,
+        observe: impl FnMut(&Simulation<D>) -> ControlFlow<()> + Send + 'static,
+    ) -> Self {
         self.observer = Some(Box::new(observe));
         self
     }
 
     /// The simulation at t = 0: the cloud, the initial state, the walls.
     pub fn build(&self) -> Result<Simulation<D>> {
-        self.build_inner().with_context(|| format!("problem `{}`", self.name))
+        self.build_inner()
+            .with_context(|| format!("problem `{}`", self.name))
     }
 
     fn build_inner(&self) -> Result<Simulation<D>> {
-        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
-            bail!("the name `{}` must be a file stem of letters, digits, `-`, `_` and `.`", self.name);
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            bail!(
+                "the name `{}` must be a file stem of letters, digits, `-`, `_` and `.`",
+                self.name
+            );
         }
         let Some(initial) = &self.initial else {
             bail!("no initial state: give one with .initial(|x| Primitive {{ .. }})");
         };
         let cloud = self.make_cloud()?;
         let gas = self.options.gas;
-        let states = cloud.x.iter().map(|x| gas.conservative(&initial(x))).collect();
+        let states = cloud
+            .x
+            .iter()
+            .map(|x| gas.conservative(&initial(x)))
+            .collect();
         let walls: Vec<Wall<D>> = self
             .walls
             .iter()
             .map(|(bc, surface)| Wall {
                 kind: match *bc {
                     Boundary::Kind(kind) => kind,
-                    Boundary::FarField(w) => WallKind::FarField { state: gas.conservative(&w) },
+                    Boundary::FarField(w) => WallKind::FarField {
+                        state: gas.conservative(&w),
+                    },
                 },
                 surface: surface.clone(),
             })
@@ -284,7 +323,11 @@ impl<const D: usize> Problem<D> {
     /// settings is refused on `--resume`. The initial state and the source
     /// are closures and not part of it.
     fn label(&self, sim: &Simulation<D>, settings: &str) -> String {
-        let walls: Vec<String> = self.walls.iter().map(|(bc, s)| format!("{bc:?} on {s:?}")).collect();
+        let walls: Vec<String> = self
+            .walls
+            .iter()
+            .map(|(bc, s)| format!("{bc:?} on {s:?}"))
+            .collect();
         format!(
             "problem {}: {} particles, sigma {}, {:?}, {}, {:?}, {:?}, walls [{}], {settings}",
             self.name,
@@ -304,43 +347,69 @@ impl<const D: usize> Problem<D> {
     /// step and time named), a stop on Ctrl-C (the checkpoint named).
     pub fn run(self, opts: &RunOptions) -> Result<Solution<D>> {
         let threads = opts.threads();
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
         pool.install(|| self.run_here(opts))
     }
 
     fn run_here(mut self, opts: &RunOptions) -> Result<Solution<D>> {
         let Some(end) = self.end else {
-            bail!("problem `{}`: no end: give one with .until(t_end) or .steps(n)", self.name);
+            bail!(
+                "problem `{}`: no end: give one with .until(t_end) or .steps(n)",
+                self.name
+            );
         };
         let ctx = opts.context()?;
         let mut sim = self.build()?;
         let initial = sim.totals();
         let label = self.label(&sim, &opts.settings());
-        let (mut driver, _) = Driver::start(&ctx, opts.program(), &self.name, label, &mut sim, end)?;
+        let (mut driver, _) =
+            Driver::start(&ctx, opts.program(), &self.name, label, &mut sim, end)?;
         let clock = Instant::now();
         let mut observer = self.observer.take();
-        let mut observe = |s: &Simulation<D>| observer.as_mut().map_or(ControlFlow::Continue(()), |o| o(s));
+        let mut observe = |s: &Simulation<D>| {
+            observer
+                .as_mut()
+                .map_or(ControlFlow::Continue(()), |o| o(s))
+        };
         let none = Vec::new;
         let outcome = match (end, self.march) {
-            (End::Time(t_end), March::Cfl(cfl)) => driver.advance_observed(&mut sim, t_end, cfl, &none, |s| {
-                let _ = observe(s);
-            })?,
-            (End::Time(_), march) => bail!("problem `{}`: {march:?} steps need an end in steps: .steps(n)", self.name),
-            (End::Steps(steps), march) => driver.advance_steps_with(&mut sim, steps, &none, |s| {
-                match march {
-                    March::Cfl(cfl) => s.step(s.stable_dt(cfl))?,
-                    March::Fixed(dt) => s.step(dt)?,
-                    March::Local(cfl) => s.step_local(cfl).map(|_| ())?,
-                }
-                Ok(observe(s))
-            })?,
+            (End::Time(t_end), March::Cfl(cfl)) => {
+                driver.advance_observed(&mut sim, t_end, cfl, &none, |s| {
+                    let _ = observe(s);
+                })?
+            }
+            (End::Time(_), march) => bail!(
+                "problem `{}`: {march:?} steps need an end in steps: .steps(n)",
+                self.name
+            ),
+            (End::Steps(steps), march) => {
+                driver.advance_steps_with(&mut sim, steps, &none, |s| {
+                    match march {
+                        March::Cfl(cfl) => s.step(s.stable_dt(cfl))?,
+                        March::Fixed(dt) => s.step(dt)?,
+                        March::Local(cfl) => s.step_local(cfl).map(|_| ())?,
+                    }
+                    Ok(observe(s))
+                })?
+            }
         };
         if let Outcome::BlewUp(e) = outcome {
-            bail!("problem `{}` stopped at step {} (t = {:e}): {e}", self.name, sim.steps, sim.time);
+            bail!(
+                "problem `{}` stopped at step {} (t = {:e}): {e}",
+                self.name,
+                sim.steps,
+                sim.time
+            );
         }
         let wall_seconds = driver.earlier_wall_seconds() + clock.elapsed().as_secs_f64();
         driver.finish(&sim, &[])?;
-        Ok(Solution { sim, initial, wall_seconds })
+        Ok(Solution {
+            sim,
+            initial,
+            wall_seconds,
+        })
     }
 }
 
@@ -377,11 +446,187 @@ impl<const D: usize> Solution<D> {
 pub fn check(gates: &[Gate]) -> Result<()> {
     for g in gates {
         let verdict = if g.passed() { "ok    " } else { "FAILED" };
-        println!("{verdict} {}: {:.4e} ({})", g.name, g.measured, g.criterion.describe());
+        println!(
+            "{verdict} {}: {:.4e} ({})",
+            g.name,
+            g.measured,
+            g.criterion.describe()
+        );
     }
-    let failed: Vec<&str> = gates.iter().filter(|g| !g.passed()).map(|g| g.name.as_str()).collect();
+    let failed: Vec<&str> = gates
+        .iter()
+        .filter(|g| !g.passed())
+        .map(|g| g.name.as_str())
+        .collect();
     if !failed.is_empty() {
-        bail!("{} of {} checks failed: {}", failed.len(), gates.len(), failed.join(", "));
+        bail!(
+            "{} of {} checks failed: {}",
+            failed.len(),
+            gates.len(),
+            failed.join(", ")
+        );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sphmls::{Circle, Side};
+    use std::path::Path;
+
+    const STILL: Primitive<1> = Primitive {
+        rho: 1.0,
+        u: [0.0],
+        p: 1.0,
+    };
+
+    /// A 1D pressure pulse on a periodic lattice of 64 particles.
+    fn pulse(name: &str) -> Problem<1> {
+        let domain = Domain::periodic([0.0], [1.0]).unwrap();
+        Problem::new(name, domain)
+            .cloud(CloudSpec::Lattice { n: [64] })
+            .initial(|x| Primitive {
+                p: 1.0 + 0.1 * (-100.0 * (x[0] - 0.5).powi(2)).exp(),
+                ..STILL
+            })
+            .until(0.1)
+    }
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("sphmls-problem-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn the_example_cloud_file_is_the_polar_cloud_it_names() -> Result<()> {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/cylinder-o-cloud.csv");
+        let polar = PolarCloud::new(40, 0.5, 8.0, 1.0)?;
+        assert_eq!(polar.n_rings, 18);
+        let Ok(CloudSpec::Points { x, volume }) = CloudSpec::polar(&polar) else {
+            bail!("a polar cloud gives points");
+        };
+        assert_eq!(cloud_file::read_cloud::<2>(&file)?, (x, volume));
+        Ok(())
+    }
+
+    #[test]
+    fn open_edges_misplaced_particles_and_missing_parts_are_refused() -> Result<()> {
+        let bounded = Domain::new([0.0], [1.0], [false])?;
+        let open = Problem::new("open", bounded.clone())
+            .cloud(CloudSpec::Lattice { n: [32] })
+            .initial(|_| STILL);
+        let e = format!("{:#}", open.build().err().unwrap());
+        assert!(
+            e.starts_with("problem `open`: ") && e.contains("a bounded axis needs walls"),
+            "{e}"
+        );
+        let outside = CloudSpec::Points {
+            x: vec![[0.5], [1.5]],
+            volume: vec![0.5, 0.5],
+        };
+        let e = format!(
+            "{:#}",
+            Problem::new("out", bounded)
+                .cloud(outside)
+                .initial(|_| STILL)
+                .build()
+                .err()
+                .unwrap()
+        );
+        assert!(
+            e.contains("particle 1 at [1.5] lies outside the domain [0, 1] along axis 0"),
+            "{e}"
+        );
+        let e = format!(
+            "{:#}",
+            pulse("no-cloud")
+                .cloud(CloudSpec::File("missing.csv".into()))
+                .build()
+                .err()
+                .unwrap()
+        );
+        assert!(e.contains("missing.csv"), "{e}");
+        let e = format!(
+            "{:#}",
+            Problem::<1>::new("bad name", Domain::periodic([0.0], [1.0])?)
+                .build()
+                .err()
+                .unwrap()
+        );
+        assert!(e.contains("must be a file stem"), "{e}");
+        let opts = RunOptions::new("tests", temp_dir("fixed"), &[]);
+        let e = pulse("fixed")
+            .march(March::Fixed(1e-3))
+            .run(&opts)
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("need an end in steps"), "{e}");
+        Ok(())
+    }
+
+    #[test]
+    fn a_body_in_a_far_field_builds_with_its_ghosts() -> Result<()> {
+        let polar = PolarCloud::new(24, 0.5, 4.0, 1.0)?;
+        let free = Primitive {
+            rho: 1.0,
+            u: [1.0, 0.0],
+            p: 10.0,
+        };
+        let sim = Problem::new("body", Domain::new([-4.0; 2], [4.0; 2], [false; 2])?)
+            .cloud(CloudSpec::polar(&polar)?)
+            .initial(move |_| free)
+            .slip(Circle::new([0.0; 2], 0.5, Side::Outside)?)
+            .far_field(
+                Circle::new([0.0; 2], polar.outer_radius(), Side::Inside)?,
+                free,
+            )
+            .build()?;
+        assert_eq!(sim.n_fluid(), polar.len());
+        assert!(sim
+            .boundary()
+            .is_some_and(|b| b.walls().len() == 2 && !b.ghosts().is_empty()));
+        Ok(())
+    }
+
+    #[test]
+    fn a_run_checkpoints_resumes_and_refuses_unread_parameters() -> Result<()> {
+        let out = temp_dir("resume");
+        let mut opts = RunOptions::new("tests", out.clone(), &[("amplitude", "0.1")]);
+        opts.checkpoint_every = Some(0.05);
+        opts.output_every = Some(0.05);
+        assert_eq!(opts.param("amplitude", 0.0)?, 0.1);
+        let first = pulse("pulse").run(&opts)?;
+        assert!(first.mass_drift().abs() < 1e-13);
+        assert!(out.join("tests/checkpoints/pulse.ckpt").is_file());
+        assert!(out.join("tests/vtu/pulse.pvd").is_file());
+        opts.resume = Some(out.clone());
+        let resumed = pulse("pulse").run(&opts)?;
+        assert_eq!(
+            (resumed.sim.steps, &resumed.sim.states),
+            (first.sim.steps, &first.sim.states)
+        );
+        let unread = RunOptions::new("tests", out.clone(), &[("amplitude", "0.1")]);
+        let e = pulse("pulse").run(&unread).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            "--set amplitude: tests has no such parameter (it reads: )"
+        );
+        assert!(unread.param::<usize>("amplitude", 1).is_err());
+        std::fs::remove_dir_all(&out)?;
+        Ok(())
+    }
+
+    #[test]
+    fn failed_checks_are_an_error_naming_them() {
+        use crate::harness::Criterion;
+        assert!(check(&[Gate::new("a", 1.0, Criterion::AtMost(2.0))]).is_ok());
+        let e = check(&[
+            Gate::new("a", 1.0, Criterion::AtMost(2.0)),
+            Gate::new("b", f64::NAN, Criterion::AtLeast(0.0)),
+        ]);
+        assert_eq!(e.unwrap_err().to_string(), "1 of 2 checks failed: b");
+    }
 }

@@ -62,7 +62,9 @@ pub struct RunOptions {
 fn positive_time(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
         Ok(t) if t > 0.0 && t.is_finite() => Ok(t),
-        _ => Err(format!("expected a positive simulated time, found `{text}`")),
+        _ => Err(format!(
+            "expected a positive simulated time, found `{text}`"
+        )),
     }
 }
 
@@ -92,7 +94,10 @@ impl RunOptions {
         let mut opts = Self::parse_from(["problem", "-q"]);
         opts.program = program.to_string();
         opts.out = out;
-        opts.set = set.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+        opts.set = set
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
         opts
     }
 
@@ -112,7 +117,10 @@ impl RunOptions {
         match self.set.iter().rev().find(|(k, _)| k == name) {
             None => Ok(default),
             Some((_, v)) => v.parse().map_err(|_| {
-                anyhow!("--set {name}={v}: expected a value of type {}", std::any::type_name::<T>())
+                anyhow!(
+                    "--set {name}={v}: expected a value of type {}",
+                    std::any::type_name::<T>()
+                )
             }),
         }
     }
@@ -121,7 +129,11 @@ impl RunOptions {
     /// the labels that tie a checkpoint to its settings.
     pub fn settings(&self) -> String {
         let read = self.names();
-        let given: BTreeMap<&str, &str> = self.set.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        let given: BTreeMap<&str, &str> = self
+            .set
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
         let pairs: Vec<String> = read
             .iter()
             .map(|k| format!("{k}={}", given.get(k.as_str()).unwrap_or(&"default")))
@@ -135,10 +147,17 @@ impl RunOptions {
         let read = self.names();
         if let Some((name, _)) = self.set.iter().find(|(k, _)| !read.contains(k)) {
             let known: Vec<&str> = read.iter().map(String::as_str).collect();
-            bail!("--set {name}: {} has no such parameter (it reads: {})", self.program, known.join(", "));
+            bail!(
+                "--set {name}: {} has no such parameter (it reads: {})",
+                self.program,
+                known.join(", ")
+            );
         }
         let mut overrides = BTreeMap::new();
-        for (name, value) in [("output_every", self.output_every), ("checkpoint_every", self.checkpoint_every)] {
+        for (name, value) in [
+            ("output_every", self.output_every),
+            ("checkpoint_every", self.checkpoint_every),
+        ] {
             if let Some(t) = value {
                 overrides.insert(name.to_string(), format!("{t:e}"));
             }

@@ -58,7 +58,13 @@ impl ExactRiemann {
                 let (fl, _) = pressure_function(gamma, &left, p);
                 let (fr, _) = pressure_function(gamma, &right, p);
                 let u_star = 0.5 * (left.u[0] + right.u[0]) + 0.5 * (fr - fl);
-                return Ok(Self { gamma, left, right, p_star: p, u_star });
+                return Ok(Self {
+                    gamma,
+                    left,
+                    right,
+                    p_star: p,
+                    u_star,
+                });
             }
         }
         bail!("the Newton iteration for p* did not converge for {left:?} and {right:?}")
@@ -86,12 +92,20 @@ impl ExactRiemann {
         let g = self.gamma;
         let (p_star, u_star) = (self.p_star, sign * self.u_star);
         let c = (g * w.p / w.rho).sqrt();
-        let star = |rho: f64| Primitive { rho, u: [u_star], p: p_star };
+        let star = |rho: f64| Primitive {
+            rho,
+            u: [u_star],
+            p: p_star,
+        };
         if p_star > w.p {
             let ratio = p_star / w.p;
             let shock = w.u[0] - c * ((g + 1.0) / (2.0 * g) * ratio + (g - 1.0) / (2.0 * g)).sqrt();
             let k = (g - 1.0) / (g + 1.0);
-            return if s <= shock { *w } else { star(w.rho * (ratio + k) / (ratio * k + 1.0)) };
+            return if s <= shock {
+                *w
+            } else {
+                star(w.rho * (ratio + k) / (ratio * k + 1.0))
+            };
         }
         let c_star = c * (p_star / w.p).powf((g - 1.0) / (2.0 * g));
         if s <= w.u[0] - c {
@@ -101,7 +115,11 @@ impl ExactRiemann {
         } else {
             let cf = 2.0 / (g + 1.0) * (c + (g - 1.0) / 2.0 * (w.u[0] - s));
             let rho = w.rho * (cf / c).powf(2.0 / (g - 1.0));
-            Primitive { rho, u: [2.0 / (g + 1.0) * (c + (g - 1.0) / 2.0 * w.u[0] + s)], p: w.p * (cf / c).powf(2.0 * g / (g - 1.0)) }
+            Primitive {
+                rho,
+                u: [2.0 / (g + 1.0) * (c + (g - 1.0) / 2.0 * w.u[0] + s)],
+                p: w.p * (cf / c).powf(2.0 * g / (g - 1.0)),
+            }
         }
     }
 }
@@ -118,14 +136,30 @@ mod tests {
     fn star_states_match_toro_table_4_3() {
         // Toro, Table 4.3: tests 1 (Sod), 2 (123 problem) and 3.
         let cases = [
-            (state(1.0, 0.0, 1.0), state(0.125, 0.0, 0.1), 0.30313, 0.92745),
+            (
+                state(1.0, 0.0, 1.0),
+                state(0.125, 0.0, 0.1),
+                0.30313,
+                0.92745,
+            ),
             (state(1.0, -2.0, 0.4), state(1.0, 2.0, 0.4), 0.00189, 0.0),
-            (state(1.0, 0.0, 1000.0), state(1.0, 0.0, 0.01), 460.894, 19.5975),
+            (
+                state(1.0, 0.0, 1000.0),
+                state(1.0, 0.0, 0.01),
+                460.894,
+                19.5975,
+            ),
         ];
         for (left, right, p, u) in cases {
             let (p_star, u_star) = ExactRiemann::new(1.4, left, right).unwrap().star();
-            assert!((p_star - p).abs() < 5e-5 * p.max(1.0), "p* = {p_star}, Toro {p}");
-            assert!((u_star - u).abs() < 5e-5 * u.abs().max(1.0), "u* = {u_star}, Toro {u}");
+            assert!(
+                (p_star - p).abs() < 5e-5 * p.max(1.0),
+                "p* = {p_star}, Toro {p}"
+            );
+            assert!(
+                (u_star - u).abs() < 5e-5 * u.abs().max(1.0),
+                "u* = {u_star}, Toro {u}"
+            );
         }
     }
 
