@@ -1,6 +1,6 @@
 //! A problem-description layer: a flow written as a [`Problem`] (domain,
 //! cloud, initial state, walls and far fields, scheme, transport, sources,
-//! time stepping) and run through the same [`Driver`] as the paper's cases,
+//! time stepping) and run through the same [`crate::drive::Driver`] as the paper's cases,
 //! so it gets progress, `.vtu`/`.pvd` output, checkpoints, `--resume` and a
 //! clean stop on Ctrl-C from the command line ([`RunOptions`]).
 //!

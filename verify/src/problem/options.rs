@@ -171,7 +171,7 @@ impl RunOptions {
             size: Size::Small,
             out_dir: self.out.clone(),
             reference_dir: None,
-            threads: self.threads(),
+            threads: self.worker_threads(),
             overrides,
             control: RunControl {
                 verbosity,
@@ -183,7 +183,7 @@ impl RunOptions {
     }
 
     /// The worker threads: `--threads`, or every core.
-    pub fn threads(&self) -> usize {
+    fn worker_threads(&self) -> usize {
         self.threads
             .map(usize::from)
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))

@@ -1,9 +1,9 @@
 //! Running a [`Problem`] through the [`Driver`], what a finished run gives
 //! back ([`Solution`]), and the checks that end an example ([`check`]).
 
-use super::{March, Problem, RunOptions};
+use super::{March, Observer, Problem, RunOptions};
 use crate::drive::{Driver, End, Outcome};
-use crate::harness::Gate;
+use crate::harness::{Context, Gate};
 use anyhow::{bail, Result};
 use sphmls::diagnostics::Totals;
 use sphmls::{Point, Primitive, Simulation};
@@ -34,60 +34,40 @@ impl<const D: usize> Problem<D> {
     }
 
     /// Builds the problem and runs it through the driver with the command
-    /// line `opts`, in a pool of `--threads` threads. Errors: a problem
-    /// that cannot be built, a state that leaves the physical range (the
-    /// step and time named), a stop on Ctrl-C (the checkpoint named).
+    /// line `opts`, in a pool of `--threads` threads: its files go under
+    /// `--out`/`<program>/`. Errors: a problem that cannot be built, a state
+    /// that leaves the physical range (the step and time named), a stop on
+    /// Ctrl-C (the checkpoint named).
     pub fn run(self, opts: &RunOptions) -> Result<Solution<D>> {
-        let threads = opts.threads();
+        let ctx = opts.context()?;
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(ctx.threads)
             .build()?;
-        pool.install(|| self.run_here(opts))
+        pool.install(|| self.run_in(&ctx, opts.program(), &opts.settings()))
     }
 
-    fn run_here(mut self, opts: &RunOptions) -> Result<Solution<D>> {
-        let Some(end) = self.end else {
-            bail!(
+    /// [`Problem::run`] under a [`Context`] of the runner, as a case's
+    /// simulation: its files go under `<out>/<folder>/`, and `settings`
+    /// (the case's parameters) join the checkpoint's label.
+    pub fn run_in(mut self, ctx: &Context, folder: &str, settings: &str) -> Result<Solution<D>> {
+        let end = match (self.end, self.march) {
+            (None, _) => bail!(
                 "problem `{}`: no end: give one with .until(t_end) or .steps(n)",
                 self.name
-            );
-        };
-        let ctx = opts.context()?;
-        let mut sim = self.build()?;
-        let initial = sim.totals();
-        let label = self.label(&sim, &opts.settings());
-        let (mut driver, _) =
-            Driver::start(&ctx, opts.program(), &self.name, label, &mut sim, end)?;
-        let clock = Instant::now();
-        let mut observer = self.observer.take();
-        let mut observe = |s: &Simulation<D>| {
-            observer
-                .as_mut()
-                .map_or(ControlFlow::Continue(()), |o| o(s))
-        };
-        let none = Vec::new;
-        let outcome = match (end, self.march) {
-            (End::Time(t_end), March::Cfl(cfl)) => {
-                driver.advance_observed(&mut sim, t_end, cfl, &none, |s| {
-                    let _ = observe(s);
-                })?
-            }
-            (End::Time(_), march) => bail!(
+            ),
+            (Some(End::Time(_)), march @ (March::Fixed(_) | March::Local(_))) => bail!(
                 "problem `{}`: {march:?} steps need an end in steps: .steps(n)",
                 self.name
             ),
-            (End::Steps(steps), march) => {
-                driver.advance_steps_with(&mut sim, steps, &none, |s| {
-                    match march {
-                        March::Cfl(cfl) => s.step(s.stable_dt(cfl))?,
-                        March::Fixed(dt) => s.step(dt)?,
-                        March::Local(cfl) => s.step_local(cfl).map(|_| ())?,
-                    }
-                    Ok(observe(s))
-                })?
-            }
+            (Some(end), _) => end,
         };
-        if let Outcome::BlewUp(e) = outcome {
+        let mut sim = self.build()?;
+        let initial = sim.totals();
+        let label = self.label(&sim, settings);
+        let (mut driver, _) = Driver::start(ctx, folder, &self.name, label, &mut sim, end)?;
+        let clock = Instant::now();
+        let observer = self.observer.take();
+        if let Outcome::BlewUp(e) = advance(&mut driver, &mut sim, end, self.march, observer)? {
             bail!(
                 "problem `{}` stopped at step {} (t = {:e}): {e}",
                 self.name,
@@ -102,6 +82,39 @@ impl<const D: usize> Problem<D> {
             initial,
             wall_seconds,
         })
+    }
+}
+
+/// Runs `sim` to `end` through `driver` with steps sized by `march` (a
+/// time end takes CFL steps), calling `observer` after every step.
+fn advance<const D: usize>(
+    driver: &mut Driver,
+    sim: &mut Simulation<D>,
+    end: End,
+    march: March,
+    mut observer: Option<Observer<D>>,
+) -> Result<Outcome> {
+    let mut observe = |s: &Simulation<D>| {
+        observer
+            .as_mut()
+            .map_or(ControlFlow::Continue(()), |o| o(s))
+    };
+    let none = Vec::new;
+    match (end, march) {
+        (End::Time(t_end), March::Cfl(cfl)) => {
+            driver.advance_observed(sim, t_end, cfl, &none, |s| {
+                let _ = observe(s);
+            })
+        }
+        (End::Time(_), _) => bail!("{march:?} steps need an end in steps"),
+        (End::Steps(steps), march) => driver.advance_steps_with(sim, steps, &none, |s| {
+            match march {
+                March::Cfl(cfl) => s.step(s.stable_dt(cfl))?,
+                March::Fixed(dt) => s.step(dt)?,
+                March::Local(cfl) => s.step_local(cfl).map(|_| ())?,
+            }
+            Ok(observe(s))
+        }),
     }
 }
 
