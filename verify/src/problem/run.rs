@@ -2,7 +2,7 @@
 //! back ([`Solution`]), and the checks that end an example ([`check`]).
 
 use super::{March, Observer, Problem, RunOptions};
-use crate::drive::{Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::{Context, Gate};
 use anyhow::{bail, Result};
 use sphmls::diagnostics::Totals;
@@ -76,7 +76,7 @@ impl<const D: usize> Problem<D> {
             );
         }
         let wall_seconds = driver.earlier_wall_seconds() + clock.elapsed().as_secs_f64();
-        driver.finish(&sim, &[])?;
+        driver.finish(&sim, &CaseData::new())?;
         Ok(Solution {
             sim,
             initial,
@@ -99,7 +99,7 @@ fn advance<const D: usize>(
             .as_mut()
             .map_or(ControlFlow::Continue(()), |o| o(s))
     };
-    let none = Vec::new;
+    let none = CaseData::new;
     match (end, march) {
         (End::Time(t_end), March::Cfl(cfl)) => {
             driver.advance_observed(sim, t_end, cfl, &none, |s| {
