@@ -5,6 +5,7 @@
 //! program's own parameters (`--set NAME=VALUE`). Ctrl-C stops a run after
 //! its current step with a checkpoint, as in `verify`.
 
+use crate::drive::{CHECKPOINT_EVERY, OUTPUT_EVERY};
 use crate::harness::{Busy, Context, RunControl, Size, Verbosity};
 use anyhow::{anyhow, bail, Result};
 use clap::Parser;
@@ -155,8 +156,8 @@ impl RunOptions {
         }
         let mut overrides = BTreeMap::new();
         for (name, value) in [
-            ("output_every", self.output_every),
-            ("checkpoint_every", self.checkpoint_every),
+            (OUTPUT_EVERY.name(), self.output_every),
+            (CHECKPOINT_EVERY.name(), self.checkpoint_every),
         ] {
             if let Some(t) = value {
                 overrides.insert(name.to_string(), format!("{t:e}"));
