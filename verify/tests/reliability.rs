@@ -668,22 +668,32 @@ fn sigterm_stops_a_run_at_the_largest_thread_count_allowed() {
         "--set",
         "n=48",
     ];
-    let child = verify_cmd(&args).stderr(Stdio::piped()).spawn().unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    let sent = Instant::now();
-    let status = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let output = child.wait_with_output().unwrap();
-    assert_eq!(output.status.code(), Some(130), "{output:?}");
-    assert!(
-        sent.elapsed() < Duration::from_secs(2),
-        "{:?}",
-        sent.elapsed()
-    );
-    let _ = std::fs::remove_dir_all(&dir);
+    // The handler is in place once the process has started; on a loaded
+    // machine that can take longer than the first delay, and a process the
+    // signal ended before its handler was there is started again, later.
+    for delay in [500, 2_000, 5_000].map(Duration::from_millis) {
+        let child = verify_cmd(&args).stderr(Stdio::piped()).spawn().unwrap();
+        std::thread::sleep(delay);
+        let sent = Instant::now();
+        let status = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let output = child.wait_with_output().unwrap();
+        if std::os::unix::process::ExitStatusExt::signal(&output.status) == Some(15) {
+            continue;
+        }
+        assert_eq!(output.status.code(), Some(130), "{output:?}");
+        assert!(
+            sent.elapsed() < Duration::from_secs(2),
+            "{:?}",
+            sent.elapsed()
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+        return;
+    }
+    panic!("verify never installed its SIGTERM handler within 5 s of starting");
 }
 
 // 7. The commit the binary was built from.
