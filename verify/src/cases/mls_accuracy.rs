@@ -285,22 +285,21 @@ pub fn study<const D: usize>(
     Ok(curves)
 }
 
-/// Margin around the expected order k + 1 - r: below `expected - ORDER_MARGIN`
-/// a gate fails, above `expected + ORDER_MARGIN` the order is superconvergent.
-pub const ORDER_MARGIN: f64 = 0.3;
-
-/// Turns the curves of a study into a table of errors and orders, one log-log
-/// figure per (location, degree, sigma), an order gate per curve, and the
-/// sigma 1.5 vs 2.0 comparison the paper states for the midpoint reconstruction.
+/// Turns the curves of a study into a table of errors and orders (verdicts
+/// against the expected order +- `order_margin`), one log-log figure per
+/// (location, degree, sigma), and the sigma 1.5 vs 2.0 comparison the paper
+/// states for the midpoint reconstruction. The gates are the cases'
+/// (`gates.rs`), built with [`order_gates`] and [`sigma_gates`].
 pub fn report_study(
     curves: &[Curve],
     levels: &[usize],
     spacing: impl Fn(usize) -> f64,
-) -> (Vec<Section>, Vec<Gate>) {
+    order_margin: f64,
+) -> Vec<Section> {
     let h: Vec<f64> = levels.iter().map(|&n| spacing(n)).collect();
-    let (table, mut gates) = orders_table(curves, levels, &h);
+    let table = orders_table(curves, levels, &h, order_margin);
     let figures = error_figures(curves, &h);
-    let comparison = sigma_comparison(curves, levels, &mut gates);
+    let comparison = sigma_comparison(curves, levels);
     let orders = Section {
         heading: "Errors and orders of convergence".into(),
         paragraphs: vec![
@@ -311,11 +310,11 @@ pub fn report_study(
         tables: vec![table],
         figures,
     };
-    (vec![orders, comparison], gates)
+    vec![orders, comparison]
 }
 
-/// The table of errors and orders of every curve at spacings `h`, and an order gate per curve.
-fn orders_table(curves: &[Curve], levels: &[usize], h: &[f64]) -> (Table, Vec<Gate>) {
+/// The table of errors and orders of every curve at spacings `h`.
+fn orders_table(curves: &[Curve], levels: &[usize], h: &[f64], order_margin: f64) -> Table {
     let mut columns: Vec<String> = ["degree", "cloud", "sigma", "location", "quantity"]
         .iter()
         .map(|s| s.to_string())
@@ -323,15 +322,14 @@ fn orders_table(curves: &[Curve], levels: &[usize], h: &[f64]) -> (Table, Vec<Ga
     columns.extend(levels.iter().map(|n| format!("err N={n}")));
     columns.extend(["EOC finest", "fitted order", "expected", "verdict"].map(String::from));
     let mut rows = Vec::new();
-    let mut gates = Vec::new();
     for c in curves {
         let conv = convergence(h, &c.errors, h.len());
         let expected = c.expected();
         let verdict = if !conv.fitted.is_finite() {
             "n/a"
-        } else if conv.fitted < expected - ORDER_MARGIN {
+        } else if conv.fitted < expected - order_margin {
             "BELOW expected"
-        } else if conv.fitted > expected + ORDER_MARGIN {
+        } else if conv.fitted > expected + order_margin {
             "superconvergent"
         } else {
             "as expected"
@@ -349,30 +347,17 @@ fn orders_table(curves: &[Curve], levels: &[usize], h: &[f64]) -> (Table, Vec<Ga
         row.push(Cell::Fixed(expected, 0));
         row.push(Cell::Text(verdict.into()));
         rows.push(row);
-        gates.push(Gate::new(
-            format!(
-                "order k={} {} sigma={} {} {}",
-                c.degree,
-                c.cloud.name(),
-                c.sigma,
-                c.location.name(),
-                c.quantity
-            ),
-            conv.fitted,
-            Criterion::AtLeast(expected - ORDER_MARGIN),
-        ));
     }
-    let table = Table {
+    Table {
         name: "orders".into(),
         caption: format!(
             "L2^N errors, the pairwise order of the two finest levels, and the least-squares order over all \
              levels (spacing dx = 4/N). Expected: k + 1 - r for derivative order r; orders above expected + \
-             {ORDER_MARGIN} are marked superconvergent, below expected - {ORDER_MARGIN} fail."
+             {order_margin} are marked superconvergent, below expected - {order_margin} fail."
         ),
         columns,
         rows,
-    };
-    (table, gates)
+    }
 }
 
 /// One log-log figure of the errors against the spacings `h` per (location, degree, sigma).
@@ -431,32 +416,42 @@ fn error_figures(curves: &[Curve], h: &[f64]) -> Vec<Figure> {
     figures
 }
 
-/// The sigma 1.5 vs 2.0 comparison of the midpoint reconstruction, with a gate
-/// per configuration of the reconstructed field itself (pushed onto `gates`).
-fn sigma_comparison(curves: &[Curve], levels: &[usize], gates: &mut Vec<Gate>) -> Section {
+/// The pairs of midpoint curves at sigma = 1.5 and 2.0 of the same degree,
+/// cloud and quantity, in the order of the sigma = 1.5 curves.
+fn sigma_pairs(curves: &[Curve]) -> Vec<(&Curve, &Curve)> {
+    curves
+        .iter()
+        .filter(|c| c.sigma == 1.5 && c.location == Location::Midpoints)
+        .filter_map(|c15| {
+            let c20 = curves.iter().find(|c| {
+                c.sigma == 2.0
+                    && c.location == c15.location
+                    && c.degree == c15.degree
+                    && c.cloud == c15.cloud
+                    && c.quantity == c15.quantity
+            })?;
+            Some((c15, c20))
+        })
+        .collect()
+}
+
+/// The number of resolutions where `c15` has the smaller error than `c20`.
+fn sigma_wins(c15: &Curve, c20: &Curve) -> usize {
+    c15.errors
+        .iter()
+        .zip(&c20.errors)
+        .filter(|(a, b)| a < b)
+        .count()
+}
+
+/// The sigma 1.5 vs 2.0 comparison of the midpoint reconstruction.
+fn sigma_comparison(curves: &[Curve], levels: &[usize]) -> Section {
     // The paper: "the choice of sigma = 2.0 leads to a larger error than that of
     // sigma = 1.5 for all the discretizations".
     let mut cmp_rows = Vec::new();
     let mut cmp_paragraphs = Vec::new();
-    for c15 in curves
-        .iter()
-        .filter(|c| c.sigma == 1.5 && c.location == Location::Midpoints)
-    {
-        let Some(c20) = curves.iter().find(|c| {
-            c.sigma == 2.0
-                && c.location == c15.location
-                && c.degree == c15.degree
-                && c.cloud == c15.cloud
-                && c.quantity == c15.quantity
-        }) else {
-            continue;
-        };
-        let better = c15
-            .errors
-            .iter()
-            .zip(&c20.errors)
-            .filter(|(a, b)| a < b)
-            .count();
+    for (c15, c20) in sigma_pairs(curves) {
+        let better = sigma_wins(c15, c20);
         let ratios: Vec<String> = c15
             .errors
             .iter()
@@ -471,15 +466,6 @@ fn sigma_comparison(curves: &[Curve], levels: &[usize], gates: &mut Vec<Gate>) -
             Cell::Text(format!("{better} of {}", levels.len())),
         ]);
         if c15.order == 0 {
-            gates.push(Gate::new(
-                format!(
-                    "sigma 1.5 beats 2.0 at every N, k={} {} midpoints u",
-                    c15.degree,
-                    c15.cloud.name()
-                ),
-                better as f64,
-                Criterion::AtLeast(levels.len() as f64),
-            ));
             if better < levels.len() {
                 cmp_paragraphs.push(format!(
                     "**Disagreement with the paper:** degree {}, {} cloud: the sigma = 1.5 reconstruction error at \
@@ -512,4 +498,51 @@ fn sigma_comparison(curves: &[Curve], levels: &[usize], gates: &mut Vec<Gate>) -
         }],
         figures: Vec::new(),
     }
+}
+
+// Shared gate builders of the convergence study, called from the `gates.rs` of
+// mls-1d and mls-2d, which hold the criteria.
+
+/// An order gate per curve at spacings `h`: the least-squares order over all
+/// levels at least the expected order k + 1 - r less `order_margin`.
+pub fn order_gates(curves: &[Curve], h: &[f64], order_margin: f64) -> Vec<Gate> {
+    curves
+        .iter()
+        .map(|c| {
+            let conv = convergence(h, &c.errors, h.len());
+            Gate::new(
+                format!(
+                    "order k={} {} sigma={} {} {}",
+                    c.degree,
+                    c.cloud.name(),
+                    c.sigma,
+                    c.location.name(),
+                    c.quantity
+                ),
+                conv.fitted,
+                Criterion::AtLeast(c.expected() - order_margin),
+            )
+        })
+        .collect()
+}
+
+/// A gate per configuration of the reconstructed field itself (r = 0) at the
+/// midpoints: sigma = 1.5 has the smaller error than sigma = 2.0 at every one
+/// of the `levels`, as the paper states.
+pub fn sigma_gates(curves: &[Curve], levels: &[usize]) -> Vec<Gate> {
+    sigma_pairs(curves)
+        .into_iter()
+        .filter(|(c15, _)| c15.order == 0)
+        .map(|(c15, c20)| {
+            Gate::new(
+                format!(
+                    "sigma 1.5 beats 2.0 at every N, k={} {} midpoints u",
+                    c15.degree,
+                    c15.cloud.name()
+                ),
+                sigma_wins(c15, c20) as f64,
+                Criterion::AtLeast(levels.len() as f64),
+            )
+        })
+        .collect()
 }

@@ -3,10 +3,8 @@
 //! and 3D, moving and at rest (DESIGN.md 2.2b). Dense eigen-solves where the
 //! cloud is small enough, power iteration on the time steps otherwise.
 
-use super::{Reading, DAMPING, SWEEPS};
-use crate::harness::{
-    Cell, Criterion, Figure, Gate, LinePlot, Plot, Section, Series, Size, Style, Table,
-};
+use super::plan::{Reading, DAMPING, SWEEPS};
+use crate::harness::{Cell, Figure, LinePlot, Plot, Section, Series, Size, Style, Table};
 use rayon::prelude::*;
 use sphmls::stability::{discrete_growth_rate, growth_rate, PowerIteration};
 use sphmls::{AreaForm, Cloud, Domain, IdealGas, JumpResidual, Primitive, SchemeOptions, State};
@@ -325,9 +323,9 @@ pub(super) fn stability_audit(
         .collect()
 }
 
-/// The audit's tables, the figure of the first, and a gate per table on the
-/// default reading's largest rate.
-pub(super) fn audit_section(audit: &[AuditTable], gates: &mut Vec<Gate>) -> Section {
+/// The audit's tables and the figure of the first (the gates on the default
+/// reading's largest rate are in [`super::gates`]).
+pub(super) fn audit_section(audit: &[AuditTable]) -> Section {
     let mut tables = Vec::new();
     for (index, table) in audit.iter().enumerate() {
         let mut columns = vec!["reading".to_string()];
@@ -341,13 +339,6 @@ pub(super) fn audit_section(audit: &[AuditTable], gates: &mut Vec<Gate>) -> Sect
                 row
             })
             .collect();
-        if let Some((_, rates)) = table.rows.iter().find(|(r, _)| *r == Reading::DEFAULT) {
-            gates.push(Gate::new(
-                format!("default: largest growth rate, {}", table.title),
-                rates.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                Criterion::AtMost(1e-3),
-            ));
-        }
         tables.push(Table {
             name: if index == 0 {
                 "growth-rates".into()
