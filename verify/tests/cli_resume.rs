@@ -276,10 +276,13 @@ fn tgv_3d_resume_after_ctrl_c_is_bit_for_bit() {
         "degree=2",
         "--set",
         "reading=paper",
+        "--set",
+        "t_end=0.5",
         "--checkpoint-every",
         "0.03",
     ];
-    // Stopped in the Re = 1600 run, the second of two.
+    // Stopped in the Re = 1600 run, the second of two, with 18 of its 20
+    // steps left: a loaded machine may deliver the signal some steps late.
     interrupt_and_resume(
         "tgv-3d-resume",
         "tgv-3d",
