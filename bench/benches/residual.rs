@@ -37,10 +37,10 @@ fn evaluate<const D: usize, const M: usize>(
     // they cost a full flux evaluation but contribute nothing.
     let norm = |a: &Point<D>| a.iter().map(|c| c * c).sum::<f64>().sqrt();
     let largest = (0..cloud.len())
-        .flat_map(|i| geometry.areas(i).iter().map(norm))
+        .flat_map(|i| geometry.areas(i).into_iter().map(|a| norm(&a)))
         .fold(0.0, f64::max);
     let negligible = (0..cloud.len())
-        .flat_map(|i| geometry.areas(i).iter().map(norm))
+        .flat_map(|i| geometry.areas(i).into_iter().map(|a| norm(&a)))
         .filter(|&a| a < 1e-12 * largest)
         .count();
     // Unordered pairs (faces): a directed pair (i, j) starts one unless j < i

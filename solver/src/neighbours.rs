@@ -174,6 +174,13 @@ impl<const D: usize> Neighbours<D> {
         self.offsets.len() - 1
     }
 
+    /// Heap bytes held: `8 (n + 1) + (4 + 8 D)` per slot.
+    pub fn heap_bytes(&self) -> usize {
+        self.offsets.capacity() * std::mem::size_of::<usize>()
+            + self.index.capacity() * std::mem::size_of::<u32>()
+            + self.separation.capacity() * std::mem::size_of::<Point<D>>()
+    }
+
     /// True when there are no particles.
     pub fn is_empty(&self) -> bool {
         self.len() == 0

@@ -182,6 +182,14 @@ impl<const D: usize> Simulation<D> {
         &self.geometry
     }
 
+    /// Heap bytes of the geometry, the states and the residual's buffers
+    /// (those of the last evaluation; none before the first step).
+    pub fn heap_bytes(&self) -> usize {
+        self.geometry.heap_bytes()
+            + self.rates.heap_bytes()
+            + self.states.capacity() * std::mem::size_of::<State<D>>()
+    }
+
     /// The convective time step `CFL min_i dx_i / (|u_i - w_i| + c_i)`,
     /// `dx_i = V_i^(1/D)` (DESIGN.md 2.4), and the viscous limit.
     pub fn stable_dt(&self, cfl: f64) -> f64 {

@@ -250,7 +250,7 @@ fn conservative_area_is_antisymmetric_and_closed() {
     let geometry = Geometry::build(&cloud, &options(AreaForm::Conservative, 0.0)).unwrap();
     let paper = Geometry::build(&cloud, &options(AreaForm::Symmetric, 0.0)).unwrap();
     let largest = (0..cloud.len())
-        .flat_map(|i| geometry.areas(i).iter().map(|a| a[0].hypot(a[1])))
+        .flat_map(|i| geometry.areas(i).into_iter().map(|a| a[0].hypot(a[1])))
         .fold(0.0, f64::max);
     let mut worst_closure: f64 = 0.0;
     let mut paper_closure: f64 = 0.0;

@@ -342,12 +342,26 @@ pub trait Case: Send + Sync {
     fn estimated_bytes(&self, _ctx: &Context) -> Option<f64> {
         None
     }
+    /// The particles of the run [`Case::estimated_bytes`] estimates, named
+    /// in the refusal; `None` when unknown.
+    fn estimated_particles(&self, _ctx: &Context) -> Option<usize> {
+        None
+    }
 }
 
-/// Memory per particle of a 3D periodic run with its neighbour lists and
-/// MLS operators: the peak resident size at 32³ was 36 KB per particle for
-/// tgv-3d and 32 KB for hit; rounded up.
-pub const BYTES_PER_3D_PARTICLE: f64 = 40e3;
+/// Memory per particle of a 3D periodic run of basis degree `degree`, with
+/// its neighbour lists, MLS operators, faces and residual buffers: the peak
+/// resident size of a tgv-3d run at 32³ over its particles (bench/README.md,
+/// "Memory per particle"), rounded up. The MLS operators take `8 m` bytes per
+/// neighbour slot (m = 10 basis terms at k = 2, 20 at k = 3, about 123 slots
+/// a particle at sigma = 1.5), hence the step from k = 2 to k = 3.
+pub fn bytes_per_3d_particle(degree: usize) -> f64 {
+    if degree >= 3 {
+        40e3
+    } else {
+        28e3
+    }
+}
 
 /// Everything a case reports; rendered to `report.md` by the runner.
 #[derive(Clone, Debug, Default)]

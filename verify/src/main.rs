@@ -369,7 +369,7 @@ fn clipped(message: &str) -> String {
 }
 
 /// Refuses a case whose largest run would need more memory than the
-/// machine has available, naming both.
+/// machine has available, naming both, before anything is allocated.
 fn check_memory(cases: &[&dyn Case], ctx: &Context) -> Result<(), Failure> {
     let Some(available) = available_memory() else {
         return Ok(());
@@ -377,13 +377,17 @@ fn check_memory(cases: &[&dyn Case], ctx: &Context) -> Result<(), Failure> {
     for case in cases {
         match case.estimated_bytes(ctx) {
             Some(needed) if needed > available => {
+                let particles = case
+                    .estimated_particles(ctx)
+                    .map(|n| format!(" ({n} particles)"))
+                    .unwrap_or_default();
                 return Err(Failure::usage(format!(
-                    "{}: its largest run needs about {:.1} GB of memory, more than the {:.1} GB \
-                     available here; choose a smaller resolution (--set n=N)",
+                    "{}: its largest run{particles} needs about {:.1} GB of memory, more than the \
+                     {:.1} GB available here; choose a smaller resolution (--set n=N)",
                     case.name(),
                     needed / 1e9,
                     available / 1e9
-                )))
+                )));
             }
             _ => {}
         }

@@ -510,19 +510,6 @@ fn inputs_are_bounded_before_any_work() {
 
 #[test]
 fn a_run_that_needs_more_memory_than_available_is_refused_with_its_estimate() {
-    let dir = scratch("memory");
-    let out = dir.join("out");
-    let args = [
-        "--size",
-        "quick",
-        "--out",
-        path_str(&out),
-        "run",
-        "tgv-3d",
-        "--set",
-        "n=128",
-    ];
-    // 128³ particles at about 40 KB each: 84 GB.
     let available = std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|info| {
@@ -531,15 +518,42 @@ fn a_run_that_needs_more_memory_than_available_is_refused_with_its_estimate() {
                 .find(|l| l.starts_with("MemAvailable:"))?
                 .to_string();
             line.split_whitespace().nth(1)?.parse::<f64>().ok()
-        });
-    if available.is_some_and(|kib| kib * 1024.0 < 80e9) {
-        refused(
-            &args,
-            &["tgv-3d", "needs about 83.9 GB of memory", "available here"],
-        );
-        assert!(!out.exists(), "nothing was written");
+        })
+        .map(|kib| kib * 1024.0);
+    // 128³ particles at the measured bytes per particle of k = 2 and k = 3
+    // (the default): refused at once, before anything is allocated.
+    for (case, degree) in [("tgv-3d", 3), ("tgv-3d", 2), ("hit", 3)] {
+        let dir = scratch(&format!("memory-{case}-{degree}"));
+        let out = dir.join("out");
+        let set_degree = format!("degree={degree}");
+        let args = [
+            "--size",
+            "quick",
+            "--out",
+            path_str(&out),
+            "run",
+            case,
+            "--set",
+            "n=128",
+            "--set",
+            &set_degree,
+        ];
+        let particles = 128usize.pow(3);
+        let needed = particles as f64 * verify::harness::bytes_per_3d_particle(degree);
+        if available.is_some_and(|a| a < needed) {
+            let started = Instant::now();
+            let estimate = format!("needs about {:.1} GB of memory", needed / 1e9);
+            let count = format!("({particles} particles)");
+            refused(&args, &[case, &count, &estimate, "available here"]);
+            assert!(
+                started.elapsed() < Duration::from_secs(20),
+                "refused before allocating, in {:?}",
+                started.elapsed()
+            );
+            assert!(!out.exists(), "nothing was written");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -81,6 +81,11 @@ impl<const D: usize> MlsOperators<D> {
         self.weight
     }
 
+    /// Heap bytes held: `8 m` per neighbour slot and 8 per particle.
+    pub fn heap_bytes(&self) -> usize {
+        (self.b.capacity() + self.h.capacity()) * std::mem::size_of::<f64>()
+    }
+
     /// Number of basis terms m.
     #[inline]
     pub fn terms(&self) -> usize {

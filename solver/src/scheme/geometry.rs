@@ -6,7 +6,7 @@
 //! its Riemann problems.
 
 use super::options::{AreaForm, SchemeOptions};
-use super::pairs::{Face, Pairs, Reverse, NO_SLOT};
+use super::pairs::{Face, FarSide, Pairs, Reverse, NO_SLOT, SIDE_BITS, SIDE_MASK};
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
 use crate::mls::{Basis, MlsOperators};
@@ -14,27 +14,79 @@ use crate::neighbours::Neighbours;
 
 /// Everything that depends on the particle positions only: neighbour lists,
 /// MLS operators, and the interaction pairs with their area vectors.
+///
+/// The pairs are kept as faces: each unordered pair once, with its
+/// separation and both sides' `n_ij`, `|A_ij|`, and for each directed pair
+/// slot only which face and side it is (4 bytes); the partner, `n_ij` and
+/// `|A_ij|` of a slot are read off its face ([`Geometry::memory`] counts
+/// the bytes).
 #[derive(Clone, Debug)]
 pub struct Geometry<const D: usize> {
     pub neighbours: Neighbours<D>,
     pub operators: MlsOperators<D>,
-    /// `pair_offsets[i]..pair_offsets[i + 1]`: the pairs of particle i (j != i
+    /// `pair_offsets[i]..pair_offsets[i + 1]`: the pair slots of particle i (j != i
     /// with `A_ij` above round-off, [`ROUND_OFF_AREA`](super::pairs::ROUND_OFF_AREA):
     /// j in i's support or i in j's, sorted by j).
     pub(super) pair_offsets: Vec<usize>,
-    pub(super) pair_index: Vec<u32>,
-    pair_separation: Vec<Point<D>>,
-    pair_area: Vec<Point<D>>,
-    /// `n_ij = A_ij / |A_ij|` and `|A_ij|`.
-    pub(super) pair_normal: Vec<Point<D>>,
-    pub(super) pair_magnitude: Vec<f64>,
+    /// For each pair slot, `face << SIDE_BITS | side`: its face and which of
+    /// the face's two fluxes this particle takes (0: it is the face's i; 1:
+    /// its j; [`REVERSED`](super::pairs::REVERSED): its j, minus flux 0).
+    pub(super) pair_slot: Vec<u32>,
     /// `sum_j A_ij`, zero on a lattice; multiplies `F_H(U_i, w_i)` in eq. (10).
     pub(super) area_sum: Vec<Point<D>>,
     /// Each unordered pair once, with the Riemann problem both sides share.
     pub(super) faces: Vec<Face<D>>,
-    /// For each pair slot: its face and which of the face's two fluxes this
-    /// particle takes (0 or 1, or [`REVERSED`](super::pairs::REVERSED): minus flux 0).
-    pub(super) slot_face: Vec<(u32, u8)>,
+    /// `n_ji`, `|A_ji|` of the faces that are not antisymmetric ([`Face::far`]).
+    pub(super) far_sides: Vec<FarSide<D>>,
+    /// Every face is antisymmetric (`A_ji = -A_ij`, always so for the
+    /// symmetric area): one flux per face is kept.
+    pub(super) antisymmetric: bool,
+}
+
+/// One directed pair (i, j) seen from i, read off its face.
+#[derive(Clone, Copy, Debug)]
+pub struct PairView<const D: usize> {
+    /// The partner j.
+    pub j: u32,
+    /// `x_j - x_i`.
+    pub separation: Point<D>,
+    /// `n_ij = A_ij / |A_ij|`.
+    pub normal: Point<D>,
+    /// `|A_ij|`.
+    pub magnitude: f64,
+}
+
+impl<const D: usize> PairView<D> {
+    /// `A_ij = |A_ij| n_ij`: the area vector the pair was built with, to
+    /// round-off (one rounding per component).
+    pub fn area(&self) -> Point<D> {
+        std::array::from_fn(|d| self.magnitude * self.normal[d])
+    }
+}
+
+/// Heap bytes of a [`Geometry`], by structure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GeometryMemory {
+    /// Neighbour lists: offsets, indices and separations.
+    pub neighbours: usize,
+    /// MLS operators `B_i`: one column of m terms per neighbour slot.
+    pub operators: usize,
+    /// Pair offsets and packed slots, and `sum_j A_ij`.
+    pub pairs: usize,
+    /// The faces and the far sides of those that are not antisymmetric.
+    pub faces: usize,
+}
+
+impl GeometryMemory {
+    /// All of it.
+    pub fn total(&self) -> usize {
+        self.neighbours + self.operators + self.pairs + self.faces
+    }
+}
+
+/// Heap bytes of a vector's buffer.
+pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
 }
 
 impl<const D: usize> Geometry<D> {
@@ -54,33 +106,29 @@ impl<const D: usize> Geometry<D> {
                 "at most 2^32 - 2 neighbour slots in all are supported",
             ));
         }
-        let reverse = Reverse::of(&neighbours);
-        let mut pairs = Pairs::build(cloud, options, &neighbours, &operators, &reverse);
+        let mut pairs = {
+            let reverse = Reverse::of(&neighbours);
+            Pairs::build(cloud, options, &neighbours, &operators, &reverse)
+        };
         if options.area == AreaForm::Conservative {
             pairs.conserve(cloud)?;
         }
-        let (faces, slot_face) = pairs.faces();
+        let (faces, far_sides, pair_slot) = pairs.faces(&neighbours)?;
+        let antisymmetric = faces.iter().all(Face::antisymmetric);
         let Pairs {
             offsets: pair_offsets,
-            index: pair_index,
-            separation: pair_separation,
-            area: pair_area,
-            normal: pair_normal,
-            magnitude: pair_magnitude,
             area_sum,
+            ..
         } = pairs;
         Ok(Self {
             neighbours,
             operators,
             pair_offsets,
-            pair_index,
-            pair_separation,
-            pair_area,
-            pair_normal,
-            pair_magnitude,
+            pair_slot,
             area_sum,
             faces,
-            slot_face,
+            far_sides,
+            antisymmetric,
         })
     }
 
@@ -94,19 +142,53 @@ impl<const D: usize> Geometry<D> {
         self.area_sum.is_empty()
     }
 
-    /// The interaction partners j of particle i.
-    pub fn pairs(&self, i: usize) -> &[u32] {
-        &self.pair_index[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    /// The face and side of pair slot k.
+    #[inline(always)]
+    pub(super) fn slot(&self, k: usize) -> (&Face<D>, u32) {
+        let packed = self.pair_slot[k];
+        (
+            &self.faces[(packed >> SIDE_BITS) as usize],
+            packed & SIDE_MASK,
+        )
     }
 
-    /// `A_ij` for each partner of particle i, in the order of [`Geometry::pairs`].
-    pub fn areas(&self, i: usize) -> &[Point<D>] {
-        &self.pair_area[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    /// The pairs of particle i in increasing j, read off their faces.
+    pub fn pair_views(&self, i: usize) -> impl Iterator<Item = PairView<D>> + '_ {
+        (self.pair_offsets[i]..self.pair_offsets[i + 1]).map(move |k| {
+            let (face, side) = self.slot(k);
+            if side == 0 {
+                PairView {
+                    j: face.j,
+                    separation: face.separation,
+                    normal: face.normal_i,
+                    magnitude: face.magnitude_i,
+                }
+            } else {
+                let far = face.far_side(&self.far_sides);
+                PairView {
+                    j: face.i,
+                    separation: std::array::from_fn(|d| -face.separation[d]),
+                    normal: far.normal,
+                    magnitude: far.magnitude,
+                }
+            }
+        })
+    }
+
+    /// The interaction partners j of particle i, in increasing j.
+    pub fn pairs(&self, i: usize) -> Vec<u32> {
+        self.pair_views(i).map(|p| p.j).collect()
+    }
+
+    /// `A_ij` for each partner of particle i, in the order of
+    /// [`Geometry::pairs`], as `|A_ij| n_ij` ([`PairView::area`]).
+    pub fn areas(&self, i: usize) -> Vec<Point<D>> {
+        self.pair_views(i).map(|p| p.area()).collect()
     }
 
     /// `x_j - x_i` for each partner of particle i.
-    pub fn separations(&self, i: usize) -> &[Point<D>] {
-        &self.pair_separation[self.pair_offsets[i]..self.pair_offsets[i + 1]]
+    pub fn separations(&self, i: usize) -> Vec<Point<D>> {
+        self.pair_views(i).map(|p| p.separation).collect()
     }
 
     /// `sum_j A_ij` of particle i.
@@ -116,6 +198,28 @@ impl<const D: usize> Geometry<D> {
 
     /// Total number of directed pairs.
     pub fn pair_count(&self) -> usize {
-        self.pair_index.len()
+        self.pair_slot.len()
+    }
+
+    /// Number of faces (unordered pairs).
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+
+    /// Heap bytes held, by structure.
+    pub fn memory(&self) -> GeometryMemory {
+        GeometryMemory {
+            neighbours: self.neighbours.heap_bytes(),
+            operators: self.operators.heap_bytes(),
+            pairs: vec_bytes(&self.pair_offsets)
+                + vec_bytes(&self.pair_slot)
+                + vec_bytes(&self.area_sum),
+            faces: vec_bytes(&self.faces) + vec_bytes(&self.far_sides),
+        }
+    }
+
+    /// Heap bytes held in all.
+    pub fn heap_bytes(&self) -> usize {
+        self.memory().total()
     }
 }

@@ -8,7 +8,7 @@
 
 use super::geometry::Geometry;
 use super::options::{FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
-use super::pairs::{Face, REVERSED};
+use super::pairs::{Face, SIDE_BITS, SIDE_MASK};
 use super::residual::{fill, fits, FitBuffers, CHUNK};
 use crate::cloud::{Cloud, Point};
 use crate::linear::Linear;
@@ -261,7 +261,7 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
 
     /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An
     /// antisymmetric face leaves the second unused: j gathers minus the first
-    /// (slot side [`REVERSED`]).
+    /// (slot side [`REVERSED`](super::pairs::REVERSED)).
     #[inline(always)]
     pub(super) fn face_flux(&self, face: &Face<D>) -> [State<D>; 2] {
         let (i, j) = (face.i as usize, face.j as usize);
@@ -338,11 +338,14 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             let w_n = self.face_speed(i, j, n);
             out[0] = side_flux(riemann, gas, &left, &right, n, w_n, fe, face.magnitude_i);
         }
-        if !face.antisymmetric && face.magnitude_j > 0.0 {
-            let n = &face.normal_j;
-            let fe = self.viscous_flux(&viscous_sides, n);
-            let w_n = self.face_speed(i, j, n);
-            out[1] = side_flux(riemann, gas, &right, &left, n, w_n, fe, face.magnitude_j);
+        if !face.antisymmetric() {
+            let far = face.far_side(&self.geometry.far_sides);
+            if far.magnitude > 0.0 {
+                let n = &far.normal;
+                let fe = self.viscous_flux(&viscous_sides, n);
+                let w_n = self.face_speed(i, j, n);
+                out[1] = side_flux(riemann, gas, &right, &left, n, w_n, fe, far.magnitude);
+            }
         }
         out
     }
@@ -351,24 +354,40 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
     /// a fixed order, plus `F_H(U_i, w_i) . sum_j A_ij` and, with viscosity,
     /// `-F_E,i . sum_j A_ij` from i's own values and its fit's gradient at x_i.
     #[inline(always)]
-    pub(super) fn gather(&self, i: usize, face_flux: &[[State<D>; 2]]) -> (State<D>, f64) {
+    pub(super) fn gather<const S: usize>(
+        &self,
+        i: usize,
+        face_flux: &[[State<D>; S]],
+    ) -> (State<D>, f64) {
         let geometry = self.geometry;
         let gas = &self.options.gas;
         let wi = self.transport[i];
         let mut acc = State::zero();
         let mut dv = 0.0;
         for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
-            let (f, side) = geometry.slot_face[k];
-            let flux = &face_flux[f as usize];
+            let packed = geometry.pair_slot[k];
+            let (f, side) = ((packed >> SIDE_BITS) as usize, packed & SIDE_MASK);
+            let flux = &face_flux[f];
             match side {
-                REVERSED => acc.axpy(-1.0, &flux[0]),
-                _ => acc.axpy(1.0, &flux[side as usize]),
+                0 => acc.axpy(1.0, &flux[0]),
+                1 => {
+                    debug_assert!(S == 2, "a side-1 slot on an antisymmetric geometry");
+                    acc.axpy(1.0, &flux[S - 1])
+                }
+                _ => acc.axpy(-1.0, &flux[0]),
             }
             if MOVING {
-                let wj = &self.transport[geometry.pair_index[k] as usize];
-                let n = &geometry.pair_normal[k];
+                // The partner, n_ij and |A_ij| of the slot, from its face.
+                let face = &geometry.faces[f];
+                let (j, n, magnitude) = if side == 0 {
+                    (face.j, face.normal_i, face.magnitude_i)
+                } else {
+                    let far = face.far_side(&geometry.far_sides);
+                    (face.i, far.normal, far.magnitude)
+                };
+                let wj = &self.transport[j as usize];
                 let dw_n: f64 = (0..D).map(|d| (0.5 * (wi[d] + wj[d]) - wi[d]) * n[d]).sum();
-                dv += geometry.pair_magnitude[k] * dw_n;
+                dv += magnitude * dw_n;
             }
         }
         let sum = geometry.area_sum[i];

@@ -23,6 +23,6 @@ mod options;
 mod pairs;
 mod residual;
 
-pub use geometry::Geometry;
+pub use geometry::{Geometry, GeometryMemory, PairView};
 pub use options::{AreaForm, FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
 pub use residual::{check_state, residual, Rates};

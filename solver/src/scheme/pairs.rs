@@ -19,7 +19,10 @@ use rayon::prelude::*;
 pub(super) const REVERSED: u8 = 2;
 
 /// One unordered pair {i, j}: the midpoint Riemann problem is solved once and
-/// its flux used by both particles (pair form of DESIGN.md 2.2).
+/// its flux used by both particles (pair form of DESIGN.md 2.2). 72 bytes in
+/// 3D: the j side's `n_ji`, `|A_ji|` are kept apart, in
+/// [`Geometry`](super::Geometry)'s `far_sides`, only for the faces that are
+/// not antisymmetric (none with the symmetric area).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Face<const D: usize> {
     pub(super) i: u32,
@@ -29,11 +32,47 @@ pub(super) struct Face<const D: usize> {
     /// `n_ij` and `|A_ij|` (zero when j does not act on i).
     pub(super) normal_i: Point<D>,
     pub(super) magnitude_i: f64,
-    /// `n_ji` and `|A_ji|` (zero when i does not act on j).
-    pub(super) normal_j: Point<D>,
-    pub(super) magnitude_j: f64,
-    /// `A_ji = -A_ij` exactly (always for the symmetric area): one flux serves both.
-    pub(super) antisymmetric: bool,
+    /// The j side: [`ANTISYMMETRIC`] (`A_ji = -A_ij` exactly, always so for
+    /// the symmetric area: one flux serves both), [`ONE_SIDED`] (i does not
+    /// act on j), or the index of its [`FarSide`].
+    pub(super) far: u32,
+}
+
+/// [`Face::far`] of an antisymmetric face: `n_ji = -n_ij`, `|A_ji| = |A_ij|`.
+pub(super) const ANTISYMMETRIC: u32 = u32::MAX;
+
+/// [`Face::far`] of a face whose j side has no area (`|A_ji| = 0`).
+pub(super) const ONE_SIDED: u32 = u32::MAX - 1;
+
+/// `n_ji` and `|A_ji|` of a face that is not antisymmetric.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct FarSide<const D: usize> {
+    pub(super) normal: Point<D>,
+    pub(super) magnitude: f64,
+}
+
+impl<const D: usize> Face<D> {
+    /// `A_ji = -A_ij` exactly: j takes minus i's flux.
+    #[inline(always)]
+    pub(super) fn antisymmetric(&self) -> bool {
+        self.far == ANTISYMMETRIC
+    }
+
+    /// `n_ji` and `|A_ji|`, from the far sides of its geometry.
+    #[inline(always)]
+    pub(super) fn far_side(&self, far_sides: &[FarSide<D>]) -> FarSide<D> {
+        match self.far {
+            ANTISYMMETRIC => FarSide {
+                normal: std::array::from_fn(|d| -self.normal_i[d]),
+                magnitude: self.magnitude_i,
+            },
+            ONE_SIDED => FarSide {
+                normal: [0.0; D],
+                magnitude: 0.0,
+            },
+            k => far_sides[k as usize],
+        }
+    }
 }
 
 /// Pairs with `|A_ij|` at most this fraction of `(V_i/h_i + V_j/h_j)/2` (the
@@ -187,25 +226,60 @@ impl Iterator for Candidates<'_> {
     }
 }
 
-/// The interaction pairs of every particle in CSR form: the pair arrays of
-/// [`Geometry`](super::Geometry).
+/// The interaction pairs of every particle in CSR form, from which
+/// [`Pairs::faces`] makes the faces of [`Geometry`](super::Geometry); a
+/// construction temporary, dropped once the faces are built.
 pub(super) struct Pairs<const D: usize> {
     pub(super) offsets: Vec<usize>,
     pub(super) index: Vec<u32>,
-    pub(super) separation: Vec<Point<D>>,
     pub(super) area: Vec<Point<D>>,
-    pub(super) normal: Vec<Point<D>>,
-    pub(super) magnitude: Vec<f64>,
     pub(super) area_sum: Vec<Point<D>>,
+}
+
+/// `x_j - x_i` of a pair: from i's list when j is in i's support, else
+/// negated from j's (the pair is in one list at least).
+fn separation<const D: usize>(nb: &Neighbours<D>, i: usize, j: usize) -> Point<D> {
+    match nb.find(i, j) {
+        Some(k) => nb.separations(i)[k - nb.slots(i).start],
+        None => {
+            let r = nb.find(j, i).expect("a pair comes from one list at least");
+            let s = nb.separations(j)[r - nb.slots(j).start];
+            std::array::from_fn(|d| -s[d])
+        }
+    }
+}
+
+/// The faces, the far sides of those that are not antisymmetric, and the
+/// packed face and side of every pair slot.
+pub(super) type Faces<const D: usize> = (Vec<Face<D>>, Vec<FarSide<D>>, Vec<u32>);
+
+/// Bits of a packed pair slot ([`Geometry`](super::Geometry)'s `pair_slot`)
+/// below the face index: the side, 0, 1 or [`REVERSED`].
+pub(super) const SIDE_BITS: u32 = 2;
+
+/// Mask of the side in a packed pair slot.
+pub(super) const SIDE_MASK: u32 = (1 << SIDE_BITS) - 1;
+
+/// Most faces a packed pair slot can name.
+pub(super) const MAX_FACES: usize = 1 << (32 - SIDE_BITS);
+
+/// `n_ij = A_ij / |A_ij|` (zero where `A_ij` is) and `|A_ij|`, the formula
+/// the pairs have always been normalised with.
+#[inline]
+fn normal_of<const D: usize>(area: &Point<D>) -> (Point<D>, f64) {
+    let m = area.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let n = if m > 0.0 {
+        std::array::from_fn(|d| area[d] / m)
+    } else {
+        [0.0; D]
+    };
+    (n, m)
 }
 
 /// The part of the pair arrays a block of particles fills.
 struct PairSlices<'a, const D: usize> {
     index: &'a mut [u32],
-    separation: &'a mut [Point<D>],
     area: &'a mut [Point<D>],
-    normal: &'a mut [Point<D>],
-    magnitude: &'a mut [f64],
     counts: &'a mut [usize],
     area_sum: &'a mut [Point<D>],
 }
@@ -232,20 +306,14 @@ impl<const D: usize> Pairs<D> {
         }
         let room = bound[n];
         let mut index = vec![0u32; room];
-        let mut separation = vec![[0.0; D]; room];
         let mut area = vec![[0.0; D]; room];
-        let mut normal = vec![[0.0; D]; room];
-        let mut magnitude = vec![0.0; room];
         let mut counts = vec![0usize; n];
         let mut area_sum = vec![[0.0; D]; n];
         let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
         {
             let mut rest = PairSlices {
                 index: &mut index,
-                separation: &mut separation,
                 area: &mut area,
-                normal: &mut normal,
-                magnitude: &mut magnitude,
                 counts: &mut counts,
                 area_sum: &mut area_sum,
             };
@@ -268,32 +336,24 @@ impl<const D: usize> Pairs<D> {
             if at != from {
                 let len = counts[i];
                 index.copy_within(from..from + len, at);
-                separation.copy_within(from..from + len, at);
                 area.copy_within(from..from + len, at);
-                normal.copy_within(from..from + len, at);
-                magnitude.copy_within(from..from + len, at);
             }
             offsets.push(at + counts[i]);
         }
         let total = offsets[n];
         index.truncate(total);
-        separation.truncate(total);
         area.truncate(total);
-        normal.truncate(total);
-        magnitude.truncate(total);
         Self {
             offsets,
             index,
-            separation,
             area,
-            normal,
-            magnitude,
             area_sum,
         }
     }
 
     /// Replaces the paper's areas by the conservative ones of
-    /// [`conservative_area`], with their normals and magnitudes; their sums
+    /// [`conservative_area`] (their normals and magnitudes follow in
+    /// [`Pairs::faces`]); their sums
     /// `sum_j A_ij` vanish to the solve's tolerance and are set to zero, so
     /// that the pair form conserves exactly.
     pub(super) fn conserve(&mut self, cloud: &Cloud<D>) -> Result<()> {
@@ -309,31 +369,21 @@ impl<const D: usize> Pairs<D> {
             partner: &self.index,
         };
         conservative_area::correct(&graph, &mut self.area)?;
-        for ((a, n), m) in self
-            .area
-            .iter()
-            .zip(&mut self.normal)
-            .zip(&mut self.magnitude)
-        {
-            *m = a.iter().map(|c| c * c).sum::<f64>().sqrt();
-            *n = if *m > 0.0 {
-                std::array::from_fn(|d| a[d] / *m)
-            } else {
-                [0.0; D]
-            };
-        }
         self.area_sum.iter_mut().for_each(|s| *s = [0.0; D]);
         Ok(())
     }
 
     /// Each unordered pair once, in the order of the particles and their
     /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
-    /// both sides have it. Also the face and side of every pair slot.
-    pub(super) fn faces(&self) -> (Vec<Face<D>>, Vec<(u32, u8)>) {
+    /// both sides have it. Also the far sides of the faces that are not
+    /// antisymmetric, and the face and side of every pair slot, packed as
+    /// `face << SIDE_BITS | side`.
+    pub(super) fn faces(&self, nb: &Neighbours<D>) -> Result<Faces<D>> {
         let n = self.area_sum.len();
         let total = self.index.len();
         let mut faces = Vec::with_capacity(total / 2 + 1);
-        let mut slot_face = vec![(u32::MAX, 0u8); total];
+        let mut far_sides = Vec::new();
+        let mut slot_face = vec![u32::MAX; total];
         // `cursor[j]`: where the search for a lower index in j's pairs
         // resumes; the lower indices come in increasing order.
         let mut cursor: Vec<usize> = self.offsets[..n].to_vec();
@@ -341,7 +391,7 @@ impl<const D: usize> Pairs<D> {
             for k in self.offsets[i]..self.offsets[i + 1] {
                 let j = self.index[k] as usize;
                 let reverse = if j < i {
-                    if slot_face[k].0 != u32::MAX {
+                    if slot_face[k] != u32::MAX {
                         continue; // created from j's side
                     }
                     None
@@ -354,29 +404,50 @@ impl<const D: usize> Pairs<D> {
                     cursor[j] = c;
                     (c < end && self.index[c] as usize == i).then_some(c)
                 };
-                let f = faces.len() as u32;
-                slot_face[k] = (f, 0);
-                let (normal_j, magnitude_j, antisymmetric) = match reverse {
+                if faces.len() >= MAX_FACES - 1 {
+                    return Err(SolverError::invalid(
+                        "particles",
+                        n,
+                        format!("at most 2^{} faces are supported", 32 - SIDE_BITS),
+                    ));
+                }
+                let f = (faces.len() as u32) << SIDE_BITS;
+                slot_face[k] = f;
+                let far = match reverse {
                     Some(r) => {
                         let anti = (0..D).all(|d| self.area[r][d] == -self.area[k][d]);
-                        slot_face[r] = (f, if anti { REVERSED } else { 1 });
-                        (self.normal[r], self.magnitude[r], anti)
+                        slot_face[r] = f | u32::from(if anti { REVERSED } else { 1 });
+                        let (normal, magnitude) = normal_of(&self.area[r]);
+                        if anti {
+                            ANTISYMMETRIC
+                        } else if magnitude > 0.0 {
+                            if far_sides.len() >= ONE_SIDED as usize {
+                                return Err(SolverError::invalid(
+                                    "particles",
+                                    n,
+                                    "at most 2^32 - 2 faces that are not antisymmetric are supported",
+                                ));
+                            }
+                            far_sides.push(FarSide { normal, magnitude });
+                            far_sides.len() as u32 - 1
+                        } else {
+                            ONE_SIDED
+                        }
                     }
-                    None => ([0.0; D], 0.0, false),
+                    None => ONE_SIDED,
                 };
+                let (normal_i, magnitude_i) = normal_of(&self.area[k]);
                 faces.push(Face {
                     i: i as u32,
                     j: j as u32,
-                    separation: self.separation[k],
-                    normal_i: self.normal[k],
-                    magnitude_i: self.magnitude[k],
-                    normal_j,
-                    magnitude_j,
-                    antisymmetric,
+                    separation: separation(nb, i, j),
+                    normal_i,
+                    magnitude_i,
+                    far,
                 });
             }
         }
-        (faces, slot_face)
+        Ok((faces, far_sides, slot_face))
     }
 }
 
@@ -384,28 +455,19 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     /// The first `room` pair entries and `particles` particles, and the rest.
     fn split(self, room: usize, particles: usize) -> (Self, Self) {
         let (index, index_rest) = self.index.split_at_mut(room);
-        let (separation, separation_rest) = self.separation.split_at_mut(room);
         let (area, area_rest) = self.area.split_at_mut(room);
-        let (normal, normal_rest) = self.normal.split_at_mut(room);
-        let (magnitude, magnitude_rest) = self.magnitude.split_at_mut(room);
         let (counts, counts_rest) = self.counts.split_at_mut(particles);
         let (area_sum, area_sum_rest) = self.area_sum.split_at_mut(particles);
         (
             Self {
                 index,
-                separation,
                 area,
-                normal,
-                magnitude,
                 counts,
                 area_sum,
             },
             Self {
                 index: index_rest,
-                separation: separation_rest,
                 area: area_rest,
-                normal: normal_rest,
-                magnitude: magnitude_rest,
                 counts: counts_rest,
                 area_sum: area_sum_rest,
             },
@@ -413,8 +475,8 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     }
 
     /// The pairs of the block's particles `start..`: for each, its candidates
-    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the separation from
-    /// i's list, or negated from j's when j is not in i's support).
+    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the
+    /// faces take their separations from the neighbour lists).
     #[allow(clippy::too_many_arguments)]
     fn fill(
         self,
@@ -438,14 +500,6 @@ impl<'a, const D: usize> PairSlices<'a, D> {
             let mut sum = [0.0; D];
             for (j, slot_ij, slot_ji) in Candidates::of(nb, reverse, i) {
                 let ju = j as usize;
-                let s: Point<D> = match (slot_ij, slot_ji) {
-                    (Some(k), _) => nb.separations(i)[k - nb.slots(i).start],
-                    (None, Some(r)) => {
-                        let s = nb.separations(ju)[r - nb.slots(ju).start];
-                        std::array::from_fn(|d| -s[d])
-                    }
-                    (None, None) => unreachable!("a candidate comes from one side at least"),
-                };
                 let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
                 let area: Point<D> = match options.area {
                     AreaForm::Symmetric | AreaForm::Conservative => {
@@ -460,10 +514,7 @@ impl<'a, const D: usize> PairSlices<'a, D> {
                 let scale = 0.5 * (cloud.volume[i] / cloud.h[i] + cloud.volume[ju] / cloud.h[ju]);
                 if norm > ROUND_OFF_AREA * scale {
                     self.index[at] = j;
-                    self.separation[at] = s;
                     self.area[at] = area;
-                    self.normal[at] = std::array::from_fn(|d| area[d] / norm);
-                    self.magnitude[at] = norm;
                     for d in 0..D {
                         sum[d] += area[d];
                     }

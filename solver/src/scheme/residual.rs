@@ -41,6 +41,13 @@ impl<const D: usize> Rates<D> {
             workspace: Workspace::default(),
         }
     }
+
+    /// Heap bytes held: the rates, and the fits and face fluxes kept for the
+    /// next evaluation.
+    pub fn heap_bytes(&self) -> usize {
+        use super::geometry::vec_bytes;
+        vec_bytes(&self.conserved) + vec_bytes(&self.volume) + self.workspace.heap_bytes()
+    }
 }
 
 /// The buffers of one residual evaluation, kept between calls: at 32³ the
@@ -52,6 +59,24 @@ struct Workspace<const D: usize> {
     fits: FitBuffers<D>,
     /// Each face's flux on its two sides.
     face_flux: Vec<[State<D>; 2]>,
+    /// Each face's flux on its i side, when every face is antisymmetric
+    /// (the j side takes minus it): half the bytes of `face_flux`.
+    face_flux_antisymmetric: Vec<[State<D>; 1]>,
+}
+
+impl<const D: usize> Workspace<D> {
+    /// Heap bytes held.
+    fn heap_bytes(&self) -> usize {
+        use super::geometry::vec_bytes;
+        let f = &self.fits;
+        vec_bytes(&self.face_flux)
+            + vec_bytes(&self.face_flux_antisymmetric)
+            + vec_bytes(&f.conservative)
+            + vec_bytes(&f.primitive)
+            + vec_bytes(&f.primitive_values)
+            + vec_bytes(&f.thermal)
+            + vec_bytes(&f.thermal_fits)
+    }
 }
 
 /// The MLS fits of one evaluation, M coefficients per particle.
@@ -75,7 +100,11 @@ impl<const D: usize> Clone for Workspace<D> {
 
 impl<const D: usize> std::fmt::Debug for Workspace<D> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Workspace {{ {} face fluxes }}", self.face_flux.len())
+        write!(
+            f,
+            "Workspace {{ {} face fluxes }}",
+            self.face_flux.len().max(self.face_flux_antisymmetric.len())
+        )
     }
 }
 
@@ -210,24 +239,54 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
         transport,
         &mut workspace.fits,
     );
-    // Phase 1: one Riemann problem per face, its flux for each side.
+    // Phase 1: one Riemann problem per face, its flux for each side; then
+    // phase 2: each particle gathers its faces in a fixed order.
+    if geometry.antisymmetric {
+        workspace.face_flux = Vec::new();
+        phases(
+            &kernel,
+            geometry,
+            &mut workspace.face_flux_antisymmetric,
+            conserved,
+            volume,
+        );
+    } else {
+        workspace.face_flux_antisymmetric = Vec::new();
+        phases(
+            &kernel,
+            geometry,
+            &mut workspace.face_flux,
+            conserved,
+            volume,
+        );
+    }
+}
+
+/// The two phases of [`residual_fixed`], keeping the first `S` fluxes of
+/// each face.
+fn phases<const D: usize, const M: usize, const MOVING: bool, const S: usize>(
+    kernel: &Kernel<'_, D, M, MOVING>,
+    geometry: &Geometry<D>,
+    face_flux: &mut Vec<[State<D>; S]>,
+    conserved: &mut [State<D>],
+    volume: &mut [f64],
+) {
     let faces = &geometry.faces;
-    let face_flux = &mut workspace.face_flux;
     fill(face_flux, faces.len(), CHUNK, |first, out| {
         simd::dispatch(FaceChunk {
-            kernel: &kernel,
+            kernel,
             faces: &faces[first..first + out.len()],
             out,
         })
     });
-    // Phase 2: each particle gathers its faces in a fixed order.
+    let face_flux = &face_flux[..];
     conserved
         .par_chunks_mut(CHUNK)
         .zip(volume.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(c, (conserved, volume))| {
             simd::dispatch(GatherChunk {
-                kernel: &kernel,
+                kernel,
                 face_flux,
                 first: c * CHUNK,
                 conserved,
@@ -237,35 +296,36 @@ fn residual_fixed<const D: usize, const M: usize, const MOVING: bool>(
 }
 
 /// The fluxes of a run of faces.
-struct FaceChunk<'a, const D: usize, const M: usize, const MOVING: bool> {
+struct FaceChunk<'a, const D: usize, const M: usize, const MOVING: bool, const S: usize> {
     kernel: &'a Kernel<'a, D, M, MOVING>,
     faces: &'a [Face<D>],
-    out: &'a mut [MaybeUninit<[State<D>; 2]>],
+    out: &'a mut [MaybeUninit<[State<D>; S]>],
 }
 
-impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
-    for FaceChunk<'_, D, M, MOVING>
+impl<const D: usize, const M: usize, const MOVING: bool, const S: usize> simd::Work
+    for FaceChunk<'_, D, M, MOVING, S>
 {
     type Output = ();
     #[inline(always)]
     fn run(self) {
         for (o, face) in self.out.iter_mut().zip(self.faces) {
-            o.write(self.kernel.face_flux(face));
+            let flux = self.kernel.face_flux(face);
+            o.write(std::array::from_fn(|s| flux[s]));
         }
     }
 }
 
 /// The rates of particles `first..first + conserved.len()`.
-struct GatherChunk<'a, const D: usize, const M: usize, const MOVING: bool> {
+struct GatherChunk<'a, const D: usize, const M: usize, const MOVING: bool, const S: usize> {
     kernel: &'a Kernel<'a, D, M, MOVING>,
-    face_flux: &'a [[State<D>; 2]],
+    face_flux: &'a [[State<D>; S]],
     first: usize,
     conserved: &'a mut [State<D>],
     volume: &'a mut [f64],
 }
 
-impl<const D: usize, const M: usize, const MOVING: bool> simd::Work
-    for GatherChunk<'_, D, M, MOVING>
+impl<const D: usize, const M: usize, const MOVING: bool, const S: usize> simd::Work
+    for GatherChunk<'_, D, M, MOVING, S>
 {
     type Output = ();
     #[inline(always)]

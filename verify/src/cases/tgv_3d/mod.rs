@@ -70,8 +70,15 @@ impl Case for TaylorGreen3d {
     }
 
     fn estimated_bytes(&self, ctx: &Context) -> Option<f64> {
-        let n = Plan::new(ctx).levels.into_iter().max()? as f64;
-        Some(n * n * n * crate::harness::BYTES_PER_3D_PARTICLE)
+        let plan = Plan::new(ctx);
+        let degree = plan.readings.iter().map(|r| r.degree).max()?;
+        let n = self.estimated_particles(ctx)? as f64;
+        Some(n * crate::harness::bytes_per_3d_particle(degree))
+    }
+
+    fn estimated_particles(&self, ctx: &Context) -> Option<usize> {
+        let n = Plan::new(ctx).levels.into_iter().max()?;
+        Some(n * n * n)
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
