@@ -1,6 +1,6 @@
 //! Bytes per particle of the geometry and the residual's buffers on a 16³
-//! periodic lattice at sigma = 1.5 (123 neighbour slots a particle, 107
-//! pairs, 53.5 faces): a regression in storage shows up here before it shows
+//! periodic lattice at sigma = 1.5 (123 neighbour slots a particle, 92
+//! pairs, 46 faces; measured 17 012 bytes at k = 2, 26 852 at k = 3): a regression in storage shows up here before it shows
 //! up as a run that no longer fits (bench/README.md, "Memory per particle").
 
 use sphmls::scheme::{residual, Rates};
@@ -45,12 +45,12 @@ fn per_particle(degree: usize) -> (f64, f64, sphmls::scheme::GeometryMemory) {
 
 /// The bytes of each structure, per particle, as bench/README.md states them
 /// for k = 2 (m = 10 basis terms): neighbours `8 + 123 (4 + 24)`, operators
-/// `8 + 123 * 8 m`, pair slots `8 + 24 + 107 * 4`, faces `53.5 * 104`; the
+/// `8 + 123 * 8 m`, pair slots `8 + 24 + 92 * 4`, faces `46 * 72`; the
 /// residual keeps one flux (40 bytes) per face and m coefficients of U
 /// (40 bytes each) per particle.
 #[test]
 fn geometry_and_residual_bytes_per_particle_stay_within_their_bounds() {
-    for (degree, m, bound) in [(2usize, 10.0, 20_000.0), (3, 20.0, 30_000.0)] {
+    for (degree, m, bound) in [(2usize, 10.0, 17_500.0), (3, 20.0, 27_500.0)] {
         let (geometry, rates, parts) = per_particle(degree);
         let n = 16.0f64.powi(3);
         eprintln!(
@@ -68,12 +68,12 @@ fn geometry_and_residual_bytes_per_particle_stay_within_their_bounds() {
             parts.operators as f64 / n
         );
         assert!(
-            parts.pairs as f64 / n <= 8.0 + 24.0 + 108.0 * 4.0,
+            parts.pairs as f64 / n <= 8.0 + 24.0 + 93.0 * 4.0,
             "pair slots {}",
             parts.pairs as f64 / n
         );
         assert!(
-            parts.faces as f64 / n <= 54.0 * 104.0,
+            parts.faces as f64 / n <= 47.0 * 72.0,
             "faces {}",
             parts.faces as f64 / n
         );
@@ -82,7 +82,7 @@ fn geometry_and_residual_bytes_per_particle_stay_within_their_bounds() {
             "k = {degree}: geometry {geometry:.0} B/particle"
         );
         // Face fluxes, one per (antisymmetric) face, and the fits of U.
-        let residual_bound = 54.0 * 40.0 + 40.0 * m + 2.0 * 48.0;
+        let residual_bound = 47.0 * 40.0 + 40.0 * m + 48.0;
         assert!(
             rates <= residual_bound,
             "k = {degree}: residual buffers {rates:.0} B/particle, bound {residual_bound:.0}"

@@ -357,9 +357,9 @@ pub trait Case: Send + Sync {
 /// a particle at sigma = 1.5), hence the step from k = 2 to k = 3.
 pub fn bytes_per_3d_particle(degree: usize) -> f64 {
     if degree >= 3 {
-        40e3
+        34e3
     } else {
-        28e3
+        25e3
     }
 }
 
