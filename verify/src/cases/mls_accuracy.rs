@@ -465,17 +465,15 @@ fn sigma_comparison(curves: &[Curve], levels: &[usize]) -> Section {
             Cell::Text(ratios.join(" / ")),
             Cell::Text(format!("{better} of {}", levels.len())),
         ]);
-        if c15.order == 0 {
-            if better < levels.len() {
-                cmp_paragraphs.push(format!(
-                    "**Disagreement with the paper:** degree {}, {} cloud: the sigma = 1.5 reconstruction error at \
-                     the midpoints is below the sigma = 2.0 one at only {better} of {} resolutions (ratios {}).",
-                    c15.degree,
-                    c15.cloud.name(),
-                    levels.len(),
-                    c15.errors.iter().zip(&c20.errors).map(|(a, b)| format!("{:.2}", a / b)).collect::<Vec<_>>().join(", ")
-                ));
-            }
+        if c15.order == 0 && better < levels.len() {
+            cmp_paragraphs.push(format!(
+                "**Disagreement with the paper:** degree {}, {} cloud: the sigma = 1.5 reconstruction error at \
+                 the midpoints is below the sigma = 2.0 one at only {better} of {} resolutions (ratios {}).",
+                c15.degree,
+                c15.cloud.name(),
+                levels.len(),
+                c15.errors.iter().zip(&c20.errors).map(|(a, b)| format!("{:.2}", a / b)).collect::<Vec<_>>().join(", ")
+            ));
         }
     }
     if cmp_paragraphs.is_empty() {
