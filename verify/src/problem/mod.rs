@@ -94,8 +94,17 @@ pub enum March {
 /// there (a steady state reached).
 type Observer<const D: usize> = Box<dyn FnMut(&Simulation<D>) -> ControlFlow<()> + Send>;
 
-/// The initial state at a position.
-type InitialState<const D: usize> = Box<dyn Fn(&Point<D>) -> Primitive<D> + Send + Sync>;
+/// The initial state of a problem.
+enum InitialState<const D: usize> {
+    /// The state at each position.
+    Pointwise(Box<dyn Fn(&Point<D>) -> Primitive<D> + Send + Sync>),
+    /// The states of the whole cloud at once, one per particle.
+    Field(InitialField<D>),
+}
+
+/// The states of a whole cloud, one per particle in the cloud's order.
+type InitialField<const D: usize> =
+    Box<dyn Fn(&Cloud<D>) -> Result<Vec<Primitive<D>>> + Send + Sync>;
 
 /// A flow to run: build it with the methods below, then [`Problem::run`].
 pub struct Problem<const D: usize> {
@@ -159,7 +168,18 @@ impl<const D: usize> Problem<D> {
         mut self,
         state: impl Fn(&Point<D>) -> Primitive<D> + Send + Sync + 'static,
     ) -> Self {
-        self.initial = Some(Box::new(state));
+        self.initial = Some(InitialState::Pointwise(Box::new(state)));
+        self
+    }
+
+    /// The initial states of the whole cloud at once, in its order: for a
+    /// state that is not a function of position alone (random fields of a
+    /// prescribed spectrum, say). In place of [`Problem::initial`].
+    pub fn initial_field(
+        mut self,
+        field: impl Fn(&Cloud<D>) -> Result<Vec<Primitive<D>>> + Send + Sync + 'static,
+    ) -> Self {
+        self.initial = Some(InitialState::Field(Box::new(field)));
         self
     }
 
@@ -265,11 +285,24 @@ impl<const D: usize> Problem<D> {
         };
         let cloud = self.make_cloud()?;
         let gas = self.options.gas;
-        let states = cloud
-            .x
-            .iter()
-            .map(|x| gas.conservative(&initial(x)))
-            .collect();
+        let states = match initial {
+            InitialState::Pointwise(state) => cloud
+                .x
+                .iter()
+                .map(|x| gas.conservative(&state(x)))
+                .collect(),
+            InitialState::Field(field) => {
+                let states = field(&cloud)?;
+                if states.len() != cloud.len() {
+                    bail!(
+                        "the initial field gives {} states for {} particles",
+                        states.len(),
+                        cloud.len()
+                    );
+                }
+                states.iter().map(|w| gas.conservative(w)).collect()
+            }
+        };
         let walls: Vec<Wall<D>> = self
             .walls
             .iter()
@@ -418,6 +451,29 @@ mod tests {
             .err()
             .unwrap();
         assert!(e.to_string().contains("need an end in steps"), "{e}");
+        Ok(())
+    }
+
+    #[test]
+    fn an_initial_field_gives_the_pointwise_states_or_is_refused() -> Result<()> {
+        let pointwise = pulse("pointwise").build()?;
+        let p = |x: &Point<1>| 1.0 + 0.1 * (-100.0 * (x[0] - 0.5).powi(2)).exp();
+        let field = pulse("field")
+            .initial_field(move |cloud| {
+                Ok(cloud
+                    .x
+                    .iter()
+                    .map(|x| Primitive { p: p(x), ..STILL })
+                    .collect())
+            })
+            .build()?;
+        assert_eq!(field.states, pointwise.states);
+        let short = pulse("short").initial_field(|_| Ok(vec![STILL; 3])).build();
+        let e = format!("{:#}", short.err().unwrap());
+        assert!(
+            e.ends_with("the initial field gives 3 states for 64 particles"),
+            "{e}"
+        );
         Ok(())
     }
 

@@ -2,9 +2,9 @@
 //! the list of runs.
 
 use crate::cases::common::Scheme;
-use crate::cases::vortex::L;
 use crate::harness::Size;
-use sphmls::{AreaForm, Cloud, Domain, JumpResidual, SchemeOptions};
+use crate::problem::CloudSpec;
+use sphmls::{AreaForm, JumpResidual, SchemeOptions};
 
 pub(super) const T_END: f64 = 5.0;
 pub(super) const CFL: f64 = 0.4;
@@ -39,13 +39,21 @@ impl CloudKind {
         }
     }
 
-    pub fn build(self, n: usize, sigma: f64) -> anyhow::Result<Cloud<2>> {
-        let domain = Domain::periodic([0.0, 0.0], [L, L])?;
+    /// The cloud of `n` particles per axis, seeded by n.
+    pub fn spec(self, n: usize) -> CloudSpec<2> {
         let seed = SEED + n as u64;
-        Ok(match self {
-            Self::Jittered(a) => Cloud::jittered(domain, [n, n], sigma, a, seed)?,
-            Self::Relaxed => Cloud::relaxed_random(domain, [n, n], sigma, SWEEPS, seed)?,
-        })
+        match self {
+            Self::Jittered(amplitude) => CloudSpec::Jittered {
+                n: [n, n],
+                amplitude,
+                seed,
+            },
+            Self::Relaxed => CloudSpec::BlueNoise {
+                n: [n, n],
+                sweeps: SWEEPS,
+                seed,
+            },
+        }
     }
 }
 

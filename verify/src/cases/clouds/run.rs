@@ -3,11 +3,12 @@
 
 use super::plan::{CloudKind, Key, Reading, CFL, T_END};
 use crate::cases::common::Scheme;
-use crate::cases::vortex::exact;
+use crate::cases::vortex::{exact, L};
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
+use crate::problem::Problem;
 use sphmls::diagnostics::{l2_norm, totals};
-use sphmls::{IdealGas, Simulation, State, Transport};
+use sphmls::{Domain, IdealGas, Transport};
 
 /// One run's outcome.
 pub(super) struct Run {
@@ -30,18 +31,18 @@ pub(super) fn run_one(
 ) -> anyhow::Result<Run> {
     let gas = IdealGas::default();
     let u_inf = if lagrangian { [0.0, 0.0] } else { [2.0, 0.0] };
-    let cloud = cloud_kind.build(n, scheme.sigma)?;
-    let states: Vec<State<2>> = cloud
-        .x
-        .iter()
-        .map(|x| gas.conservative(&exact(&gas, x, 0.0, u_inf)))
-        .collect();
     let transport = if lagrangian {
         Transport::Lagrangian
     } else {
         Transport::Eulerian
     };
-    let mut sim = Simulation::new(cloud, states, reading.options(scheme), transport)?;
+    let mut sim = Problem::new("clouds", Domain::periodic([0.0, 0.0], [L, L])?)
+        .cloud(cloud_kind.spec(n))
+        .sigma(scheme.sigma)
+        .initial(move |x| exact(&gas, x, 0.0, u_inf))
+        .scheme(reading.options(scheme))
+        .transport(transport)
+        .build()?;
     let start = totals(&sim.cloud, &sim.states);
     let motion = if lagrangian { "lagrangian" } else { "eulerian" };
     let stem = format!(

@@ -2,12 +2,13 @@
 //! (O-type) cloud with its no-slip wall and far field, and the start.
 
 use super::plan::{Plan, PRANDTL, RADIUS, RHO, SPEED};
+use crate::problem::{CloudSpec, Problem};
 use anyhow::Context as _;
-use sphmls::boundary::{Circle, Side, Wall, WallKind};
+use sphmls::boundary::{Circle, Side, WallKind};
 use sphmls::forces::{circle_points, WallSampler};
 use sphmls::physics::Viscosity;
 use sphmls::{
-    IdealGas, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation, State, Transport,
+    Domain, IdealGas, Point, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation, State,
 };
 
 /// The free stream: rho = 1, u = (U, 0), c = U / Mach.
@@ -43,45 +44,44 @@ pub fn set_up(
 ) -> anyhow::Result<(Simulation<2>, WallSampler<2>, PolarCloud)> {
     let gas = IdealGas::default();
     let polar = plan.polar()?;
-    let cloud = polar.build(plan.scheme.sigma)?;
     let inf = free_stream(&gas, plan.mach);
-    let options = options(re, plan, riemann)?;
+    let outer = polar.outer_radius();
     let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
-    let walls = vec![
-        Wall::new(
-            WallKind::NoSlip {
-                velocity: [0.0; 2],
-                ghosts: plan.wall_ghosts,
-            },
-            body,
-        ),
-        Wall::new(
-            WallKind::FarField { state: inf },
-            Circle::new([0.0, 0.0], polar.outer_radius(), Side::Inside)?,
-        ),
-    ];
+    let no_slip = WallKind::NoSlip {
+        velocity: [0.0; 2],
+        ghosts: plan.wall_ghosts,
+    };
     // The impulsive start: free stream everywhere, the no-slip ghosts make
     // the wall. The unsteady runs add a transverse bump behind the body
     // (even in y, so it breaks the symmetry of the wake).
     let p_inf = gas.pressure(&inf);
-    let states: Vec<State<2>> = cloud
-        .x
-        .iter()
-        .map(|x| {
-            let bump = if perturb {
-                0.3 * SPEED * (-((x[0] - 1.5).powi(2) + x[1] * x[1]) / 0.5).exp()
-            } else {
-                0.0
-            };
-            gas.conservative(&Primitive {
-                rho: RHO,
-                u: [SPEED, bump],
-                p: p_inf,
-            })
-        })
-        .collect();
-    let sim = Simulation::with_walls(cloud, states, options, Transport::Eulerian, walls)
-        .context("cylinder set-up")?;
+    let start = move |x: &Point<2>| {
+        let bump = if perturb {
+            0.3 * SPEED * (-((x[0] - 1.5).powi(2) + x[1] * x[1]) / 0.5).exp()
+        } else {
+            0.0
+        };
+        Primitive {
+            rho: RHO,
+            u: [SPEED, bump],
+            p: p_inf,
+        }
+    };
+    let sim = Problem::new(
+        "cylinder",
+        Domain::new([-outer; 2], [outer; 2], [false; 2])?,
+    )
+    .cloud(CloudSpec::polar(&polar)?)
+    .sigma(plan.scheme.sigma)
+    .initial(start)
+    .scheme(options(re, plan, riemann)?)
+    .wall(no_slip, body)
+    .wall(
+        WallKind::FarField { state: inf },
+        Circle::new([0.0, 0.0], outer, Side::Inside)?,
+    )
+    .build()
+    .context("cylinder set-up")?;
     let sampler = WallSampler::new(&sim, circle_points(&body, plan.n_theta)?, plan.wall_fit)?;
     Ok((sim, sampler, polar))
 }

@@ -3,11 +3,11 @@
 
 use super::super::history::{self, Sample};
 use super::plan::{steps_per_tau, Plan, Variant, SAMPLES_PER_TAU, SPECTRUM_TIME};
-use super::setup::{initial_state, tau, K0};
+use super::setup::{problem, tau, K0};
 use crate::drive::{CaseData, Driver, End, Outcome, StepSize};
 use crate::harness::Context;
 use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
-use sphmls::{Point, Simulation, State, Transport};
+use sphmls::{Point, State};
 use std::time::Instant;
 
 pub struct Run {
@@ -116,13 +116,18 @@ impl Gathered {
 
 pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let n = variant.n;
-    let (cloud, states) = initial_state(n, plan.choices.sigma, plan.seed)?;
-    let lattice = Lattice::cube(&cloud, n)?;
-    let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
-    let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
     let options = variant.options(plan)?;
     let reading = options.reading().to_string();
-    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
+    let mut sim = problem(n, plan.choices.sigma, plan.seed)?
+        .scheme(options)
+        .build()?;
+    let lattice = Lattice::cube(&sim.cloud, n)?;
+    let velocity: Vec<Point<3>> = sim
+        .states
+        .iter()
+        .map(|u| u.mom.map(|m| m / u.rho))
+        .collect();
+    let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
     let per_tau = steps_per_tau(n);
     let dt = tau() / per_tau as f64;
     let total = plan.total_steps(n);

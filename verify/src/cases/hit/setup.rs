@@ -1,8 +1,9 @@
 //! The flow of the hit case: the gas, the scales of eqs. (27)-(31) and the
 //! seeded random initial state.
 
+use crate::problem::{CloudSpec, Problem};
 use sphmls::turbulence::Lattice;
-use sphmls::{Cloud, Domain, IdealGas, Primitive, State};
+use sphmls::{Cloud, Domain, IdealGas, Primitive};
 use std::f64::consts::PI;
 
 /// Peak wavenumber of eq. (30).
@@ -49,13 +50,21 @@ pub fn mu0() -> f64 {
     u_rms0() * lambda0() / RE_LAMBDA0
 }
 
-/// The initial cloud at n³ with smoothing lengths `sigma V^(1/3)` and the
-/// state: velocity, density and temperature fields from independent seeds
-/// derived from `seed`.
-pub fn initial_state(n: usize, sigma: f64, seed: u64) -> anyhow::Result<(Cloud<3>, Vec<State<3>>)> {
-    let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
-    let cloud = Cloud::lattice(domain, [n; 3], sigma)?;
-    let lattice = Lattice::cube(&cloud, n)?;
+/// The flow at n³ particles with smoothing lengths `sigma V^(1/3)`, its
+/// initial state the random fields of [`initial_field`].
+pub fn problem(n: usize, sigma: f64, seed: u64) -> anyhow::Result<Problem<3>> {
+    Ok(
+        Problem::new("hit", Domain::periodic([0.0; 3], [2.0 * PI; 3])?)
+            .cloud(CloudSpec::Lattice { n: [n; 3] })
+            .sigma(sigma)
+            .initial_field(move |cloud| initial_field(cloud, n, seed)),
+    )
+}
+
+/// The initial state on the n³ lattice `cloud`: velocity, density and
+/// temperature fields from independent seeds derived from `seed`.
+pub fn initial_field(cloud: &Cloud<3>, n: usize, seed: u64) -> anyhow::Result<Vec<Primitive<3>>> {
+    let lattice = Lattice::cube(cloud, n)?;
     let u = lattice.isotropic_velocity(K0, CHI, seed)?;
     let rho = lattice.isotropic_scalar(K0, seed.wrapping_add(1))?;
     let t = lattice.isotropic_scalar(K0, seed.wrapping_add(2))?;
@@ -72,16 +81,13 @@ pub fn initial_state(n: usize, sigma: f64, seed: u64) -> anyhow::Result<(Cloud<3
         .sum::<f64>()
         / t.len() as f64;
     let scale = MT0 * mean_c;
-    let states = (0..cloud.len())
-        .map(|i| {
-            gas.conservative(&Primitive {
-                rho: rho[i],
-                u: u[i].map(|c| c * scale),
-                p: rho[i] * gas.gas_constant * t[i],
-            })
+    Ok((0..cloud.len())
+        .map(|i| Primitive {
+            rho: rho[i],
+            u: u[i].map(|c| c * scale),
+            p: rho[i] * gas.gas_constant * t[i],
         })
-        .collect();
-    Ok((cloud, states))
+        .collect())
 }
 
 #[cfg(test)]
@@ -89,7 +95,20 @@ mod tests {
     use super::*;
     use crate::cases::hit::plan::{SEED, SIGMA};
     use sphmls::turbulence::FlowStatistics;
-    use sphmls::{Point, SchemeOptions, Simulation, Transport};
+    use sphmls::{Point, SchemeOptions, Simulation};
+
+    /// The simulation at t = 0 of n³ particles and `seed`, in the case's gas.
+    fn build(n: usize, seed: u64) -> Simulation<3> {
+        let options = SchemeOptions {
+            gas: gas(),
+            ..SchemeOptions::default()
+        };
+        problem(n, SIGMA, seed)
+            .unwrap()
+            .scheme(options)
+            .build()
+            .unwrap()
+    }
 
     /// The initial conditions: the spectrum shape of eq. (30) on every
     /// resolved shell, the dilatational fraction, M_t0 and the rms values of
@@ -97,9 +116,13 @@ mod tests {
     #[test]
     fn initial_conditions_have_the_prescribed_spectrum_and_fluctuations() {
         let n = 16;
-        let (cloud, states) = initial_state(n, SIGMA, SEED).unwrap();
-        let lattice = Lattice::cube(&cloud, n).unwrap();
-        let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
+        let sim = build(n, SEED);
+        let lattice = Lattice::cube(&sim.cloud, n).unwrap();
+        let velocity: Vec<Point<3>> = sim
+            .states
+            .iter()
+            .map(|u| u.mom.map(|m| m / u.rho))
+            .collect();
         let spectrum = lattice.spectrum(&velocity).unwrap();
         let shape = |k: f64| k.powi(4) * (-2.0 * (k / K0).powi(2)).exp();
         let peak = spectrum.energy[K0 as usize] / shape(K0);
@@ -109,11 +132,6 @@ mod tests {
         }
         let chi = lattice.dilatational_fraction(&velocity).unwrap();
         assert!((chi / CHI - 1.0).abs() < 0.02, "{chi}");
-        let options = SchemeOptions {
-            gas: gas(),
-            ..SchemeOptions::default()
-        };
-        let sim = Simulation::new(cloud, states, options, Transport::Eulerian).unwrap();
         let s = FlowStatistics::of(&sim);
         assert!((s.turbulent_mach / MT0 - 1.0).abs() < 0.02, "{s:?}");
         assert!(
@@ -125,13 +143,7 @@ mod tests {
             "{s:?}"
         );
         // Seeded: the same seed gives the same state, another seed another one.
-        assert_eq!(
-            initial_state(8, SIGMA, 5).unwrap().1,
-            initial_state(8, SIGMA, 5).unwrap().1
-        );
-        assert_ne!(
-            initial_state(8, SIGMA, 5).unwrap().1,
-            initial_state(8, SIGMA, 6).unwrap().1
-        );
+        assert_eq!(build(8, 5).states, build(8, 5).states);
+        assert_ne!(build(8, 5).states, build(8, 6).states);
     }
 }

@@ -3,7 +3,8 @@
 use super::plan::{Plan, Variant, RHO0, SAMPLE, U0};
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
-use sphmls::{AreaForm, Cloud, Domain, IdealGas, Primitive, Simulation, Transport};
+use crate::problem::{CloudSpec, Problem};
+use sphmls::{AreaForm, Domain, IdealGas, Primitive, Simulation, Transport};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -177,15 +178,6 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
-    let gas = IdealGas::default();
-    let domain = Domain::periodic([0.0, 0.0], [1.0, 1.0])?;
-    let cloud = Cloud::lattice(domain, [n, n], plan.scheme(&variant).sigma)?;
-    let states = cloud
-        .x
-        .iter()
-        .map(|x| gas.conservative(&initial(x, plan.mach)))
-        .collect();
-    let options = variant.options(plan)?;
     let transport = if variant.lagrangian {
         Transport::Shifted {
             coefficient: plan.shift,
@@ -193,7 +185,14 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
     } else {
         Transport::Eulerian
     };
-    let mut sim = Simulation::new(cloud, states, options, transport)?;
+    let mach = plan.mach;
+    let mut sim = Problem::new("tgv-2d", Domain::periodic([0.0, 0.0], [1.0, 1.0])?)
+        .cloud(CloudSpec::Lattice { n: [n, n] })
+        .sigma(plan.scheme(&variant).sigma)
+        .initial(move |x| initial(x, mach))
+        .scheme(variant.options(plan)?)
+        .transport(transport)
+        .build()?;
     let e0 = {
         let s = sample(&sim, 1.0);
         s.energy

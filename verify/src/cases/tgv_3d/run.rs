@@ -4,8 +4,9 @@ use super::super::history::{self, Sample};
 use super::plan::{Flow, Plan, Variant};
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
+use crate::problem::{CloudSpec, Problem};
 use sphmls::turbulence::{q_criterion, velocity_gradients};
-use sphmls::{Cloud, Domain, Simulation, Transport};
+use sphmls::{Domain, Simulation};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -68,17 +69,15 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
-    let gas = variant.flow.gas();
-    let domain = Domain::periodic([0.0; 3], [2.0 * PI; 3])?;
-    let cloud = Cloud::lattice(domain, [n; 3], plan.choices.sigma)?;
-    let states = cloud
-        .x
-        .iter()
-        .map(|x| gas.conservative(&variant.flow.initial(x)))
-        .collect();
     let options = variant.options(plan)?;
     let reading = options.reading().to_string();
-    let mut sim = Simulation::new(cloud, states, options, Transport::Eulerian)?;
+    let flow = variant.flow;
+    let mut sim = Problem::new("tgv-3d", Domain::periodic([0.0; 3], [2.0 * PI; 3])?)
+        .cloud(CloudSpec::Lattice { n: [n; 3] })
+        .sigma(plan.choices.sigma)
+        .initial(move |x| flow.initial(x))
+        .scheme(options)
+        .build()?;
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
     let mut k = 1;
     let stem = format!("{}-{n}", variant.stem());

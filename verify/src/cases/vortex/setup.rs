@@ -2,7 +2,8 @@
 //! on the lattice or the jittered cloud.
 
 use super::plan::{Config, Plan, ALPHA, JITTER, K, L, SEED};
-use sphmls::{Cloud, Domain, IdealGas, Primitive, Simulation, State, Transport};
+use crate::problem::{CloudSpec, Problem};
+use sphmls::{Domain, IdealGas, Primitive, Simulation, Transport};
 
 /// The exact solution (Section 4.2) at x and t for free-stream velocity `u_inf`,
 /// with the vortex centre taken at its nearest periodic image.
@@ -29,24 +30,27 @@ pub fn exact(gas: &IdealGas, x: &[f64; 2], t: f64, u_inf: [f64; 2]) -> Primitive
 /// The simulation of `cfg` at `n` particles per axis, at t = 0: the exact
 /// state on the lattice, or on the lattice jittered by ±[`JITTER`] dx.
 pub fn initial(cfg: Config, n: usize, plan: &Plan) -> anyhow::Result<Simulation<2>> {
-    let gas = IdealGas::default();
-    let domain = Domain::periodic([0.0, 0.0], [L, L])?;
-    let sigma = plan.scheme.sigma;
+    let n2 = [n, n];
     let cloud = if cfg.jittered {
-        Cloud::jittered(domain, [n, n], sigma, JITTER, SEED + n as u64)?
+        CloudSpec::Jittered {
+            n: n2,
+            amplitude: JITTER,
+            seed: SEED + n as u64,
+        }
     } else {
-        Cloud::lattice(domain, [n, n], sigma)?
+        CloudSpec::Lattice { n: n2 }
     };
-    let states: Vec<State<2>> = cloud
-        .x
-        .iter()
-        .map(|x| gas.conservative(&exact(&gas, x, 0.0, cfg.u_inf())))
-        .collect();
-    let options = plan.scheme.options(cfg.area);
     let transport = if cfg.lagrangian {
         Transport::Lagrangian
     } else {
         Transport::Eulerian
     };
-    Ok(Simulation::new(cloud, states, options, transport)?)
+    let u_inf = cfg.u_inf();
+    Problem::new("vortex", Domain::periodic([0.0, 0.0], [L, L])?)
+        .cloud(cloud)
+        .sigma(plan.scheme.sigma)
+        .initial(move |x| exact(&IdealGas::default(), x, 0.0, u_inf))
+        .scheme(plan.scheme.options(cfg.area))
+        .transport(transport)
+        .build()
 }

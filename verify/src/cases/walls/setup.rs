@@ -2,8 +2,9 @@
 //! a channel: the periodic strip, its walls and its parallel initial flow.
 
 use super::plan::{columns, Plan, HEIGHT, RHO, SPEED};
-use sphmls::boundary::{Segment, Wall, WallKind};
-use sphmls::{Cloud, Domain, IdealGas, Primitive, RiemannSolver, Simulation, State, Transport};
+use crate::problem::{CloudSpec, Problem};
+use sphmls::boundary::{Segment, WallKind};
+use sphmls::{Domain, IdealGas, Primitive, RiemannSolver, Simulation, State};
 use std::f64::consts::PI;
 
 /// The start-up flow of a channel.
@@ -54,68 +55,38 @@ fn pressure(gas: &IdealGas, mach: f64) -> f64 {
     RHO * (SPEED / mach).powi(2) / gas.gamma
 }
 
-/// The strip `[0, columns dx] x [0, H]`, periodic in x, `n` particles across.
-fn strip(n: usize, sigma: f64) -> anyhow::Result<Cloud<2>> {
-    let dx = HEIGHT / n as f64;
-    let cols = columns(sigma);
-    let dom = Domain::new([0.0, 0.0], [cols as f64 * dx, HEIGHT], [true, false])?;
-    Ok(Cloud::lattice(dom, [cols, n], sigma)?)
-}
-
-/// Walls at y = 0 and y = H, oriented with the fluid between them.
-fn channel(
-    cloud: &Cloud<2>,
-    bottom: WallKind<2>,
-    top: WallKind<2>,
-) -> anyhow::Result<Vec<Wall<2>>> {
-    let l = cloud.domain.hi[0];
-    Ok(vec![
-        Wall::new(bottom, Segment::new([0.0, 0.0], [l, 0.0])?),
-        Wall::new(top, Segment::new([l, HEIGHT], [0.0, HEIGHT])?),
-    ])
-}
-
-/// The uniform state `rho`, `(u(y), 0)`, `p` of Mach number `mach` on `cloud`.
-fn parallel_flow(
-    cloud: &Cloud<2>,
-    gas: &IdealGas,
-    mach: f64,
-    u: impl Fn(f64) -> f64,
-) -> Vec<State<2>> {
-    cloud
-        .x
-        .iter()
-        .map(|x| {
-            gas.conservative(&Primitive {
-                rho: RHO,
-                u: [u(x[1]), 0.0],
-                p: pressure(gas, mach),
-            })
-        })
-        .collect()
-}
-
-/// A channel of `n` particles across, initially `u(y)`, viscous or not,
-/// between the bottom and top walls that `walls` gives for the initial state
-/// of the first particle (the state of a far field).
+/// A channel of `n` particles across, initially `u(y)`, viscous or not:
+/// the strip `[0, columns dx] x [0, H]`, periodic in x, between the bottom
+/// and top walls that `walls` gives for the initial state at y = 0 (the
+/// state of a far field), oriented with the fluid between them.
 pub fn channel_sim(
     plan: &Plan,
     n: usize,
     riemann: RiemannSolver,
     viscous: bool,
     walls: impl FnOnce(State<2>) -> [WallKind<2>; 2],
-    u: impl Fn(f64) -> f64,
+    u: impl Fn(f64) -> f64 + Send + Sync + 'static,
 ) -> anyhow::Result<Simulation<2>> {
     let gas = IdealGas::default();
-    let cloud = strip(n, plan.scheme.sigma)?;
-    let states = parallel_flow(&cloud, &gas, plan.mach, u);
-    let [bottom, top] = walls(states[0]);
-    let walls = channel(&cloud, bottom, top)?;
-    Ok(Simulation::with_walls(
-        cloud,
-        states,
-        plan.options(riemann, viscous)?,
-        Transport::Eulerian,
-        walls,
-    )?)
+    let p = pressure(&gas, plan.mach);
+    let state = move |y| Primitive {
+        rho: RHO,
+        u: [u(y), 0.0],
+        p,
+    };
+    let [bottom, top] = walls(gas.conservative(&state(0.0)));
+    let sigma = plan.scheme.sigma;
+    let cols = columns(sigma);
+    let l = cols as f64 * (HEIGHT / n as f64);
+    Problem::new(
+        "channel",
+        Domain::new([0.0, 0.0], [l, HEIGHT], [true, false])?,
+    )
+    .cloud(CloudSpec::Lattice { n: [cols, n] })
+    .sigma(sigma)
+    .initial(move |x| state(x[1]))
+    .scheme(plan.options(riemann, viscous)?)
+    .wall(bottom, Segment::new([0.0, 0.0], [l, 0.0])?)
+    .wall(top, Segment::new([l, HEIGHT], [0.0, HEIGHT])?)
+    .build()
 }
