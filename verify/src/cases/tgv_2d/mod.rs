@@ -7,6 +7,7 @@ mod gates;
 mod plan;
 mod report;
 mod run;
+mod setup;
 
 use crate::drive::loop_parameters;
 use crate::harness::{Case, CaseReport, Context, ParamSpec, Size};

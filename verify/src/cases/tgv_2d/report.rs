@@ -3,7 +3,8 @@
 
 use super::gates::MAIN;
 use super::plan::{Fix, Plan, Variant, DEFAULT, MACH, MATCH_PERCENT, PRANDTL, SAMPLE, SHIFT};
-use super::run::{exact_energy, exact_speed, p0, Run};
+use super::run::Run;
+use super::setup::{exact_energy, exact_speed, p0};
 use crate::cases::common;
 use crate::convergence::convergence;
 use crate::harness::{Cell, FieldPlot, Figure, LinePlot, Plot, Section, Series, Style, Table};

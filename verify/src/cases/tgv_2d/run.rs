@@ -1,11 +1,10 @@
 //! One tgv-2d run: the time loop with its samples, |u| maps and checkpoints.
 
-use super::plan::{Plan, Variant, RHO0, SAMPLE, U0};
+use super::plan::{Plan, Variant, SAMPLE, U0};
+use super::setup::{exact_energy, exact_speed, problem};
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
-use crate::problem::{CloudSpec, Problem};
-use sphmls::{AreaForm, Domain, IdealGas, Primitive, Simulation, Transport};
-use std::f64::consts::PI;
+use sphmls::{AreaForm, Simulation};
 use std::time::Instant;
 
 /// One sample of the time series: kinetic energy and maximum speed
@@ -178,21 +177,7 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>, Vec<Map>)> {
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
-    let transport = if variant.lagrangian {
-        Transport::Shifted {
-            coefficient: plan.shift,
-        }
-    } else {
-        Transport::Eulerian
-    };
-    let mach = plan.mach;
-    let mut sim = Problem::new("tgv-2d", Domain::periodic([0.0, 0.0], [1.0, 1.0])?)
-        .cloud(CloudSpec::Lattice { n: [n, n] })
-        .sigma(plan.scheme(&variant).sigma)
-        .initial(move |x| initial(x, mach))
-        .scheme(variant.options(plan)?)
-        .transport(transport)
-        .build()?;
+    let mut sim = problem(&variant, n, plan)?.build()?;
     let e0 = {
         let s = sample(&sim, 1.0);
         s.energy
@@ -252,29 +237,6 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
         steps: sim.steps,
         failure,
     })
-}
-
-/// Background pressure of Mach number `mach`: U / c0 = mach.
-pub fn p0(mach: f64) -> f64 {
-    let c0 = U0 / mach;
-    RHO0 * c0 * c0 / IdealGas::default().gamma
-}
-
-fn initial(x: &[f64; 2], mach: f64) -> Primitive<2> {
-    let (kx, ky) = (2.0 * PI * x[0], 2.0 * PI * x[1]);
-    Primitive {
-        rho: RHO0,
-        u: [U0 * kx.sin() * ky.cos(), -U0 * kx.cos() * ky.sin()],
-        p: p0(mach) + RHO0 * U0 * U0 * ((2.0 * kx).cos() + (2.0 * ky).cos()) / 4.0,
-    }
-}
-
-/// Exact decay of the maximum speed and of the kinetic energy at Reynolds number re.
-pub fn exact_speed(t: f64, re: f64) -> f64 {
-    (-8.0 * PI * PI * t / re).exp()
-}
-pub fn exact_energy(t: f64, re: f64) -> f64 {
-    (-16.0 * PI * PI * t / re).exp()
 }
 
 #[cfg(test)]

@@ -2,11 +2,11 @@
 
 use super::super::history::{self, Sample};
 use super::plan::{Flow, Plan, Variant};
+use super::setup::problem;
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::Context;
-use crate::problem::{CloudSpec, Problem};
 use sphmls::turbulence::{q_criterion, velocity_gradients};
-use sphmls::{Domain, Simulation};
+use sphmls::Simulation;
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -69,15 +69,8 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
 }
 
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
-    let options = variant.options(plan)?;
-    let reading = options.reading().to_string();
-    let flow = variant.flow;
-    let mut sim = Problem::new("tgv-3d", Domain::periodic([0.0; 3], [2.0 * PI; 3])?)
-        .cloud(CloudSpec::Lattice { n: [n; 3] })
-        .sigma(plan.choices.sigma)
-        .initial(move |x| flow.initial(x))
-        .scheme(options)
-        .build()?;
+    let mut sim = problem(variant, n, plan)?.build()?;
+    let reading = sim.options.reading().to_string();
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
     let mut k = 1;
     let stem = format!("{}-{n}", variant.stem());
