@@ -12,8 +12,10 @@
 //! Arguments: case (`2d`: isentropic vortex, Euler; `3d`: Taylor-Green, Euler;
 //! `3d-ns`: Taylor-Green, Navier-Stokes at Re = 1600), repeats, lattice size
 //! (default 64 in 2D, 16 in 3D), threads (default 1), then any of `baseline`
-//! to turn the AVX2 path off (`sphmls::simd`) and `degree=K` for the MLS
-//! basis of degree K (default 2, the quadratic one).
+//! to turn the AVX2 path off (`sphmls::simd`), `degree=K` for the MLS
+//! basis of degree K (default 2, the quadratic one) and `geometry` to time
+//! the geometry's build (neighbours, MLS operators, areas: what a moving
+//! particle's stage rebuilds) instead of the residual.
 
 use sphmls::physics::Viscosity;
 use sphmls::scheme::{residual, Rates};
@@ -25,8 +27,27 @@ fn evaluate<const D: usize>(
     cloud: &Cloud<D>,
     states: &[State<D>],
     repeats: usize,
+    rebuild: bool,
 ) {
     let geometry = Geometry::build(cloud, options).expect("geometry");
+    if rebuild {
+        let start = std::time::Instant::now();
+        let pairs: usize = (0..repeats)
+            .map(|_| {
+                Geometry::build(cloud, options)
+                    .expect("geometry")
+                    .pair_count()
+            })
+            .sum();
+        let per_particle = start.elapsed().as_secs_f64() / (repeats * cloud.len()) as f64;
+        println!(
+            "{} particles x {repeats} geometry builds: {:.3} µs per particle ({} pairs)",
+            cloud.len(),
+            1e6 * per_particle,
+            pairs / repeats
+        );
+        return;
+    }
     let transport: Vec<Point<D>> = vec![[0.0; D]; cloud.len()];
     let mut rates = Rates::zeros(cloud.len());
     let start = std::time::Instant::now();
@@ -63,6 +84,7 @@ fn main() {
         .iter()
         .find_map(|a| a.strip_prefix("degree="))
         .map_or(2, |k| k.parse().expect("degree=1, 2 or 3"));
+    let rebuild = flags.iter().any(|a| a == "geometry");
     eprintln!(
         "vector path (AVX2): {}, basis degree {degree}",
         sphmls::simd::enabled()
@@ -75,11 +97,23 @@ fn main() {
     pool(threads).install(|| match case {
         "2d" => {
             let cloud = lattice_2d(size.unwrap_or(64));
-            evaluate(&euler, &cloud, &isentropic_vortex(&gas, &cloud.x), repeats);
+            evaluate(
+                &euler,
+                &cloud,
+                &isentropic_vortex(&gas, &cloud.x),
+                repeats,
+                rebuild,
+            );
         }
         "3d" => {
             let cloud = lattice_3d(size.unwrap_or(16));
-            evaluate(&euler, &cloud, &taylor_green(&gas, &cloud.x), repeats);
+            evaluate(
+                &euler,
+                &cloud,
+                &taylor_green(&gas, &cloud.x),
+                repeats,
+                rebuild,
+            );
         }
         "3d-ns" => {
             // Re = 1600 on the unit-amplitude, unit-length Taylor-Green vortex.
@@ -93,6 +127,7 @@ fn main() {
                 &cloud,
                 &taylor_green(&gas, &cloud.x),
                 repeats,
+                rebuild,
             );
         }
         other => eprintln!("unknown case {other:?}: use 2d, 3d or 3d-ns"),

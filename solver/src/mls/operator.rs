@@ -48,16 +48,22 @@ impl<const D: usize> MlsOperators<D> {
             .into_par_iter()
             .enumerate()
             .filter_map(|(i, out)| {
-                build_particle(&basis, weight, nb.separations(i), cloud.h[i], out)
-                    .err()
-                    .map(|(term, pivot, weighted)| SolverError::SingularMoments {
-                        particle: i,
-                        position: cloud.x[i].to_vec(),
-                        neighbours: weighted,
-                        basis_terms: m,
-                        term,
-                        pivot,
-                    })
+                crate::simd::dispatch(ParticleOperator {
+                    basis: &basis,
+                    weight,
+                    separations: nb.separations(i),
+                    h: cloud.h[i],
+                    out,
+                })
+                .err()
+                .map(|(term, pivot, weighted)| SolverError::SingularMoments {
+                    particle: i,
+                    position: cloud.x[i].to_vec(),
+                    neighbours: weighted,
+                    basis_terms: m,
+                    term,
+                    pivot,
+                })
             })
             .collect();
         if let Some(first) = failures.into_iter().next() {
@@ -258,8 +264,27 @@ pub fn point_second_derivative<const D: usize>(
         .collect())
 }
 
+/// [`build_particle`] as a piece of work for [`crate::simd::dispatch`], so
+/// that the moment sums and solves of every particle run in the AVX2 copy.
+struct ParticleOperator<'a, const D: usize> {
+    basis: &'a Basis<D>,
+    weight: Weight,
+    separations: &'a [Point<D>],
+    h: f64,
+    out: &'a mut [f64],
+}
+
+impl<const D: usize> crate::simd::Work for ParticleOperator<'_, D> {
+    type Output = std::result::Result<(), Refusal>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        build_particle(self.basis, self.weight, self.separations, self.h, self.out)
+    }
+}
+
 /// Fills the columns of `B_i` for one particle, with the basis size fixed at
 /// compile time where it is one of the sizes the bases have.
+#[inline(always)]
 fn build_particle<const D: usize>(
     basis: &Basis<D>,
     weight: Weight,
@@ -278,6 +303,7 @@ fn build_particle<const D: usize>(
 }
 
 /// `B_i[:, k] = w_k M_i⁻¹ p(xi_k)` with `M_i = sum_k w_k p(xi_k) p(xi_k)ᵀ` (eqs. 12-13).
+#[inline(always)]
 fn build_fixed<const D: usize, const M: usize>(
     basis: &Basis<D>,
     weight: Weight,
@@ -324,6 +350,7 @@ fn build_fixed<const D: usize, const M: usize>(
 
 /// In-place Cholesky `M = L Lᵀ` of the lower triangle; fails on a relative
 /// pivot below [`MIN_RELATIVE_PIVOT`].
+#[inline(always)]
 fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> std::result::Result<(), (usize, f64)> {
     for j in 0..M {
         let diag = a[j][j];
@@ -349,7 +376,7 @@ fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> std::result::Result<(), (u
 }
 
 /// Solves `L Lᵀ x = b` in place.
-#[inline]
+#[inline(always)]
 fn solve_in_place<const M: usize>(l: &[[f64; M]; M], b: &mut [f64]) {
     for i in 0..M {
         let mut s = b[i];

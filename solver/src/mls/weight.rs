@@ -15,7 +15,7 @@ pub enum Weight {
 
 impl Weight {
     /// `W(q)`, zero for `q >= 2`.
-    #[inline]
+    #[inline(always)]
     pub fn eval(self, q: f64) -> f64 {
         match self {
             Weight::CubicSpline => {

@@ -232,20 +232,22 @@ impl Iterator for Candidates<'_> {
 pub(super) struct Pairs<const D: usize> {
     pub(super) offsets: Vec<usize>,
     pub(super) index: Vec<u32>,
+    /// The neighbour slot each pair's separation is read from: j in i's
+    /// list, or, where j is not in i's support, i in j's list.
+    slot: Vec<u32>,
     pub(super) area: Vec<Point<D>>,
     pub(super) area_sum: Vec<Point<D>>,
 }
 
-/// `x_j - x_i` of a pair: from i's list when j is in i's support, else
-/// negated from j's (the pair is in one list at least).
-fn separation<const D: usize>(nb: &Neighbours<D>, i: usize, j: usize) -> Point<D> {
-    match nb.find(i, j) {
-        Some(k) => nb.separations(i)[k - nb.slots(i).start],
-        None => {
-            let r = nb.find(j, i).expect("a pair comes from one list at least");
-            let s = nb.separations(j)[r - nb.slots(j).start];
-            std::array::from_fn(|d| -s[d])
-        }
+/// `x_j - x_i` of a pair whose separation is read from neighbour slot
+/// `slot`: as it is when the slot is in i's list, else negated from j's.
+fn separation<const D: usize>(nb: &Neighbours<D>, i: usize, j: usize, slot: usize) -> Point<D> {
+    let own = nb.slots(i);
+    if own.contains(&slot) {
+        nb.separations(i)[slot - own.start]
+    } else {
+        let s = nb.separations(j)[slot - nb.slots(j).start];
+        std::array::from_fn(|d| -s[d])
     }
 }
 
@@ -279,6 +281,7 @@ fn normal_of<const D: usize>(area: &Point<D>) -> (Point<D>, f64) {
 /// The part of the pair arrays a block of particles fills.
 struct PairSlices<'a, const D: usize> {
     index: &'a mut [u32],
+    slot: &'a mut [u32],
     area: &'a mut [Point<D>],
     counts: &'a mut [usize],
     area_sum: &'a mut [Point<D>],
@@ -306,6 +309,7 @@ impl<const D: usize> Pairs<D> {
         }
         let room = bound[n];
         let mut index = vec![0u32; room];
+        let mut slot = vec![0u32; room];
         let mut area = vec![[0.0; D]; room];
         let mut counts = vec![0usize; n];
         let mut area_sum = vec![[0.0; D]; n];
@@ -313,6 +317,7 @@ impl<const D: usize> Pairs<D> {
         {
             let mut rest = PairSlices {
                 index: &mut index,
+                slot: &mut slot,
                 area: &mut area,
                 counts: &mut counts,
                 area_sum: &mut area_sum,
@@ -336,16 +341,19 @@ impl<const D: usize> Pairs<D> {
             if at != from {
                 let len = counts[i];
                 index.copy_within(from..from + len, at);
+                slot.copy_within(from..from + len, at);
                 area.copy_within(from..from + len, at);
             }
             offsets.push(at + counts[i]);
         }
         let total = offsets[n];
         index.truncate(total);
+        slot.truncate(total);
         area.truncate(total);
         Self {
             offsets,
             index,
+            slot,
             area,
             area_sum,
         }
@@ -440,7 +448,7 @@ impl<const D: usize> Pairs<D> {
                 faces.push(Face {
                     i: i as u32,
                     j: j as u32,
-                    separation: separation(nb, i, j),
+                    separation: separation(nb, i, j, self.slot[k] as usize),
                     normal_i,
                     magnitude_i,
                     far,
@@ -455,18 +463,21 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     /// The first `room` pair entries and `particles` particles, and the rest.
     fn split(self, room: usize, particles: usize) -> (Self, Self) {
         let (index, index_rest) = self.index.split_at_mut(room);
+        let (slot, slot_rest) = self.slot.split_at_mut(room);
         let (area, area_rest) = self.area.split_at_mut(room);
         let (counts, counts_rest) = self.counts.split_at_mut(particles);
         let (area_sum, area_sum_rest) = self.area_sum.split_at_mut(particles);
         (
             Self {
                 index,
+                slot,
                 area,
                 counts,
                 area_sum,
             },
             Self {
                 index: index_rest,
+                slot: slot_rest,
                 area: area_rest,
                 counts: counts_rest,
                 area_sum: area_sum_rest,
@@ -514,6 +525,10 @@ impl<'a, const D: usize> PairSlices<'a, D> {
                 let scale = 0.5 * (cloud.volume[i] / cloud.h[i] + cloud.volume[ju] / cloud.h[ju]);
                 if norm > ROUND_OFF_AREA * scale {
                     self.index[at] = j;
+                    self.slot[at] = slot_ij
+                        .or(slot_ji)
+                        .expect("a pair comes from one list at least")
+                        as u32;
                     self.area[at] = area;
                     for d in 0..D {
                         sum[d] += area[d];
