@@ -53,8 +53,11 @@ pub struct Simulation<const D: usize> {
     rates: Rates<D>,
 }
 
+/// The time of each stage, in steps from the start of the step.
+pub(crate) const STAGE_TIMES: [f64; 3] = [0.0, 1.0, 0.5];
+
 /// The SSP-RK3 stages as `U^(k) = a U^n + b (U^(k-1) + dt L(U^(k-1)))`.
-const STAGES: [(f64, f64); 3] = [(0.0, 1.0), (0.75, 0.25), (1.0 / 3.0, 2.0 / 3.0)];
+pub(crate) const STAGES: [(f64, f64); 3] = [(0.0, 1.0), (0.75, 0.25), (1.0 / 3.0, 2.0 / 3.0)];
 
 impl<const D: usize> Simulation<D> {
     /// A simulation of `states` on `cloud`; the initial state is checked.
@@ -67,13 +70,7 @@ impl<const D: usize> Simulation<D> {
         options: SchemeOptions,
         transport: Transport<D>,
     ) -> Result<Self> {
-        if let Some(d) = (0..D).find(|&d| !cloud.domain.periodic[d]) {
-            return Err(SolverError::invalid(
-                "domain",
-                format!("axis {d}"),
-                "a bounded axis needs walls or a far field on it (Simulation::with_walls); make it periodic or add them",
-            ));
-        }
+        check_periodic(&cloud)?;
         Self::assemble(cloud, states, options, transport)
     }
 
@@ -84,24 +81,7 @@ impl<const D: usize> Simulation<D> {
         options: SchemeOptions,
         transport: Transport<D>,
     ) -> Result<Self> {
-        if !(options.jump_damping >= 0.0 && options.jump_damping.is_finite()) {
-            return Err(SolverError::invalid(
-                "jump_damping",
-                options.jump_damping,
-                "the odd-even damping must be finite and >= 0",
-            ));
-        }
-        if states.len() != cloud.len() {
-            return Err(SolverError::invalid(
-                "states",
-                states.len(),
-                format!(
-                    "one state per particle is needed ({} particles)",
-                    cloud.len()
-                ),
-            ));
-        }
-        check_state(&options.gas, &cloud, &states, 0, 0.0)?;
+        check_inputs(&cloud, &states, &options)?;
         let geometry = Geometry::build(&cloud, &options)?;
         Ok(Self {
             options,
@@ -203,7 +183,6 @@ impl<const D: usize> Simulation<D> {
     /// smaller: their minimum is [`Simulation::stable_dt`], the steps
     /// themselves those of [`Simulation::step_local`].
     pub fn stable_dts(&self, cfl: f64) -> Vec<f64> {
-        let gas = &self.options.gas;
         let w = self.transport.velocities(
             &self.cloud,
             &self.geometry.neighbours,
@@ -213,24 +192,7 @@ impl<const D: usize> Simulation<D> {
         self.fluid_states()
             .iter()
             .enumerate()
-            .map(|(i, u)| {
-                let prim = gas.primitive(u);
-                let rel: f64 = (0..D)
-                    .map(|d| (prim.u[d] - w[i][d]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                let speed = rel + gas.sound_speed(&prim);
-                let dx = self.cloud.spacing(i);
-                let mut dt = cfl * dx / speed;
-                if let Some(visc) = &self.options.viscosity {
-                    let mu = visc.mu(gas.temperature(&prim));
-                    let diffusivity = (mu / prim.rho) * (gas.gamma / visc.prandtl).max(1.0);
-                    if diffusivity > 0.0 {
-                        dt = dt.min(VISCOUS_NUMBER * dx * dx / diffusivity);
-                    }
-                }
-                dt
-            })
+            .map(|(i, u)| particle_dt(&self.options, cfl, u, &w[i], self.cloud.spacing(i)))
             .collect()
     }
 
@@ -328,9 +290,8 @@ impl<const D: usize> Simulation<D> {
         let mut rates = std::mem::take(&mut self.rates);
         // Unwrapped displacement of each particle from its start position.
         let mut displacement = vec![[0.0; D]; n];
-        let stage_times = [0.0, 1.0, 0.5];
         for (k, &(a, b)) in STAGES.iter().enumerate() {
-            let time = self.time + stage_times[k] * dt;
+            let time = self.time + STAGE_TIMES[k] * dt;
             if let Some(b) = &self.boundary {
                 b.refresh(&mut states);
             }
@@ -342,14 +303,10 @@ impl<const D: usize> Simulation<D> {
             self.add_source(&cloud, &states, time, &mut rates);
             for i in 0..n_fluid {
                 let dt = local.map_or(dt, |l| l[i]);
-                let v_prev = cloud.volume[i];
-                let mut q = states[i].scaled(v_prev);
-                q.axpy(dt, &rates.conserved[i]);
-                let mut q_new = start_q[i].scaled(a);
-                q_new.axpy(b, &q);
-                let v_new = a * self.cloud.volume[i] + b * (v_prev + dt * rates.volume[i]);
-                cloud.volume[i] = v_new;
-                states[i] = q_new.scaled(1.0 / v_new);
+                let start = (&start_q[i], self.cloud.volume[i]);
+                let rate = (&rates.conserved[i], rates.volume[i]);
+                (states[i], cloud.volume[i]) =
+                    stage_update((a, b), dt, start, (&states[i], cloud.volume[i]), rate);
                 for d in 0..D {
                     displacement[i][d] = b * (displacement[i][d] + dt * w[i][d]);
                 }
@@ -417,11 +374,11 @@ impl<const D: usize> Simulation<D> {
         if !(cfl > 0.0 && cfl.is_finite()) {
             return Err(SolverError::invalid("cfl", cfl, "must be positive"));
         }
-        while self.time < t_end * (1.0 - 1e-12) {
+        while before_end(self.time, t_end) {
             let dt = self.stable_dt(cfl).min(t_end - self.time);
             self.step(dt)?;
             if observe(self).is_break() {
-                return Ok(self.time >= t_end * (1.0 - 1e-12));
+                return Ok(!before_end(self.time, t_end));
             }
         }
         Ok(true)
@@ -483,4 +440,96 @@ impl<const D: usize> Simulation<D> {
         self.steps = steps;
         Ok(())
     }
+}
+
+/// The stable step of one particle of state u moving at w, spacing dx:
+/// `CFL dx / (|u - w| + c)`, and `VISCOUS_NUMBER dx² / max(nu, gamma nu / Pr)`
+/// with viscosity, whichever is smaller.
+pub(crate) fn particle_dt<const D: usize>(
+    options: &SchemeOptions,
+    cfl: f64,
+    u: &State<D>,
+    w: &Point<D>,
+    dx: f64,
+) -> f64 {
+    let gas = &options.gas;
+    let prim = gas.primitive(u);
+    let rel: f64 = (0..D)
+        .map(|d| (prim.u[d] - w[d]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let speed = rel + gas.sound_speed(&prim);
+    let mut dt = cfl * dx / speed;
+    if let Some(visc) = &options.viscosity {
+        let mu = visc.mu(gas.temperature(&prim));
+        let diffusivity = (mu / prim.rho) * (gas.gamma / visc.prandtl).max(1.0);
+        if diffusivity > 0.0 {
+            dt = dt.min(VISCOUS_NUMBER * dx * dx / diffusivity);
+        }
+    }
+    dt
+}
+
+/// One SSP-RK3 stage `(a, b)` of one particle's `(V U, V)`:
+/// `Q = a Q^n + b (Q^(k-1) + dt dQ/dt)` with `Q = V U` and likewise for V,
+/// from its start of step `(U^n, V^n)`, its last stage `(U, V)` and its
+/// rates; returns the new `(U, V)`.
+pub(crate) fn stage_update<const D: usize>(
+    (a, b): (f64, f64),
+    dt: f64,
+    (start_q, start_v): (&State<D>, f64),
+    (u, v_prev): (&State<D>, f64),
+    (rate, rate_v): (&State<D>, f64),
+) -> (State<D>, f64) {
+    let mut q = u.scaled(v_prev);
+    q.axpy(dt, rate);
+    let mut q_new = start_q.scaled(a);
+    q_new.axpy(b, &q);
+    let v_new = a * start_v + b * (v_prev + dt * rate_v);
+    (q_new.scaled(1.0 / v_new), v_new)
+}
+
+/// Whether `time` is short of `t_end` (to a relative 1e-12, the round-off of
+/// the sum of the steps): the loop condition of [`Simulation::advance_until`].
+pub(crate) fn before_end(time: f64, t_end: f64) -> bool {
+    time < t_end * (1.0 - 1e-12)
+}
+
+/// Every axis of the domain must be periodic ([`Simulation::new`]).
+pub(crate) fn check_periodic<const D: usize>(cloud: &Cloud<D>) -> Result<()> {
+    if let Some(d) = (0..D).find(|&d| !cloud.domain.periodic[d]) {
+        return Err(SolverError::invalid(
+            "domain",
+            format!("axis {d}"),
+            "a bounded axis needs walls or a far field on it (Simulation::with_walls); make it periodic or add them",
+        ));
+    }
+    Ok(())
+}
+
+/// The checks of a run's start: the options' damping, one state per
+/// particle, every state physical.
+pub(crate) fn check_inputs<const D: usize>(
+    cloud: &Cloud<D>,
+    states: &[State<D>],
+    options: &SchemeOptions,
+) -> Result<()> {
+    if !(options.jump_damping >= 0.0 && options.jump_damping.is_finite()) {
+        return Err(SolverError::invalid(
+            "jump_damping",
+            options.jump_damping,
+            "the odd-even damping must be finite and >= 0",
+        ));
+    }
+    if states.len() != cloud.len() {
+        return Err(SolverError::invalid(
+            "states",
+            states.len(),
+            format!(
+                "one state per particle is needed ({} particles)",
+                cloud.len()
+            ),
+        ));
+    }
+    check_state(&options.gas, cloud, states, 0, 0.0)
 }

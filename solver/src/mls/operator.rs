@@ -35,6 +35,19 @@ impl<const D: usize> MlsOperators<D> {
         basis: Basis<D>,
         weight: Weight,
     ) -> Result<Self> {
+        Self::build_where(cloud, nb, basis, weight, |_| true)
+    }
+
+    /// [`MlsOperators::build`] for the particles i with `needed(i)` only;
+    /// the others get zero operators (a rank's halo copies whose supports
+    /// are cut by the edge of the halo: their fits are never read).
+    pub fn build_where(
+        cloud: &Cloud<D>,
+        nb: &Neighbours<D>,
+        basis: Basis<D>,
+        weight: Weight,
+        needed: impl Fn(usize) -> bool + Sync,
+    ) -> Result<Self> {
         let m = basis.len();
         let mut b = vec![0.0; nb.total() * m];
         let mut chunks = Vec::with_capacity(cloud.len());
@@ -47,6 +60,7 @@ impl<const D: usize> MlsOperators<D> {
         let failures: Vec<SolverError> = chunks
             .into_par_iter()
             .enumerate()
+            .filter(|(i, _)| needed(*i))
             .filter_map(|(i, out)| {
                 build_particle(&basis, weight, nb.separations(i), cloud.h[i], out)
                     .err()

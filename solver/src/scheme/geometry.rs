@@ -99,6 +99,44 @@ impl<const D: usize> Geometry<D> {
             Basis::new(options.degree)?,
             options.weight,
         )?;
+        Self::assemble(cloud, options, neighbours, operators)
+    }
+
+    /// [`Geometry::build`] on a rank's particles, its own and its halo
+    /// copies ([`Halo`](crate::parallel::Halo)): the MLS operators only of
+    /// the particles marked `complete`, whose supports are whole; the pairs
+    /// and faces of the owned particles are then those of the whole cloud.
+    /// The conservative area, a solve over the whole cloud, is refused.
+    pub fn build_partial(
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        complete: &[bool],
+    ) -> Result<Self> {
+        if options.area == AreaForm::Conservative {
+            return Err(SolverError::invalid(
+                "area",
+                options.area.name(),
+                "the conservative area solves over the whole cloud: not available on several ranks",
+            ));
+        }
+        let neighbours = Neighbours::search_cells(cloud)?;
+        let operators = MlsOperators::build_where(
+            cloud,
+            &neighbours,
+            Basis::new(options.degree)?,
+            options.weight,
+            |i| complete[i],
+        )?;
+        Self::assemble(cloud, options, neighbours, operators)
+    }
+
+    /// The pairs and faces on the neighbours and operators.
+    fn assemble(
+        cloud: &Cloud<D>,
+        options: &SchemeOptions,
+        neighbours: Neighbours<D>,
+        operators: MlsOperators<D>,
+    ) -> Result<Self> {
         if neighbours.total() >= NO_SLOT as usize {
             return Err(SolverError::invalid(
                 "particles",

@@ -25,4 +25,4 @@ mod residual;
 
 pub use geometry::{Geometry, GeometryMemory, PairView};
 pub use options::{AreaForm, FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
-pub use residual::{check_state, residual, Rates};
+pub use residual::{check_particle, check_state, residual, Rates};

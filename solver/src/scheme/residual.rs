@@ -350,33 +350,46 @@ pub fn check_state<const D: usize>(
     time: f64,
 ) -> Result<()> {
     for (i, u) in states.iter().enumerate() {
-        let bad = |field: &'static str, value: f64| SolverError::NonPhysicalState {
-            step,
-            time,
-            particle: i,
-            position: cloud.x[i].to_vec(),
-            field,
-            value,
-            state: u.to_vec(),
-        };
-        if !u.is_finite() {
-            let value = u
-                .to_vec()
-                .into_iter()
-                .find(|v| !v.is_finite())
-                .unwrap_or(f64::NAN);
-            return Err(bad("state", value));
-        }
-        if !(u.rho > 0.0) {
-            return Err(bad("density", u.rho));
-        }
-        let p = gas.pressure(u);
-        if !(p > 0.0) {
-            return Err(bad("pressure", p));
-        }
-        if !(cloud.volume[i] > 0.0 && cloud.volume[i].is_finite()) {
-            return Err(bad("volume", cloud.volume[i]));
-        }
+        check_particle(gas, i, (&cloud.x[i], cloud.volume[i]), u, (step, time))?;
+    }
+    Ok(())
+}
+
+/// [`check_state`] of one particle, number `particle`, at position x with
+/// volume v, at `(step, time)`.
+pub fn check_particle<const D: usize>(
+    gas: &IdealGas,
+    particle: usize,
+    (x, volume): (&Point<D>, f64),
+    u: &State<D>,
+    (step, time): (usize, f64),
+) -> Result<()> {
+    let bad = |field: &'static str, value: f64| SolverError::NonPhysicalState {
+        step,
+        time,
+        particle,
+        position: x.to_vec(),
+        field,
+        value,
+        state: u.to_vec(),
+    };
+    if !u.is_finite() {
+        let value = u
+            .to_vec()
+            .into_iter()
+            .find(|v| !v.is_finite())
+            .unwrap_or(f64::NAN);
+        return Err(bad("state", value));
+    }
+    if !(u.rho > 0.0) {
+        return Err(bad("density", u.rho));
+    }
+    let p = gas.pressure(u);
+    if !(p > 0.0) {
+        return Err(bad("pressure", p));
+    }
+    if !(volume > 0.0 && volume.is_finite()) {
+        return Err(bad("volume", volume));
     }
     Ok(())
 }
