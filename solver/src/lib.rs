@@ -15,7 +15,8 @@
 //! - [`ale`] and [`boundary`]: the transport velocity w of the ALE
 //!   formulation, and walls by ghost particles;
 //! - [`time`]: the SSP Runge-Kutta step and the CFL time step, the
-//!   [`Simulation`] that owns the cloud and its states.
+//!   [`Simulation`] that owns the cloud and its states;
+//! - [`parallel`]: the same run on many ranks (MPI with the feature `mpi`).
 //!
 //! After the time step, apart from the method: [`analysis`] measures a
 //! state ([`diagnostics`], [`forces`] on a body, [`turbulence`] statistics
@@ -38,6 +39,7 @@ pub mod linear;
 pub mod mls;
 pub mod neighbours;
 pub mod output;
+pub mod parallel;
 pub mod physics;
 pub mod reading;
 pub mod scheme;

@@ -1,0 +1,28 @@
+//! Distributed-memory runs (issue 25): the particles cut into one piece per
+//! rank along a space-filling curve, each rank advancing its own with halo
+//! copies of every particle within reach, exchanged before every stage.
+//! In the order of the data:
+//! - [`morton`]: the Z-order curve over the domain box;
+//! - [`decomposition`]: the curve cut into ranges of equal work;
+//! - [`halo`]: the particles within reach of a rank's own;
+//! - [`ranks`]: what a run needs from the other ranks ([`Ranks`]), and
+//!   `MpiRanks`, its MPI form (feature `mpi`);
+//! - [`exchange`]: the halo exchange of states and volumes;
+//! - [`rank`]: one rank's share of a run, [`RankSimulation`].
+
+pub mod decomposition;
+pub mod exchange;
+pub mod halo;
+pub mod morton;
+#[cfg(feature = "mpi")]
+mod mpi;
+pub mod rank;
+pub mod ranks;
+
+pub use decomposition::Decomposition;
+pub use exchange::Exchange;
+pub use halo::Halo;
+#[cfg(feature = "mpi")]
+pub use mpi::MpiRanks;
+pub use rank::RankSimulation;
+pub use ranks::{Alone, Ranks};

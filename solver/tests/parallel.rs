@@ -1,0 +1,180 @@
+//! The distributed run ([`RankSimulation`]) against the single-process one,
+//! without MPI: the ranks are threads of this process exchanging messages
+//! over channels ([`ThreadRanks`]), so the default build tests the
+//! decomposition, the halo, the exchange plan and the reductions; `mpi.rs`
+//! repeats it over MPI.
+
+mod common;
+
+use common::{compare, taylor_green_3d, vortex_2d, Case};
+use sphmls::parallel::{Alone, RankSimulation, Ranks};
+use sphmls::{Simulation, State, Transport};
+use std::sync::mpsc::{channel, Receiver, Sender};
+
+/// One rank of an in-process run: a channel to and from every rank.
+struct ThreadRanks {
+    rank: usize,
+    to: Vec<Sender<Vec<u64>>>,
+    from: Vec<Receiver<Vec<u64>>>,
+}
+
+impl ThreadRanks {
+    /// The ranks of a run of `size`, one for each thread.
+    fn all(size: usize) -> Vec<Self> {
+        let mut senders: Vec<Vec<Sender<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
+        let mut receivers: Vec<Vec<Receiver<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
+        // Channel (from a, to b): its sender goes to a, its receiver to b.
+        for to_a in senders.iter_mut() {
+            for from_b in receivers.iter_mut() {
+                let (s, r) = channel();
+                to_a.push(s);
+                from_b.push(r);
+            }
+        }
+        senders
+            .into_iter()
+            .zip(receivers)
+            .enumerate()
+            .map(|(rank, (to, from))| Self { rank, to, from })
+            .collect()
+    }
+}
+
+impl Ranks for ThreadRanks {
+    fn rank(&self) -> usize {
+        self.rank
+    }
+    fn size(&self) -> usize {
+        self.to.len()
+    }
+    fn all_to_all_u64(&self, send: &[Vec<u64>]) -> Vec<Vec<u64>> {
+        for (to, message) in self.to.iter().zip(send) {
+            to.send(message.clone()).unwrap();
+        }
+        self.from.iter().map(|r| r.recv().unwrap()).collect()
+    }
+    fn all_to_all_f64(&self, send: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let bits: Vec<Vec<u64>> = send
+            .iter()
+            .map(|m| m.iter().map(|x| x.to_bits()).collect())
+            .collect();
+        self.all_to_all_u64(&bits)
+            .into_iter()
+            .map(|m| m.into_iter().map(f64::from_bits).collect())
+            .collect()
+    }
+    fn min(&self, x: f64) -> f64 {
+        let all = self.all_to_all_f64(&vec![vec![x]; self.size()]);
+        all.iter().map(|m| m[0]).fold(f64::INFINITY, f64::min)
+    }
+    fn sum(&self, values: &[f64]) -> Vec<f64> {
+        let all = self.all_to_all_f64(&vec![values.to_vec(); self.size()]);
+        (0..values.len())
+            .map(|k| all.iter().map(|m| m[k]).sum())
+            .collect()
+    }
+}
+
+/// The final states of the single-process run of `case`.
+fn single<const D: usize>(case: &Case<D>) -> Vec<State<D>> {
+    let mut sim = Simulation::new(
+        case.cloud.clone(),
+        case.states.clone(),
+        case.options,
+        Transport::Eulerian,
+    )
+    .unwrap();
+    sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
+    sim.states
+}
+
+/// The final states of `case` on `size` ranks, gathered on rank 0, and the
+/// halo copies of each rank.
+fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, Vec<usize>) {
+    let results: Vec<(Option<Vec<State<D>>>, usize)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(size)
+            .into_iter()
+            .map(|ranks| {
+                scope.spawn(move || {
+                    let mut sim =
+                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+                            .unwrap();
+                    sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+                    (sim.gather_states(&ranks), sim.halo().copies())
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let copies = results.iter().map(|r| r.1).collect();
+    let states = results.into_iter().next().unwrap().0.unwrap();
+    (states, copies)
+}
+
+#[test]
+fn two_and_four_ranks_equal_one_process_bit_for_bit_2d_euler() {
+    let case = vortex_2d(40);
+    let reference = single(&case);
+    assert!(
+        compare(&reference, &case.states).0 > 1e-3,
+        "the run moves the state"
+    );
+    for size in [2, 4] {
+        let (states, copies) = distributed(&case, size);
+        let (worst, bitwise) = compare(&reference, &states);
+        println!(
+            "2D vortex, {size} ranks: max relative difference {worst:e}, halo copies {copies:?}"
+        );
+        assert!(bitwise, "{size} ranks differ by {worst:e}");
+        // A real halo: every rank holds copies, none holds the whole cloud.
+        assert!(copies
+            .iter()
+            .all(|&c| c > 0 && c + case.cloud.len() / size < case.cloud.len()));
+    }
+}
+
+#[test]
+fn two_ranks_equal_one_process_bit_for_bit_3d_navier_stokes() {
+    let case = taylor_green_3d(16);
+    let reference = single(&case);
+    let (states, _) = distributed(&case, 2);
+    let (worst, bitwise) = compare(&reference, &states);
+    println!("3D Taylor-Green, 2 ranks: max relative difference {worst:e}");
+    assert!(bitwise, "2 ranks differ by {worst:e}");
+}
+
+#[test]
+fn one_rank_is_the_single_process_run() {
+    let case = vortex_2d(20);
+    let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, &Alone).unwrap();
+    sim.run_until(case.t_end, case.cfl, &Alone).unwrap();
+    assert_eq!(sim.halo().copies(), 0);
+    let (worst, bitwise) = compare(&single(&case), &sim.gather_states(&Alone).unwrap());
+    assert!(bitwise, "differs by {worst:e}");
+}
+
+#[test]
+fn more_ranks_than_particles_is_a_one_line_error() {
+    let case = vortex_2d(8);
+    let ranks = ThreadRanks::all(65).into_iter().next().unwrap();
+    let err = RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("ranks") && err.contains("64 particles") && !err.contains('\n'),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_conservative_area_is_refused_on_several_ranks() {
+    let mut case = vortex_2d(16);
+    case.options.area = sphmls::AreaForm::Conservative;
+    let ranks = ThreadRanks::all(2).into_iter().next().unwrap();
+    let err = RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("conservative"), "{err}");
+}
