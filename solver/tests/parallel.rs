@@ -6,8 +6,8 @@
 
 mod common;
 
-use common::{compare, taylor_green_3d, vortex_2d, Case};
-use sphmls::parallel::{Alone, RankSimulation, Ranks};
+use common::{assert_real_halo, compare, taylor_green_3d, vortex_2d, Case, TGV_N};
+use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
 use sphmls::{Simulation, State, Transport};
 use std::sync::mpsc::{channel, Receiver, Sender};
 
@@ -89,9 +89,9 @@ fn single<const D: usize>(case: &Case<D>) -> Vec<State<D>> {
 }
 
 /// The final states of `case` on `size` ranks, gathered on rank 0, and the
-/// halo copies of each rank.
-fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, Vec<usize>) {
-    let results: Vec<(Option<Vec<State<D>>>, usize)> = std::thread::scope(|scope| {
+/// halo of each rank.
+fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, Vec<Halo>) {
+    let results: Vec<(Option<Vec<State<D>>>, Halo)> = std::thread::scope(|scope| {
         let handles: Vec<_> = ThreadRanks::all(size)
             .into_iter()
             .map(|ranks| {
@@ -100,15 +100,14 @@ fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, V
                         RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
                             .unwrap();
                     sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
-                    (sim.gather_states(&ranks), sim.halo().copies())
+                    (sim.gather_states(&ranks), sim.halo().clone())
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    let copies = results.iter().map(|r| r.1).collect();
-    let states = results.into_iter().next().unwrap().0.unwrap();
-    (states, copies)
+    let (states, halos): (Vec<_>, Vec<Halo>) = results.into_iter().unzip();
+    (states.into_iter().next().unwrap().unwrap(), halos)
 }
 
 #[test]
@@ -120,24 +119,27 @@ fn two_and_four_ranks_equal_one_process_bit_for_bit_2d_euler() {
         "the run moves the state"
     );
     for size in [2, 4] {
-        let (states, copies) = distributed(&case, size);
+        let (states, halos) = distributed(&case, size);
         let (worst, bitwise) = compare(&reference, &states);
+        let copies: Vec<usize> = halos.iter().map(Halo::copies).collect();
         println!(
             "2D vortex, {size} ranks: max relative difference {worst:e}, halo copies {copies:?}"
         );
         assert!(bitwise, "{size} ranks differ by {worst:e}");
-        // A real halo: every rank holds copies, none holds the whole cloud.
-        assert!(copies
-            .iter()
-            .all(|&c| c > 0 && c + case.cloud.len() / size < case.cloud.len()));
+        for halo in &halos {
+            assert_real_halo(halo, case.cloud.len());
+        }
     }
 }
 
 #[test]
 fn two_ranks_equal_one_process_bit_for_bit_3d_navier_stokes() {
-    let case = taylor_green_3d(16);
+    let case = taylor_green_3d(TGV_N);
     let reference = single(&case);
-    let (states, _) = distributed(&case, 2);
+    let (states, halos) = distributed(&case, 2);
+    for halo in &halos {
+        assert_real_halo(halo, case.cloud.len());
+    }
     let (worst, bitwise) = compare(&reference, &states);
     println!("3D Taylor-Green, 2 ranks: max relative difference {worst:e}");
     assert!(bitwise, "2 ranks differ by {worst:e}");

@@ -3,6 +3,7 @@
 
 #![allow(dead_code)] // each test file uses its part
 
+use sphmls::parallel::Halo;
 use sphmls::physics::Viscosity;
 use sphmls::{Cloud, Domain, IdealGas, Primitive, SchemeOptions, State};
 use std::f64::consts::PI;
@@ -78,6 +79,22 @@ pub fn taylor_green_3d(n: usize) -> Case<3> {
         t_end: 0.05,
         cfl: 0.5,
     }
+}
+
+/// Particles per axis of the 3D Taylor-Green case of the tests: the
+/// fewest for which a rank of two holds part of the cloud only (the reach of
+/// the halo, 4h = 1.47 each side of a half box of 3.14, leaves about 0.2
+/// of the box length 2 pi out of it).
+pub const TGV_N: usize = 24;
+
+/// A real halo on a cloud of n: the rank holds copies, not the whole cloud.
+pub fn assert_real_halo(halo: &Halo, n: usize) {
+    assert!(
+        halo.copies() > 0 && halo.len() < n,
+        "{} particles with {} copies of {n}",
+        halo.len(),
+        halo.copies()
+    );
 }
 
 /// The largest difference between two runs' states relative to the
