@@ -7,6 +7,7 @@
 mod common;
 
 use common::{assert_real_halo, compare, taylor_green_3d, vortex_2d, Case, TGV_N};
+use sphmls::analysis::diagnostics::Totals;
 use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
 use sphmls::{Simulation, State, Transport};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -75,8 +76,8 @@ impl Ranks for ThreadRanks {
     }
 }
 
-/// The final states of the single-process run of `case`.
-fn single<const D: usize>(case: &Case<D>) -> Vec<State<D>> {
+/// The single-process run of `case`, at its end.
+fn single<const D: usize>(case: &Case<D>) -> Simulation<D> {
     let mut sim = Simulation::new(
         case.cloud.clone(),
         case.states.clone(),
@@ -85,13 +86,22 @@ fn single<const D: usize>(case: &Case<D>) -> Vec<State<D>> {
     )
     .unwrap();
     sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
-    sim.states
+    sim
 }
 
-/// The final states of `case` on `size` ranks, gathered on rank 0, and the
-/// halo of each rank.
-fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, Vec<Halo>) {
-    let results: Vec<(Option<Vec<State<D>>>, Halo)> = std::thread::scope(|scope| {
+/// A run on several ranks, at its end.
+struct Distributed<const D: usize> {
+    /// The states of the whole cloud, gathered on rank 0.
+    states: Vec<State<D>>,
+    /// Each rank's halo.
+    halos: Vec<Halo>,
+    /// The conserved totals each rank got by reduction.
+    totals: Vec<Totals<D>>,
+}
+
+/// The run of `case` on `size` ranks.
+fn distributed<const D: usize>(case: &Case<D>, size: usize) -> Distributed<D> {
+    let results: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = ThreadRanks::all(size)
             .into_iter()
             .map(|ranks| {
@@ -100,33 +110,51 @@ fn distributed<const D: usize>(case: &Case<D>, size: usize) -> (Vec<State<D>>, V
                         RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
                             .unwrap();
                     sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
-                    (sim.gather_states(&ranks), sim.halo().clone())
+                    let totals = sim.totals(&ranks);
+                    (sim.gather_states(&ranks), sim.halo().clone(), totals)
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    let (states, halos): (Vec<_>, Vec<Halo>) = results.into_iter().unzip();
-    (states.into_iter().next().unwrap().unwrap(), halos)
+    let mut run = Distributed {
+        states: Vec::new(),
+        halos: Vec::new(),
+        totals: Vec::new(),
+    };
+    for (states, halo, totals) in results {
+        run.states.extend(states.into_iter().flatten());
+        run.halos.push(halo);
+        run.totals.push(totals);
+    }
+    run
+}
+
+/// The totals' components as one list.
+fn components<const D: usize>(t: &Totals<D>) -> Vec<f64> {
+    [t.mass, t.energy, t.volume]
+        .into_iter()
+        .chain(t.momentum)
+        .collect()
 }
 
 #[test]
 fn two_and_four_ranks_equal_one_process_bit_for_bit_2d_euler() {
     let case = vortex_2d(40);
-    let reference = single(&case);
+    let reference = single(&case).states;
     assert!(
         compare(&reference, &case.states).0 > 1e-3,
         "the run moves the state"
     );
     for size in [2, 4] {
-        let (states, halos) = distributed(&case, size);
-        let (worst, bitwise) = compare(&reference, &states);
-        let copies: Vec<usize> = halos.iter().map(Halo::copies).collect();
+        let run = distributed(&case, size);
+        let (worst, bitwise) = compare(&reference, &run.states);
+        let copies: Vec<usize> = run.halos.iter().map(Halo::copies).collect();
         println!(
             "2D vortex, {size} ranks: max relative difference {worst:e}, halo copies {copies:?}"
         );
         assert!(bitwise, "{size} ranks differ by {worst:e}");
-        for halo in &halos {
+        for halo in &run.halos {
             assert_real_halo(halo, case.cloud.len());
         }
     }
@@ -135,14 +163,32 @@ fn two_and_four_ranks_equal_one_process_bit_for_bit_2d_euler() {
 #[test]
 fn two_ranks_equal_one_process_bit_for_bit_3d_navier_stokes() {
     let case = taylor_green_3d(TGV_N);
-    let reference = single(&case);
-    let (states, halos) = distributed(&case, 2);
-    for halo in &halos {
+    let reference = single(&case).states;
+    let run = distributed(&case, 2);
+    for halo in &run.halos {
         assert_real_halo(halo, case.cloud.len());
     }
-    let (worst, bitwise) = compare(&reference, &states);
+    let (worst, bitwise) = compare(&reference, &run.states);
     println!("3D Taylor-Green, 2 ranks: max relative difference {worst:e}");
     assert!(bitwise, "2 ranks differ by {worst:e}");
+}
+
+#[test]
+fn totals_by_reduction_equal_one_process_to_round_off() {
+    let case = vortex_2d(24);
+    let reference = components(&single(&case).totals());
+    for size in [2, 3] {
+        let run = distributed(&case, size);
+        // Every rank has the same reduction, bit for bit.
+        assert!(run.totals.windows(2).all(|w| w[0] == w[1]), "{size} ranks");
+        for (x, y) in reference.iter().zip(components(&run.totals[0])) {
+            // Sums in another order: equal to a few roundings of the sum.
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "{size} ranks: {x} vs {y}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -151,7 +197,7 @@ fn one_rank_is_the_single_process_run() {
     let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, &Alone).unwrap();
     sim.run_until(case.t_end, case.cfl, &Alone).unwrap();
     assert_eq!(sim.halo().copies(), 0);
-    let (worst, bitwise) = compare(&single(&case), &sim.gather_states(&Alone).unwrap());
+    let (worst, bitwise) = compare(&single(&case).states, &sim.gather_states(&Alone).unwrap());
     assert!(bitwise, "differs by {worst:e}");
 }
 
