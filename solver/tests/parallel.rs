@@ -226,3 +226,45 @@ fn the_conservative_area_is_refused_on_several_ranks() {
         .to_string();
     assert!(err.contains("conservative"), "{err}");
 }
+
+#[test]
+fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_process() {
+    let case = vortex_2d(24);
+    // Fifty times the CFL step: the first stage leaves the physical range.
+    let dt = 50.0 * single(&case).stable_dt(case.cfl);
+    let mut sim = Simulation::new(
+        case.cloud.clone(),
+        case.states.clone(),
+        case.options,
+        Transport::Eulerian,
+    )
+    .unwrap();
+    let expected = sim.step(dt).unwrap_err().to_string();
+    let case = &case;
+    let errors: Vec<String> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(2)
+            .into_iter()
+            .map(|ranks| {
+                scope.spawn(move || {
+                    let mut sim =
+                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+                            .unwrap();
+                    sim.step(dt, &ranks).unwrap_err().to_string()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    // The owner of the first bad particle names it as one process does; the
+    // other rank points to it.
+    assert_eq!(
+        errors.iter().filter(|e| **e == expected).count(),
+        1,
+        "{errors:?}"
+    );
+    assert!(
+        errors.iter().any(|e| e.contains("another rank")),
+        "{errors:?}"
+    );
+    assert!(errors.iter().all(|e| !e.contains('\n')), "{errors:?}");
+}
