@@ -1,0 +1,270 @@
+//! The distributed run ([`RankSimulation`]) against the single-process one,
+//! without MPI: the ranks are threads of this process exchanging messages
+//! over channels ([`ThreadRanks`]), so the default build tests the
+//! decomposition, the halo, the exchange plan and the reductions; `mpi.rs`
+//! repeats it over MPI.
+
+mod common;
+
+use common::{assert_real_halo, compare, taylor_green_3d, vortex_2d, Case, TGV_N};
+use sphmls::analysis::diagnostics::Totals;
+use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
+use sphmls::{Simulation, State, Transport};
+use std::sync::mpsc::{channel, Receiver, Sender};
+
+/// One rank of an in-process run: a channel to and from every rank.
+struct ThreadRanks {
+    rank: usize,
+    to: Vec<Sender<Vec<u64>>>,
+    from: Vec<Receiver<Vec<u64>>>,
+}
+
+impl ThreadRanks {
+    /// The ranks of a run of `size`, one for each thread.
+    fn all(size: usize) -> Vec<Self> {
+        let mut senders: Vec<Vec<Sender<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
+        let mut receivers: Vec<Vec<Receiver<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
+        // Channel (from a, to b): its sender goes to a, its receiver to b.
+        for to_a in senders.iter_mut() {
+            for from_b in receivers.iter_mut() {
+                let (s, r) = channel();
+                to_a.push(s);
+                from_b.push(r);
+            }
+        }
+        senders
+            .into_iter()
+            .zip(receivers)
+            .enumerate()
+            .map(|(rank, (to, from))| Self { rank, to, from })
+            .collect()
+    }
+}
+
+impl Ranks for ThreadRanks {
+    fn rank(&self) -> usize {
+        self.rank
+    }
+    fn size(&self) -> usize {
+        self.to.len()
+    }
+    fn all_to_all_u64(&self, send: &[Vec<u64>]) -> Vec<Vec<u64>> {
+        for (to, message) in self.to.iter().zip(send) {
+            to.send(message.clone()).unwrap();
+        }
+        self.from.iter().map(|r| r.recv().unwrap()).collect()
+    }
+    fn all_to_all_f64(&self, send: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let bits: Vec<Vec<u64>> = send
+            .iter()
+            .map(|m| m.iter().map(|x| x.to_bits()).collect())
+            .collect();
+        self.all_to_all_u64(&bits)
+            .into_iter()
+            .map(|m| m.into_iter().map(f64::from_bits).collect())
+            .collect()
+    }
+    fn min(&self, x: f64) -> f64 {
+        let all = self.all_to_all_f64(&vec![vec![x]; self.size()]);
+        all.iter().map(|m| m[0]).fold(f64::INFINITY, f64::min)
+    }
+    fn sum(&self, values: &[f64]) -> Vec<f64> {
+        let all = self.all_to_all_f64(&vec![values.to_vec(); self.size()]);
+        (0..values.len())
+            .map(|k| all.iter().map(|m| m[k]).sum())
+            .collect()
+    }
+}
+
+/// The single-process run of `case`, at its end.
+fn single<const D: usize>(case: &Case<D>) -> Simulation<D> {
+    let mut sim = Simulation::new(
+        case.cloud.clone(),
+        case.states.clone(),
+        case.options,
+        Transport::Eulerian,
+    )
+    .unwrap();
+    sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
+    sim
+}
+
+/// A run on several ranks, at its end.
+struct Distributed<const D: usize> {
+    /// The states of the whole cloud, gathered on rank 0.
+    states: Vec<State<D>>,
+    /// Each rank's halo.
+    halos: Vec<Halo>,
+    /// The conserved totals each rank got by reduction.
+    totals: Vec<Totals<D>>,
+}
+
+/// The run of `case` on `size` ranks.
+fn distributed<const D: usize>(case: &Case<D>, size: usize) -> Distributed<D> {
+    let results: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(size)
+            .into_iter()
+            .map(|ranks| {
+                scope.spawn(move || {
+                    let mut sim =
+                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+                            .unwrap();
+                    sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+                    let totals = sim.totals(&ranks);
+                    (sim.gather_states(&ranks), sim.halo().clone(), totals)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut run = Distributed {
+        states: Vec::new(),
+        halos: Vec::new(),
+        totals: Vec::new(),
+    };
+    for (states, halo, totals) in results {
+        run.states.extend(states.into_iter().flatten());
+        run.halos.push(halo);
+        run.totals.push(totals);
+    }
+    run
+}
+
+/// The totals' components as one list.
+fn components<const D: usize>(t: &Totals<D>) -> Vec<f64> {
+    [t.mass, t.energy, t.volume]
+        .into_iter()
+        .chain(t.momentum)
+        .collect()
+}
+
+#[test]
+fn two_and_four_ranks_equal_one_process_bit_for_bit_2d_euler() {
+    let case = vortex_2d(40);
+    let reference = single(&case).states;
+    assert!(
+        compare(&reference, &case.states).0 > 1e-3,
+        "the run moves the state"
+    );
+    for size in [2, 4] {
+        let run = distributed(&case, size);
+        let (worst, bitwise) = compare(&reference, &run.states);
+        let copies: Vec<usize> = run.halos.iter().map(Halo::copies).collect();
+        println!(
+            "2D vortex, {size} ranks: max relative difference {worst:e}, halo copies {copies:?}"
+        );
+        assert!(bitwise, "{size} ranks differ by {worst:e}");
+        for halo in &run.halos {
+            assert_real_halo(halo, case.cloud.len());
+        }
+    }
+}
+
+#[test]
+fn two_ranks_equal_one_process_bit_for_bit_3d_navier_stokes() {
+    let case = taylor_green_3d(TGV_N);
+    let reference = single(&case).states;
+    let run = distributed(&case, 2);
+    for halo in &run.halos {
+        assert_real_halo(halo, case.cloud.len());
+    }
+    let (worst, bitwise) = compare(&reference, &run.states);
+    println!("3D Taylor-Green, 2 ranks: max relative difference {worst:e}");
+    assert!(bitwise, "2 ranks differ by {worst:e}");
+}
+
+#[test]
+fn totals_by_reduction_equal_one_process_to_round_off() {
+    let case = vortex_2d(24);
+    let reference = components(&single(&case).totals());
+    for size in [2, 3] {
+        let run = distributed(&case, size);
+        // Every rank has the same reduction, bit for bit.
+        assert!(run.totals.windows(2).all(|w| w[0] == w[1]), "{size} ranks");
+        for (x, y) in reference.iter().zip(components(&run.totals[0])) {
+            // Sums in another order: equal to a few roundings of the sum.
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "{size} ranks: {x} vs {y}"
+            );
+        }
+    }
+}
+
+#[test]
+fn one_rank_is_the_single_process_run() {
+    let case = vortex_2d(20);
+    let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, &Alone).unwrap();
+    sim.run_until(case.t_end, case.cfl, &Alone).unwrap();
+    assert_eq!(sim.halo().copies(), 0);
+    let (worst, bitwise) = compare(&single(&case).states, &sim.gather_states(&Alone).unwrap());
+    assert!(bitwise, "differs by {worst:e}");
+}
+
+#[test]
+fn more_ranks_than_particles_is_a_one_line_error() {
+    let case = vortex_2d(8);
+    let ranks = ThreadRanks::all(65).into_iter().next().unwrap();
+    let err = RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("ranks") && err.contains("64 particles") && !err.contains('\n'),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_conservative_area_is_refused_on_several_ranks() {
+    let mut case = vortex_2d(16);
+    case.options.area = sphmls::AreaForm::Conservative;
+    let ranks = ThreadRanks::all(2).into_iter().next().unwrap();
+    let err = RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("conservative"), "{err}");
+}
+
+#[test]
+fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_process() {
+    let case = vortex_2d(24);
+    // Fifty times the CFL step: the first stage leaves the physical range.
+    let dt = 50.0 * single(&case).stable_dt(case.cfl);
+    let mut sim = Simulation::new(
+        case.cloud.clone(),
+        case.states.clone(),
+        case.options,
+        Transport::Eulerian,
+    )
+    .unwrap();
+    let expected = sim.step(dt).unwrap_err().to_string();
+    let case = &case;
+    let errors: Vec<String> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(2)
+            .into_iter()
+            .map(|ranks| {
+                scope.spawn(move || {
+                    let mut sim =
+                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
+                            .unwrap();
+                    sim.step(dt, &ranks).unwrap_err().to_string()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    // The owner of the first bad particle names it as one process does; the
+    // other rank points to it.
+    assert_eq!(
+        errors.iter().filter(|e| **e == expected).count(),
+        1,
+        "{errors:?}"
+    );
+    assert!(
+        errors.iter().any(|e| e.contains("another rank")),
+        "{errors:?}"
+    );
+    assert!(errors.iter().all(|e| !e.contains('\n')), "{errors:?}");
+}
