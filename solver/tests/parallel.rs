@@ -76,15 +76,20 @@ impl Ranks for ThreadRanks {
     }
 }
 
-/// The single-process run of `case`, at its end.
-fn single<const D: usize>(case: &Case<D>) -> Simulation<D> {
-    let mut sim = Simulation::new(
+/// The single-process simulation of `case`, at its start.
+fn one_process<const D: usize>(case: &Case<D>) -> Simulation<D> {
+    Simulation::new(
         case.cloud.clone(),
         case.states.clone(),
         case.options,
         Transport::Eulerian,
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// The single-process run of `case`, at its end.
+fn single<const D: usize>(case: &Case<D>) -> Simulation<D> {
+    let mut sim = one_process(case);
     sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
     sim
 }
@@ -232,13 +237,7 @@ fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_proce
     let case = vortex_2d(24);
     // Fifty times the CFL step: the first stage leaves the physical range.
     let dt = 50.0 * single(&case).stable_dt(case.cfl);
-    let mut sim = Simulation::new(
-        case.cloud.clone(),
-        case.states.clone(),
-        case.options,
-        Transport::Eulerian,
-    )
-    .unwrap();
+    let mut sim = one_process(&case);
     let expected = sim.step(dt).unwrap_err().to_string();
     let case = &case;
     let errors: Vec<String> = std::thread::scope(|scope| {
