@@ -236,8 +236,8 @@ fn the_conservative_area_is_refused_on_several_ranks() {
 fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_process() {
     let case = vortex_2d(24);
     // Fifty times the CFL step: the first stage leaves the physical range.
-    let dt = 50.0 * single(&case).stable_dt(case.cfl);
     let mut sim = one_process(&case);
+    let dt = 50.0 * sim.stable_dt(case.cfl);
     let expected = sim.step(dt).unwrap_err().to_string();
     let case = &case;
     let errors: Vec<String> = std::thread::scope(|scope| {
