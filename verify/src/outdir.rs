@@ -19,6 +19,7 @@ use std::collections::BTreeSet;
 use std::fs::{self, File, OpenOptions};
 use std::io::{ErrorKind, Read as _, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::SystemTime;
 
 use anyhow::{anyhow, bail, Context as _, Result};
@@ -161,8 +162,9 @@ pub struct CaseFolder {
 impl CaseFolder {
     /// Makes the folder ready for a run: creates it, removes an unfinished
     /// report and stray temporary files and, unless `keep_run_state` (a run
-    /// resumed in place), the earlier runs' checkpoints and ParaView files.
-    /// Only files of verify's own names are removed.
+    /// resumed in place), the earlier runs' checkpoints and ParaView files,
+    /// and writes the marker, which [`claim_file`] then extends. Only files
+    /// of verify's own names are removed.
     pub fn prepare(&self, keep_run_state: bool) -> Result<()> {
         fs::create_dir_all(&self.dir)
             .with_context(|| format!("creating {}", self.dir.display()))?;
@@ -180,7 +182,7 @@ impl CaseFolder {
                 clear_state(&path, depth, extensions, !keep_run_state)?;
             }
         }
-        Ok(())
+        self.write_marker()
     }
 
     /// Whether the folder holds a report of an earlier run.
@@ -245,6 +247,31 @@ impl CaseFolder {
         }
         write_atomic(&self.dir.join(MARKER), marker_text(&names).as_bytes())
     }
+}
+
+/// Lists `name` in the marker of the case folder `dir` (creating both when
+/// missing) before a run writes that file there while it runs: a run killed
+/// before its report is written (SIGKILL, a lost machine) then leaves a
+/// folder that verify recognises as its own and resumes into.
+pub fn claim_file(dir: &Path, name: &str) -> Result<()> {
+    static MARKERS: Mutex<()> = Mutex::new(());
+    let _one_at_a_time = MARKERS.lock().unwrap_or_else(|e| e.into_inner());
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let marker = dir.join(MARKER);
+    let mut text = match read_limited(&marker, READ_LIMIT, "marker") {
+        Ok(text) => text,
+        Err(_) if !marker.exists() => marker_text(&[]),
+        Err(e) => return Err(e),
+    };
+    if text.lines().any(|line| line == name) {
+        return Ok(());
+    }
+    if !text.is_empty() && !text.ends_with('\n') {
+        text.push('\n');
+    }
+    text.push_str(name);
+    text.push('\n');
+    write_atomic(&marker, text.as_bytes())
 }
 
 /// What a path is, without following a link.
@@ -546,5 +573,28 @@ mod tests {
         assert!(names_file(pattern, "timeseries-rusanov-low-mach-16.csv"));
         assert!(!names_file(pattern, "timeseries-.csv"));
         assert!(!names_file(pattern, "notes.csv"));
+    }
+
+    #[test]
+    fn a_file_claimed_by_a_killed_run_is_not_foreign() {
+        let dir = std::env::temp_dir().join(format!("verify-claim-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let root = OutRoot::open(&dir, false).unwrap();
+        let case = dir.join("tgv-3d");
+        let series = "timeseries-a-16.csv";
+        claim_file(&case, series).unwrap();
+        fs::write(case.join(series), "t\n").unwrap();
+        claim_file(&case, series).unwrap();
+        let marker = fs::read_to_string(case.join(MARKER)).unwrap();
+        assert_eq!(marker.lines().filter(|l| *l == series).count(), 1);
+        assert!(root.case_folder("tgv-3d").is_ok());
+        fs::write(case.join("notes.txt"), "mine").unwrap();
+        let refused = root
+            .case_folder("tgv-3d")
+            .err()
+            .expect("notes.txt is foreign");
+        assert!(refused.to_string().contains("notes.txt"), "{refused}");
+        drop(root);
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -137,16 +137,23 @@ fn case_checkpoints(out: &std::path::Path, case: &str) -> Vec<(String, Vec<u8>)>
         .collect()
 }
 
-/// Runs `case` with `args` straight, then again stopped by SIGINT once `-v`
+/// How a test stops a run: Ctrl-C, which verify handles, or SIGKILL (a lost
+/// machine), which leaves the folder as it was at that instant.
+#[derive(Clone, Copy, PartialEq)]
+enum Stop {
+    Interrupt,
+    Kill,
+}
+
+/// Runs `case` with `args` straight, then again stopped by `stop` once `-v`
 /// prints the line of step `step` of run `stem`, then resumed: the resumed
 /// runs end in the bytes of the straight ones, and so do the report's CSV
 /// files `csvs`.
-fn interrupt_and_resume(
+fn stop_and_resume(
     tag: &str,
     case: &str,
     args: &[&str],
-    stem: &str,
-    step: usize,
+    (stem, step, stop): (&str, usize, Stop),
     csvs: &[&str],
 ) {
     use std::io::{BufRead, BufReader};
@@ -177,8 +184,9 @@ fn interrupt_and_resume(
     let marker = format!(" {stem} step {step} ");
     for line in BufReader::new(child.stdout.take().unwrap()).lines() {
         if !sent && line.unwrap().contains(&marker) {
+            let signal = if stop == Stop::Kill { "-KILL" } else { "-INT" };
             let status = std::process::Command::new("kill")
-                .args(["-INT", &child.id().to_string()])
+                .args([signal, &child.id().to_string()])
                 .status()
                 .expect("kill");
             assert!(status.success());
@@ -188,7 +196,8 @@ fn interrupt_and_resume(
     assert!(sent, "the run never printed `{marker}`");
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let code = (stop == Stop::Interrupt).then_some(130);
+    assert_eq!(output.status.code(), code, "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     let partial = case_checkpoints(&stopped, case);
     assert!(
@@ -255,41 +264,55 @@ fn walls_resume_after_ctrl_c_is_bit_for_bit() {
         "0.1",
     ];
     // Stopped in the Poiseuille start-up, the second of five runs.
-    interrupt_and_resume(
+    stop_and_resume(
         "walls-resume",
         "walls",
         &args,
-        "poiseuille-rusanov-8",
-        50,
+        ("poiseuille-rusanov-8", 50, Stop::Interrupt),
         &[],
     );
 }
 
+/// A quick tgv-3d run at 8³ to t = 0.5, checkpointed: two runs of 20 steps.
+const TGV_3D_CHECKPOINTED: [&str; 12] = [
+    "--size",
+    "quick",
+    "--set",
+    "n=8",
+    "--set",
+    "degree=2",
+    "--set",
+    "reading=paper",
+    "--set",
+    "t_end=0.5",
+    "--checkpoint-every",
+    "0.03",
+];
+
 #[test]
 fn tgv_3d_resume_after_ctrl_c_is_bit_for_bit() {
-    let args = [
-        "--size",
-        "quick",
-        "--set",
-        "n=8",
-        "--set",
-        "degree=2",
-        "--set",
-        "reading=paper",
-        "--set",
-        "t_end=0.5",
-        "--checkpoint-every",
-        "0.03",
-    ];
     // Stopped in the Re = 1600 run, the second of two, with 18 of its 20
     // steps left: a loaded machine may deliver the signal some steps late.
-    interrupt_and_resume(
+    stop_and_resume(
         "tgv-3d-resume",
         "tgv-3d",
-        &args,
-        "re1600-k2-paper-8",
-        2,
+        &TGV_3D_CHECKPOINTED,
+        ("re1600-k2-paper-8", 2, Stop::Interrupt),
         &[],
+    );
+}
+
+/// Killed in its second run, after the first wrote its time series beside
+/// the checkpoints: the folder is still verify's, and the resume in place
+/// ends where the straight run does.
+#[test]
+fn tgv_3d_resume_after_sigkill_is_bit_for_bit() {
+    stop_and_resume(
+        "tgv-3d-kill",
+        "tgv-3d",
+        &TGV_3D_CHECKPOINTED,
+        ("re1600-k2-paper-8", 2, Stop::Kill),
+        &["timeseries-inviscid-k2-paper-8.csv"],
     );
 }
 
@@ -308,7 +331,13 @@ fn hit_resume_after_ctrl_c_is_bit_for_bit() {
         "--checkpoint-every",
         "0.2",
     ];
-    interrupt_and_resume("hit-resume", "hit", &args, "k2-paper-16", 6, &[]);
+    stop_and_resume(
+        "hit-resume",
+        "hit",
+        &args,
+        ("k2-paper-16", 6, Stop::Interrupt),
+        &[],
+    );
 }
 
 /// The steady cylinder stopped in its second run (the low-Mach flux) and
@@ -331,12 +360,11 @@ fn cylinder_40_resume_after_ctrl_c_is_bit_for_bit() {
         "table1.csv",
         "fig16-cp.csv",
     ];
-    interrupt_and_resume(
+    stop_and_resume(
         "cylinder-40-resume",
         "cylinder-40",
         &args,
-        "rusanov-low-mach-40",
-        10,
+        ("rusanov-low-mach-40", 10, Stop::Interrupt),
         &csvs,
     );
 }
@@ -354,12 +382,11 @@ fn cylinder_100_resume_after_ctrl_c_is_bit_for_bit() {
         "0.05",
     ];
     let csvs = ["fig17-cd.csv", "fig17-cl.csv", "table2.csv"];
-    interrupt_and_resume(
+    stop_and_resume(
         "cylinder-100-resume",
         "cylinder-100",
         &args,
-        "rusanov-low-mach-40",
-        10,
+        ("rusanov-low-mach-40", 10, Stop::Interrupt),
         &csvs,
     );
 }

@@ -195,6 +195,15 @@ impl Context {
         self.out_dir.join(case)
     }
 
+    /// The path of the file `name` that a run of `case` writes into its
+    /// folder while it runs (a time series, a last good state), claimed in
+    /// the folder's marker first (see [`crate::outdir::claim_file`]).
+    pub fn run_file(&self, case: &str, name: &str) -> anyhow::Result<PathBuf> {
+        let dir = self.case_dir(case);
+        crate::outdir::claim_file(&dir, name)?;
+        Ok(dir.join(name))
+    }
+
     /// The override of `param`, or `None` when it is not overridden (the
     /// case then uses its own default); records that `param` was read.
     pub fn get<T: ParamValue>(&self, param: &Param<T>) -> Option<T> {

@@ -188,8 +188,7 @@ pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<R
     }
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
     history::write_csv(
-        &ctx.case_dir("hit")
-            .join(format!("timeseries-{}.csv", variant.stem())),
+        &ctx.run_file("hit", &format!("timeseries-{}.csv", variant.stem()))?,
         &run.samples,
         Some(tau()),
     )?;

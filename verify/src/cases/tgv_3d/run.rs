@@ -109,8 +109,7 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
     }
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
     history::write_csv(
-        &ctx.case_dir("tgv-3d")
-            .join(format!("timeseries-{}-{n}.csv", variant.stem())),
+        &ctx.run_file("tgv-3d", &format!("timeseries-{}-{n}.csv", variant.stem()))?,
         &samples,
         None,
     )?;

@@ -101,10 +101,7 @@ fn blown_up(
     clock: Instant,
     ctx: &Context,
 ) -> anyhow::Result<Run> {
-    let path = ctx
-        .case_dir("vortex")
-        .join(format!("last-good-{}-{n}.csv", cfg.file_stem()));
-    std::fs::create_dir_all(ctx.case_dir("vortex"))?;
+    let path = ctx.run_file("vortex", &format!("last-good-{}-{n}.csv", cfg.file_stem()))?;
     sphmls::io::write_particles_csv(&path, &sim.cloud, &sim.states, gas)?;
     let file = path
         .file_name()
