@@ -21,23 +21,23 @@
 //! A checkpoint carries the driver's record of the run and the case's data
 //! ([`CaseData`]) as a [`payload::Payload`] of its own version.
 
-use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use sphmls::checkpoint::Checkpoint;
-use sphmls::diagnostics::extremes;
 use sphmls::{Simulation, SolverError};
 
 pub mod payload;
+mod progress;
 pub use payload::CaseData;
 use payload::Payload;
+pub use progress::End;
+use progress::Progress;
 
-use crate::harness::{Busy, Context, Param, ParamKind, ParamSpec, RunControl, Verbosity};
+use crate::harness::{Busy, Context, Param, ParamKind, ParamSpec, RunControl};
 use crate::outdir::write_atomic;
 use crate::report::COMMIT;
 
@@ -108,39 +108,6 @@ pub enum Outcome {
     BlewUp(SolverError),
 }
 
-/// Where a run ends, for its progress line and bar.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum End {
-    /// At this simulated time.
-    Time(f64),
-    /// After this many steps (counted from the start of the run).
-    Steps(usize),
-}
-
-impl End {
-    /// The share of the run done at `sim`'s time and step, in [0, 1].
-    fn fraction<const D: usize>(self, sim: &Simulation<D>) -> f64 {
-        let done = match self {
-            End::Time(t_end) => sim.time / t_end,
-            End::Steps(steps) => sim.steps as f64 / steps.max(1) as f64,
-        };
-        done.clamp(0.0, 1.0)
-    }
-
-    /// `t = .. / ..` or `step .. / ..`, for the progress line.
-    fn describe<const D: usize>(self, sim: &Simulation<D>) -> String {
-        match self {
-            End::Time(t_end) => format!(
-                "t = {} / {}, step {}",
-                short(sim.time),
-                short(t_end),
-                sim.steps
-            ),
-            End::Steps(steps) => format!("step {} / {steps}, t = {}", sim.steps, short(sim.time)),
-        }
-    }
-}
-
 /// How [`Driver::advance_steps`] sizes each step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StepSize {
@@ -154,7 +121,6 @@ pub enum StepSize {
 pub struct Driver {
     stem: String,
     label: String,
-    end: End,
     checkpoint: PathBuf,
     vtu_dir: PathBuf,
     output_every: Option<f64>,
@@ -163,9 +129,8 @@ pub struct Driver {
     next_checkpoint: f64,
     /// `(time, file relative to vtu/)` of every output so far.
     outputs: Vec<(f64, String)>,
-    verbosity: Verbosity,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    bar: Option<ProgressBar>,
+    progress: Progress,
     clock: Instant,
     /// Wall seconds that earlier processes spent on this run, as recorded in
     /// the checkpoint it resumed from (0 for a fresh run).
@@ -177,9 +142,6 @@ pub struct Driver {
     /// the run at the next call with a checkpoint instead of ending the
     /// process without one.
     _busy: Busy,
-    last_line: Instant,
-    first_step: usize,
-    particles: usize,
     /// Counts the run and its blow-up for the runner.
     control: RunControl,
 }
@@ -205,7 +167,6 @@ impl Driver {
             _busy: Busy::start(),
             stem: stem.to_string(),
             label,
-            end,
             checkpoint,
             vtu_dir: dir.join("vtu"),
             output_every,
@@ -213,15 +174,11 @@ impl Driver {
             next_output: 0.0,
             next_checkpoint: checkpoint_every.unwrap_or(f64::INFINITY),
             outputs: Vec::new(),
-            verbosity: ctx.control.verbosity,
             stop: ctx.control.stop.clone(),
-            bar: None,
+            progress: Progress::new(stem, end, ctx.control.verbosity, sim.n_fluid()),
             clock: Instant::now(),
             earlier_wall: 0.0,
             resumed_wall: ctx.control.resumed_wall.clone(),
-            last_line: Instant::now(),
-            first_step: 0,
-            particles: sim.n_fluid(),
             control: ctx.control.clone(),
         };
         ctx.control.count_run();
@@ -256,8 +213,7 @@ impl Driver {
                 driver.bring_outputs(&root.join(case).join("vtu"))?;
             }
         }
-        driver.first_step = sim.steps;
-        driver.begin(sim);
+        driver.progress.begin(sim);
         if driver.output_every.is_some() && sim.time >= driver.next_output {
             driver.output(sim)?;
         }
@@ -334,62 +290,6 @@ impl Driver {
 
     fn vtu_name(&self, k: usize) -> String {
         format!("{0}/{0}-{k:05}.vtu", self.stem)
-    }
-
-    fn begin<const D: usize>(&mut self, sim: &Simulation<D>) {
-        let span = match self.end {
-            End::Time(t_end) => format!("from t = {} to {}", short(sim.time), short(t_end)),
-            End::Steps(steps) => format!("from step {} to {steps}", sim.steps),
-        };
-        let what = format!("{} ({} particles) {span}", self.stem, self.particles);
-        match self.verbosity {
-            Verbosity::Quiet => {}
-            Verbosity::Normal if std::io::stderr().is_terminal() => {
-                let style = ProgressStyle::with_template(
-                    "{prefix} [{bar:25}] {msg} [{elapsed_precise}, left {eta}]",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> ");
-                let bar = ProgressBar::new(1000).with_style(style);
-                bar.set_prefix(self.stem.clone());
-                self.bar = Some(bar);
-            }
-            _ => println!("      run {what}"),
-        }
-    }
-
-    /// Particle steps per second since the start of this process's part.
-    fn rate(&self, steps: usize) -> f64 {
-        let wall = self.clock.elapsed().as_secs_f64().max(1e-9);
-        (self.particles * (steps - self.first_step)) as f64 / wall
-    }
-
-    fn progress<const D: usize>(&mut self, sim: &Simulation<D>, dt: f64) {
-        let status = format!(
-            "{}, {:.2e} particle-steps/s",
-            self.end.describe(sim),
-            self.rate(sim.steps)
-        );
-        match (&self.bar, self.verbosity) {
-            (_, Verbosity::Quiet) => {}
-            (_, Verbosity::Verbose) => {
-                let e = extremes(&sim.options.gas, sim.fluid_states());
-                println!(
-                    "      {} step {} t = {:.6e} dt = {dt:.3e} min rho = {:.4e} min p = {:.4e} max Mach = {:.3}",
-                    self.stem, sim.steps, sim.time, e.min_density, e.min_pressure, e.max_mach
-                );
-            }
-            (Some(bar), _) => {
-                bar.set_position((1000.0 * self.end.fraction(sim)) as u64);
-                bar.set_message(status);
-            }
-            (None, _) => {
-                if self.last_line.elapsed() > Duration::from_secs(30) {
-                    self.last_line = Instant::now();
-                    println!("      {}: {status}", self.stem);
-                }
-            }
-        }
     }
 
     /// Writes the next `.vtu` file and the `.pvd` index.
@@ -526,7 +426,7 @@ impl Driver {
             let mut observe = |sim: &Simulation<D>| {
                 let dt = sim.time - last_time;
                 last_time = sim.time;
-                self.progress(sim, dt);
+                self.progress.step(sim, dt);
                 let mut io = Ok(());
                 if self.output_every.is_some() && sim.time >= self.next_output {
                     io = self.output(sim);
@@ -553,9 +453,7 @@ impl Driver {
             Ok(true) => Ok(Outcome::Reached),
             Ok(false) => {
                 self.save(sim, extra())?;
-                if let Some(bar) = &self.bar {
-                    bar.abandon();
-                }
+                self.progress.interrupted();
                 Err(Interrupted {
                     checkpoint: self.checkpoint.clone(),
                     time: sim.time,
@@ -564,11 +462,7 @@ impl Driver {
             }
             Err(e) => {
                 self.control.count_blow_up(&e.to_string());
-                match (self.bar.take(), self.verbosity) {
-                    (Some(bar), _) => bar.abandon_with_message(format!("stopped: {e}")),
-                    (None, Verbosity::Quiet) => {}
-                    (None, _) => println!("      stopped {}: {e}", self.stem),
-                }
+                self.progress.blew_up(&e);
                 Ok(Outcome::BlewUp(e))
             }
         }
@@ -584,24 +478,7 @@ impl Driver {
         if self.checkpoint_every.is_some() {
             self.save(sim, extra.clone())?;
         }
-        let line = format!(
-            "{}: t = {} after {} steps, {:.2e} particle-steps/s",
-            self.stem,
-            short(sim.time),
-            sim.steps,
-            self.rate(sim.steps)
-        );
-        match (&self.bar, self.verbosity) {
-            (Some(bar), _) => bar.finish_and_clear(),
-            (None, Verbosity::Quiet) => {}
-            (None, _) => println!("      done {line}"),
-        }
+        self.progress.finish(sim);
         Ok(())
     }
-}
-
-/// A time in a few significant digits.
-fn short(t: f64) -> String {
-    let s = format!("{t:.4}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
