@@ -23,24 +23,6 @@ fn without_wall_time(bytes: &[u8]) -> Vec<u8> {
         .expect("a readable checkpoint with the driver's data")
 }
 
-/// The final checkpoint of every run under `out`, by file name.
-fn final_states(out: &std::path::Path) -> Vec<(String, Vec<u8>)> {
-    let dir = out.join("vortex/checkpoints");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ckpt"))
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|p| {
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
-            (name, without_wall_time(&std::fs::read(p).unwrap()))
-        })
-        .collect()
-}
-
 #[test]
 fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     use std::io::{BufRead, BufReader};
@@ -50,7 +32,7 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     args.extend(["--set", "t_end=1", "--checkpoint-every", "0.04"]);
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
-    let expected = final_states(&straight);
+    let expected = case_checkpoints(&straight, "vortex");
     assert_eq!(expected.len(), 5, "five configurations run");
 
     // The same run, stopped with SIGINT during its third simulation.
@@ -84,7 +66,7 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     assert_eq!(output.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("--resume"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
-    let partial = final_states(&stopped);
+    let partial = case_checkpoints(&stopped, "vortex");
     assert!(partial.len() < 5 && !partial.is_empty(), "{partial:?}");
 
     let mut args = vec!["--out", stopped.to_str().unwrap(), "-q"];
@@ -93,7 +75,7 @@ fn ctrl_c_then_resume_ends_in_the_state_of_an_uninterrupted_run() {
     args.extend(["--resume", stopped.to_str().unwrap()]);
     let output = verify_raw(&args);
     assert!(output.status.success(), "{output:?}");
-    let resumed = final_states(&stopped);
+    let resumed = case_checkpoints(&stopped, "vortex");
     assert_eq!(resumed.len(), expected.len());
     for ((name, a), (other, b)) in expected.iter().zip(&resumed) {
         assert_eq!(name, other);

@@ -28,23 +28,7 @@ pub fn verify(tag: &str, args: &[&str]) -> Output {
 /// Asserts that `verify <args>` exits with `code` and one `error:` line on
 /// stderr that contains every one of `expected`; returns that line.
 pub fn fails(tag: &str, args: &[&str], code: i32, expected: &[&str]) -> String {
-    let output = verify(tag, args);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    let context = format!(
-        "verify {}\nstatus: {:?}\nstderr:\n{stderr}\nstdout:\n{}",
-        args.join(" "),
-        output.status,
-        String::from_utf8_lossy(&output.stdout)
-    );
-    assert_eq!(output.status.code(), Some(code), "{context}");
-    assert!(!stderr.contains("panicked"), "{context}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "expected one line on stderr; {context}");
-    assert!(lines[0].starts_with("error: "), "{context}");
-    for word in expected {
-        assert!(lines[0].contains(word), "missing `{word}`; {context}");
-    }
-    lines[0].to_string()
+    one_error_line(&verify(tag, args), args, code, expected)
 }
 
 /// Exit code of a usage error (as clap's).
@@ -69,7 +53,12 @@ pub fn verify_raw(args: &[&str]) -> Output {
 
 /// Asserts a failure of `verify <args>` (run as given) like [`fails`].
 pub fn fails_raw(args: &[&str], code: i32, expected: &[&str]) -> String {
-    let output = verify_raw(args);
+    one_error_line(&verify_raw(args), args, code, expected)
+}
+
+/// The one `error:` line on the stderr of `output` (of `verify <args>`),
+/// asserted to contain every one of `expected`, with exit code `code`.
+fn one_error_line(output: &Output, args: &[&str], code: i32, expected: &[&str]) -> String {
     let stderr = String::from_utf8_lossy(&output.stderr);
     let context = format!(
         "verify {}\nstatus: {:?}\nstderr:\n{stderr}\nstdout:\n{}",
