@@ -69,6 +69,13 @@ fn path_str(path: &Path) -> &str {
     path.to_str().expect("a UTF-8 temporary path")
 }
 
+/// `--size quick -q --out <out> run <case> <extra>`.
+fn quick_run<'a>(out: &'a Path, case: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["--size", "quick", "-q", "--out", path_str(out), "run", case];
+    args.extend(extra);
+    args
+}
+
 /// Every file under `dir` with its bytes, by path relative to `dir`.
 fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut files = Vec::new();
@@ -151,15 +158,7 @@ fn a_folder_holding_a_users_file_is_refused_and_kept() {
     let out = dir.join("proj");
     std::fs::create_dir_all(out.join("mls-1d")).unwrap();
     std::fs::write(out.join("mls-1d/notes.txt"), "mine").unwrap();
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
-        "mls-1d",
-    ];
+    let args = quick_run(&out, "mls-1d", &[]);
     let line = refused(
         &args,
         &["notes.txt", "which verify did not write", "--force"],
@@ -190,15 +189,7 @@ fn an_index_verify_did_not_write_is_refused_and_kept() {
     let out = dir.join("proj");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("README.md"), "# My project\n").unwrap();
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
-        "mls-1d",
-    ];
+    let args = quick_run(&out, "mls-1d", &[]);
     refused(&args, &["README.md", "was not written by verify"]);
     refused(&["--out", path_str(&out), "index"], &["README.md"]);
     assert_eq!(
@@ -215,15 +206,7 @@ fn a_report_folder_of_an_earlier_verify_is_accepted() {
     // when its report names all its files.
     let dir = scratch("legacy");
     let out = dir.join("out");
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
-        "mls-1d",
-    ];
+    let args = quick_run(&out, "mls-1d", &[]);
     succeeds(&args);
     std::fs::remove_file(out.join("mls-1d/.verify")).unwrap();
     std::fs::remove_file(out.join(".verify")).unwrap();
@@ -242,15 +225,7 @@ fn a_link_inside_out_is_refused_and_not_followed() {
     let out = dir.join("symout");
     std::fs::create_dir_all(&out).unwrap();
     std::os::unix::fs::symlink(&target, out.join("mls-1d")).unwrap();
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
-        "mls-1d",
-    ];
+    let args = quick_run(&out, "mls-1d", &[]);
     refused(&args, &["symbolic link", "mls-1d"]);
     let mut forced = args.to_vec();
     forced.push("--force");
@@ -443,23 +418,20 @@ fn resuming_into_another_folder_brings_the_outputs_the_pvd_lists() {
 fn a_case_whose_runs_all_blow_up_fails_and_shows_in_the_index() {
     let dir = scratch("blowup");
     let out = dir.join("out");
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
+    let args = quick_run(
+        &out,
         "vortex",
-        "--set",
-        "n=16",
-        "--set",
-        "degree=3",
-        "--set",
-        "sigma=1.10",
-        "--set",
-        "ale=lagrangian",
-    ];
+        &[
+            "--set",
+            "n=16",
+            "--set",
+            "degree=3",
+            "--set",
+            "sigma=1.10",
+            "--set",
+            "ale=lagrangian",
+        ],
+    );
     refused(&args, &["vortex", "every run blew up"]);
     let index = std::fs::read_to_string(out.join("README.md")).unwrap();
     assert!(index.contains("every run blew up"), "{index}");
@@ -472,23 +444,20 @@ fn a_case_whose_runs_all_blow_up_fails_and_shows_in_the_index() {
 fn the_report_states_the_parameters_of_the_run_not_the_defaults() {
     let dir = scratch("prose");
     let out = dir.join("out");
-    let args = [
-        "--size",
-        "quick",
-        "-q",
-        "--out",
-        path_str(&out),
-        "run",
+    let args = quick_run(
+        &out,
         "tgv-2d",
-        "--set",
-        "mach=0.3",
-        "--set",
-        "n=12",
-        "--set",
-        "t_end=0.05",
-        "--set",
-        "ale=eulerian",
-    ];
+        &[
+            "--set",
+            "mach=0.3",
+            "--set",
+            "n=12",
+            "--set",
+            "t_end=0.05",
+            "--set",
+            "ale=eulerian",
+        ],
+    );
     // Gates on the decay may fail at this size: only the text matters here.
     let output = verify(&args);
     let report = std::fs::read_to_string(out.join("tgv-2d/report.md"))
