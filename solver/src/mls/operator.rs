@@ -343,11 +343,12 @@ fn build_fixed<const D: usize, const M: usize>(
         col[..M].copy_from_slice(&p);
         if w > 0.0 {
             weighted += 1;
-            // Whole rows, which vectorise: the lower triangle (all that the
-            // factorisation reads) gets the same sums as on its own.
+            // The lower triangle (all that the factorisation reads), each
+            // row run on to a whole group of four columns so that it
+            // vectorises; the entries above the diagonal are never read.
             for r in 0..M {
                 let wr = w * p[r];
-                for c in 0..M {
+                for c in 0..((r + 4) & !3).min(M) {
                     moments[r][c] += wr * p[c];
                 }
             }
