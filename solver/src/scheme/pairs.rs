@@ -158,6 +158,13 @@ impl Reverse {
         }
     }
 
+    /// Every slot has its reverse: no support holds a particle whose own
+    /// support does not hold it back (always so with uniform h).
+    #[inline]
+    pub(super) fn symmetric(&self) -> bool {
+        self.only.is_empty()
+    }
+
     /// The particles j whose support holds i but not i's support j.
     #[inline]
     fn only_of(&self, i: usize) -> &[(u32, u32)] {
@@ -197,9 +204,39 @@ impl<'a> Candidates<'a> {
     }
 }
 
+/// A candidate partner: `(j, slot of j in i's list, slot of i in j's list)`.
+type Candidate = (u32, Option<usize>, Option<usize>);
+
+/// The candidates of particle i where every support is matched by its
+/// reverse ([`Reverse::symmetric`], as on every cloud of uniform h): i's own
+/// list less i, each with both slots.
+#[inline]
+fn symmetric_candidates<'a, const D: usize>(
+    nb: &'a Neighbours<D>,
+    reverse: &'a Reverse,
+    i: usize,
+) -> impl Iterator<Item = Candidate> + 'a {
+    let slots = nb.slots(i);
+    nb.of(i)
+        .iter()
+        .zip(&reverse.slot[slots.clone()])
+        .zip(slots)
+        .filter(move |((&j, _), _)| j as usize != i)
+        .map(|((&j, &r), k)| (j, Some(k), Some(r as usize)))
+}
+
+/// What [`PairSlices::fill`] reads besides the candidates.
+#[derive(Clone, Copy)]
+struct FillContext<'a, const D: usize> {
+    cloud: &'a Cloud<D>,
+    options: &'a SchemeOptions,
+    operators: &'a MlsOperators<D>,
+    /// Where each particle's pairs start, before the gaps are closed.
+    bound: &'a [usize],
+}
+
 impl Iterator for Candidates<'_> {
-    /// `(j, slot of j in i's list, slot of i in j's list)`.
-    type Item = (u32, Option<usize>, Option<usize>);
+    type Item = Candidate;
 
     #[inline]
     fn next(&mut self) -> Option<Self::Item> {
@@ -329,9 +366,21 @@ impl<const D: usize> Pairs<D> {
                 rest = tail;
             }
         }
-        blocks.into_par_iter().for_each(|(start, block)| {
-            block.fill(cloud, options, nb, operators, reverse, start, &bound);
-        });
+        let context = FillContext {
+            cloud,
+            options,
+            operators,
+            bound: &bound,
+        };
+        if reverse.symmetric() {
+            blocks.into_par_iter().for_each(|(start, block)| {
+                block.fill(&context, start, |i| symmetric_candidates(nb, reverse, i));
+            });
+        } else {
+            blocks.into_par_iter().for_each(|(start, block)| {
+                block.fill(&context, start, |i| Candidates::of(nb, reverse, i));
+            });
+        }
         // Close the gaps left by dropped candidates (none on most clouds).
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
@@ -486,19 +535,19 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     }
 
     /// The pairs of the block's particles `start..`: for each, its candidates
-    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the
-    /// faces take their separations from the neighbour lists).
-    #[allow(clippy::too_many_arguments)]
-    fn fill(
-        self,
-        cloud: &Cloud<D>,
-        options: &SchemeOptions,
-        nb: &Neighbours<D>,
-        operators: &MlsOperators<D>,
-        reverse: &Reverse,
-        start: usize,
-        bound: &[usize],
-    ) {
+    /// (`candidates(i)`, in increasing j) with `A_ij` above round-off, from
+    /// `bound[i]` on (the faces take their separations from the neighbour
+    /// lists).
+    fn fill<I>(self, context: &FillContext<D>, start: usize, candidates: impl Fn(usize) -> I)
+    where
+        I: Iterator<Item = Candidate>,
+    {
+        let FillContext {
+            cloud,
+            options,
+            operators,
+            bound,
+        } = *context;
         for (local, (count, sum_out)) in self
             .counts
             .iter_mut()
@@ -509,7 +558,7 @@ impl<'a, const D: usize> PairSlices<'a, D> {
             let mut at = bound[i] - bound[start];
             let first = at;
             let mut sum = [0.0; D];
-            for (j, slot_ij, slot_ji) in Candidates::of(nb, reverse, i) {
+            for (j, slot_ij, slot_ji) in candidates(i) {
                 let ju = j as usize;
                 let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
                 let area: Point<D> = match options.area {
