@@ -34,7 +34,8 @@ impl<const D: usize> Neighbours<D> {
         check_cloud(cloud)?;
         let tree: ImmutableKdTree<f64, u32, D, 32> = ImmutableKdTree::new_from_slice(&cloud.x);
         let lengths = cloud.domain.lengths();
-        Ok(Self::gather(cloud.len(), |i, found| {
+        let mut lists = Self::empty();
+        lists.gather_into(cloud.len(), |i, found| {
             let xi = cloud.x[i];
             let r = support_radius(cloud, i);
             for_each_image(cloud, &xi, r, &lengths, |shift| {
@@ -45,7 +46,8 @@ impl<const D: usize> Neighbours<D> {
                     found.push((hit.item, s));
                 }
             });
-        }))
+        });
+        Ok(lists)
     }
 
     /// The lists of [`Neighbours::search`], found with a uniform grid of cells
@@ -53,17 +55,37 @@ impl<const D: usize> Neighbours<D> {
     /// periodic images, the distance test and the separations are those of
     /// the k-d tree search, so the result is identical.
     pub fn search_cells(cloud: &Cloud<D>) -> Result<Self> {
+        let mut lists = Self::empty();
+        lists.search_cells_into(cloud)?;
+        Ok(lists)
+    }
+
+    /// No particles: the lists [`Neighbours::search_cells_into`] fills.
+    pub fn empty() -> Self {
+        Self {
+            offsets: vec![0],
+            index: Vec::new(),
+            separation: Vec::new(),
+        }
+    }
+
+    /// [`Neighbours::search_cells`] on a (moved) cloud into these lists'
+    /// buffers, which keep their room: a Lagrangian stage's lists take the
+    /// memory of the previous stage's, nothing allocated where they did not
+    /// grow. The same lists, bit for bit.
+    pub fn search_cells_into(&mut self, cloud: &Cloud<D>) -> Result<()> {
         check_cloud(cloud)?;
         let grid = CellGrid::new(cloud);
         let lengths = cloud.domain.lengths();
-        Ok(Self::gather(cloud.len(), |i, found| {
+        self.gather_into(cloud.len(), |i, found| {
             let xi = cloud.x[i];
             let r = support_radius(cloud, i);
             for_each_image(cloud, &xi, r, &lengths, |shift| {
                 let q: Point<D> = std::array::from_fn(|d| xi[d] + shift[d]);
                 grid.within(&q, r, found);
             });
-        }))
+        });
+        Ok(())
     }
 
     /// The same lists by testing every pair: O(n²), for tests and tiny clouds.
@@ -103,10 +125,11 @@ impl<const D: usize> Neighbours<D> {
         }
     }
 
-    /// CSR lists of n particles from `query(i, found)`, which appends the
-    /// neighbours of i (each once, in any order) to the empty `found`. Runs
-    /// over fixed blocks of particles in parallel; each list is sorted by index.
-    fn gather<F>(n: usize, query: F) -> Self
+    /// The CSR lists of n particles, into these lists' buffers, from
+    /// `query(i, found)`, which appends the neighbours of i (each once, in
+    /// any order) to the empty `found`. Runs over fixed blocks of particles
+    /// in parallel; each list is sorted by index.
+    fn gather_into<F>(&mut self, n: usize, query: F)
     where
         F: Fn(usize, &mut Vec<(u32, Point<D>)>) + Sync,
     {
@@ -151,21 +174,24 @@ impl<const D: usize> Neighbours<D> {
             })
             .collect();
         let total = blocks.iter().map(|b| b.1.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
+        let Self {
+            offsets,
+            index,
+            separation,
+        } = self;
+        offsets.clear();
+        offsets.reserve(n + 1);
         offsets.push(0);
-        let mut index = Vec::with_capacity(total);
-        let mut separation = Vec::with_capacity(total);
+        index.clear();
+        index.reserve(total);
+        separation.clear();
+        separation.reserve(total);
         for (counts, block_index, block_separation) in blocks {
             for c in counts {
                 offsets.push(offsets[offsets.len() - 1] + c);
             }
             index.extend_from_slice(&block_index);
             separation.extend_from_slice(&block_separation);
-        }
-        Self {
-            offsets,
-            index,
-            separation,
         }
     }
 

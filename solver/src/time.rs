@@ -329,7 +329,12 @@ impl<const D: usize> Simulation<D> {
                 time,
             )?;
             if self.transport.moves() {
-                moved = Some(Geometry::build(&cloud, &self.options)?);
+                // The first stage's geometry is the step's start, kept for a
+                // failed step; the later stages refill the one built here.
+                match &mut moved {
+                    Some(geometry) => geometry.rebuild(&cloud, &self.options)?,
+                    None => moved = Some(Geometry::build(&cloud, &self.options)?),
+                }
             }
         }
         if let Some(b) = &self.boundary {

@@ -48,8 +48,51 @@ impl<const D: usize> MlsOperators<D> {
         weight: Weight,
         needed: impl Fn(usize) -> bool + Sync,
     ) -> Result<Self> {
+        let mut operators = Self::empty(basis, weight);
+        operators.rebuild_where(cloud, nb, needed)?;
+        Ok(operators)
+    }
+
+    /// The operators of no particles, with this basis and weight: what
+    /// [`MlsOperators::rebuild_where`] fills.
+    pub(crate) fn empty(basis: Basis<D>, weight: Weight) -> Self {
+        Self {
+            basis,
+            weight,
+            b: Vec::new(),
+            h: Vec::new(),
+        }
+    }
+
+    /// [`MlsOperators::build_where`] with this basis and weight on a (moved)
+    /// cloud and its lists, into these operators' buffers: the columns
+    /// overwrite the previous ones in place (no zeroing but of the
+    /// particles not `needed`), nothing allocated where they did not grow.
+    /// The same operators, bit for bit.
+    pub fn rebuild_where(
+        &mut self,
+        cloud: &Cloud<D>,
+        nb: &Neighbours<D>,
+        needed: impl Fn(usize) -> bool + Sync,
+    ) -> Result<()> {
+        let Self {
+            basis,
+            weight,
+            b,
+            h,
+        } = self;
+        let (basis, weight) = (&*basis, *weight);
         let m = basis.len();
-        let mut b = vec![0.0; nb.total() * m];
+        // Every column of a particle that is needed is overwritten: the old
+        // ones are kept where they fit, a fresh (calloc'ed) buffer otherwise.
+        let len = nb.total() * m;
+        if b.capacity() < len {
+            *b = Vec::new();
+            *b = vec![0.0; len];
+        }
+        b.truncate(len);
+        b.resize(len, 0.0);
+        h.clone_from(&cloud.h);
         let mut chunks = Vec::with_capacity(cloud.len());
         let mut rest = b.as_mut_slice();
         for i in 0..cloud.len() {
@@ -60,10 +103,13 @@ impl<const D: usize> MlsOperators<D> {
         let failures: Vec<SolverError> = chunks
             .into_par_iter()
             .enumerate()
-            .filter(|(i, _)| needed(*i))
             .filter_map(|(i, out)| {
+                if !needed(i) {
+                    out.fill(0.0);
+                    return None;
+                }
                 crate::simd::dispatch(ParticleOperator {
-                    basis: &basis,
+                    basis,
                     weight,
                     separations: nb.separations(i),
                     h: cloud.h[i],
@@ -80,15 +126,10 @@ impl<const D: usize> MlsOperators<D> {
                 })
             })
             .collect();
-        if let Some(first) = failures.into_iter().next() {
-            return Err(first);
+        match failures.into_iter().next() {
+            Some(first) => Err(first),
+            None => Ok(()),
         }
-        Ok(Self {
-            basis,
-            weight,
-            b,
-            h: cloud.h.clone(),
-        })
     }
 
     /// The basis the operators use.

@@ -92,14 +92,9 @@ pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
 impl<const D: usize> Geometry<D> {
     /// Searches neighbours, builds the MLS operators and the area vectors.
     pub fn build(cloud: &Cloud<D>, options: &SchemeOptions) -> Result<Self> {
-        let neighbours = Neighbours::search_cells(cloud)?;
-        let operators = MlsOperators::build(
-            cloud,
-            &neighbours,
-            Basis::new(options.degree)?,
-            options.weight,
-        )?;
-        Self::assemble(cloud, options, neighbours, operators)
+        let mut geometry = Self::empty(options)?;
+        geometry.rebuild(cloud, options)?;
+        Ok(geometry)
     }
 
     /// [`Geometry::build`] on a rank's particles, its own and its halo
@@ -119,55 +114,89 @@ impl<const D: usize> Geometry<D> {
                 "the conservative area solves over the whole cloud: not available on several ranks",
             ));
         }
-        let neighbours = Neighbours::search_cells(cloud)?;
-        let operators = MlsOperators::build_where(
-            cloud,
-            &neighbours,
-            Basis::new(options.degree)?,
-            options.weight,
-            |i| complete[i],
-        )?;
-        Self::assemble(cloud, options, neighbours, operators)
+        let mut geometry = Self::empty(options)?;
+        geometry.refill(cloud, options, |i| complete[i])?;
+        Ok(geometry)
     }
 
-    /// The pairs and faces on the neighbours and operators.
-    fn assemble(
+    /// [`Geometry::build`] on a cloud whose particles have moved (a
+    /// Lagrangian or ALE stage), into this geometry's buffers: the neighbour
+    /// lists, the MLS operators `B_i` (eqs. 12-13), the pair offsets, the
+    /// faces and the packed slots overwrite the previous stage's in place,
+    /// nothing allocated nor zeroed where they did not grow. Every bit is
+    /// that of [`Geometry::build`] on the same cloud and options, which is
+    /// this on an empty geometry. On an error the geometry is left
+    /// inconsistent: build it again before using it.
+    pub fn rebuild(&mut self, cloud: &Cloud<D>, options: &SchemeOptions) -> Result<()> {
+        self.refill(cloud, options, |_| true)
+    }
+
+    /// No particles, with the basis and weight of `options`.
+    fn empty(options: &SchemeOptions) -> Result<Self> {
+        Ok(Self {
+            neighbours: Neighbours::empty(),
+            operators: MlsOperators::empty(Basis::new(options.degree)?, options.weight),
+            pair_offsets: Vec::new(),
+            pair_slot: Vec::new(),
+            area_sum: Vec::new(),
+            faces: Vec::new(),
+            far_sides: Vec::new(),
+            antisymmetric: true,
+        })
+    }
+
+    /// The lists, the operators of the particles with `needed(i)` and the
+    /// pairs and faces on them, into this geometry's buffers.
+    fn refill(
+        &mut self,
         cloud: &Cloud<D>,
         options: &SchemeOptions,
-        neighbours: Neighbours<D>,
-        operators: MlsOperators<D>,
-    ) -> Result<Self> {
-        if neighbours.total() >= NO_SLOT as usize {
+        needed: impl Fn(usize) -> bool + Sync,
+    ) -> Result<()> {
+        if self.operators.basis().degree() != options.degree
+            || self.operators.weight() != options.weight
+        {
+            self.operators = MlsOperators::empty(Basis::new(options.degree)?, options.weight);
+        }
+        self.neighbours.search_cells_into(cloud)?;
+        if self.neighbours.total() >= NO_SLOT as usize {
             return Err(SolverError::invalid(
                 "particles",
-                neighbours.total(),
+                self.neighbours.total(),
                 "at most 2^32 - 2 neighbour slots in all are supported",
             ));
         }
+        self.operators
+            .rebuild_where(cloud, &self.neighbours, needed)?;
         let mut pairs = {
-            let reverse = Reverse::of(&neighbours);
-            Pairs::build(cloud, options, &neighbours, &operators, &reverse)
+            let reverse = Reverse::of(&self.neighbours);
+            let buffers = (
+                std::mem::take(&mut self.pair_offsets),
+                std::mem::take(&mut self.area_sum),
+            );
+            Pairs::build(
+                cloud,
+                options,
+                &self.neighbours,
+                &self.operators,
+                &reverse,
+                buffers,
+            )
         };
         if options.area == AreaForm::Conservative {
             pairs.conserve(cloud)?;
         }
-        let (faces, far_sides, pair_slot) = pairs.faces(&neighbours)?;
-        let antisymmetric = faces.iter().all(Face::antisymmetric);
-        let Pairs {
-            offsets: pair_offsets,
-            area_sum,
-            ..
-        } = pairs;
-        Ok(Self {
-            neighbours,
-            operators,
-            pair_offsets,
-            pair_slot,
-            area_sum,
-            faces,
-            far_sides,
-            antisymmetric,
-        })
+        let mut faces = (
+            std::mem::take(&mut self.faces),
+            std::mem::take(&mut self.far_sides),
+            std::mem::take(&mut self.pair_slot),
+        );
+        pairs.faces_into(&self.neighbours, &mut faces)?;
+        (self.faces, self.far_sides, self.pair_slot) = faces;
+        self.antisymmetric = self.faces.iter().all(Face::antisymmetric);
+        self.pair_offsets = pairs.offsets;
+        self.area_sum = pairs.area_sum;
+        Ok(())
     }
 
     /// Number of particles.

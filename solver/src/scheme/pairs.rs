@@ -327,12 +327,15 @@ struct PairSlices<'a, const D: usize> {
 impl<const D: usize> Pairs<D> {
     /// The candidates with `A_ij` above round-off, written straight into arrays sized by
     /// the candidate counts, then closed up where a candidate was dropped.
+    /// The offsets and the sums `sum_j A_ij` are written into the buffers
+    /// `(offsets, area_sum)`, a previous build's, which keep their room.
     pub(super) fn build(
         cloud: &Cloud<D>,
         options: &SchemeOptions,
         nb: &Neighbours<D>,
         operators: &MlsOperators<D>,
         reverse: &Reverse,
+        (mut offsets, mut area_sum): (Vec<usize>, Vec<Point<D>>),
     ) -> Self {
         let n = nb.len();
         let mut bound = vec![0usize; n + 1];
@@ -349,7 +352,9 @@ impl<const D: usize> Pairs<D> {
         let mut slot = vec![0u32; room];
         let mut area = vec![[0.0; D]; room];
         let mut counts = vec![0usize; n];
-        let mut area_sum = vec![[0.0; D]; n];
+        // Every particle's sum is overwritten.
+        area_sum.truncate(n);
+        area_sum.resize(n, [0.0; D]);
         let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
         {
             let mut rest = PairSlices {
@@ -382,7 +387,8 @@ impl<const D: usize> Pairs<D> {
             });
         }
         // Close the gaps left by dropped candidates (none on most clouds).
-        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.clear();
+        offsets.reserve(n + 1);
         offsets.push(0);
         for i in 0..n {
             let at = offsets[i];
@@ -434,13 +440,17 @@ impl<const D: usize> Pairs<D> {
     /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
     /// both sides have it. Also the far sides of the faces that are not
     /// antisymmetric, and the face and side of every pair slot, packed as
-    /// `face << SIDE_BITS | side`.
-    pub(super) fn faces(&self, nb: &Neighbours<D>) -> Result<Faces<D>> {
+    /// `face << SIDE_BITS | side`: into `out`, a previous build's buffers,
+    /// which keep their room.
+    pub(super) fn faces_into(&self, nb: &Neighbours<D>, out: &mut Faces<D>) -> Result<()> {
         let n = self.area_sum.len();
         let total = self.index.len();
-        let mut faces = Vec::with_capacity(total / 2 + 1);
-        let mut far_sides = Vec::new();
-        let mut slot_face = vec![u32::MAX; total];
+        let (faces, far_sides, slot_face) = out;
+        faces.clear();
+        faces.reserve(total / 2 + 1);
+        far_sides.clear();
+        slot_face.clear();
+        slot_face.resize(total, u32::MAX);
         // `cursor[j]`: where the search for a lower index in j's pairs
         // resumes; the lower indices come in increasing order.
         let mut cursor: Vec<usize> = self.offsets[..n].to_vec();
@@ -504,7 +514,7 @@ impl<const D: usize> Pairs<D> {
                 });
             }
         }
-        Ok((faces, far_sides, slot_face))
+        Ok(())
     }
 }
 
