@@ -158,6 +158,13 @@ impl Reverse {
         }
     }
 
+    /// Every slot has its reverse: no support holds a particle whose own
+    /// support does not hold it back (always so with uniform h).
+    #[inline]
+    pub(super) fn symmetric(&self) -> bool {
+        self.only.is_empty()
+    }
+
     /// The particles j whose support holds i but not i's support j.
     #[inline]
     fn only_of(&self, i: usize) -> &[(u32, u32)] {
@@ -197,9 +204,39 @@ impl<'a> Candidates<'a> {
     }
 }
 
+/// A candidate partner: `(j, slot of j in i's list, slot of i in j's list)`.
+type Candidate = (u32, Option<usize>, Option<usize>);
+
+/// The candidates of particle i where every support is matched by its
+/// reverse ([`Reverse::symmetric`], as on every cloud of uniform h): i's own
+/// list less i, each with both slots.
+#[inline]
+fn symmetric_candidates<'a, const D: usize>(
+    nb: &'a Neighbours<D>,
+    reverse: &'a Reverse,
+    i: usize,
+) -> impl Iterator<Item = Candidate> + 'a {
+    let slots = nb.slots(i);
+    nb.of(i)
+        .iter()
+        .zip(&reverse.slot[slots.clone()])
+        .zip(slots)
+        .filter(move |((&j, _), _)| j as usize != i)
+        .map(|((&j, &r), k)| (j, Some(k), Some(r as usize)))
+}
+
+/// What [`PairSlices::fill`] reads besides the candidates.
+#[derive(Clone, Copy)]
+struct FillContext<'a, const D: usize> {
+    cloud: &'a Cloud<D>,
+    options: &'a SchemeOptions,
+    operators: &'a MlsOperators<D>,
+    /// Where each particle's pairs start, before the gaps are closed.
+    bound: &'a [usize],
+}
+
 impl Iterator for Candidates<'_> {
-    /// `(j, slot of j in i's list, slot of i in j's list)`.
-    type Item = (u32, Option<usize>, Option<usize>);
+    type Item = Candidate;
 
     #[inline]
     fn next(&mut self) -> Option<Self::Item> {
@@ -290,12 +327,15 @@ struct PairSlices<'a, const D: usize> {
 impl<const D: usize> Pairs<D> {
     /// The candidates with `A_ij` above round-off, written straight into arrays sized by
     /// the candidate counts, then closed up where a candidate was dropped.
+    /// The offsets and the sums `sum_j A_ij` are written into the buffers
+    /// `(offsets, area_sum)`, a previous build's, which keep their room.
     pub(super) fn build(
         cloud: &Cloud<D>,
         options: &SchemeOptions,
         nb: &Neighbours<D>,
         operators: &MlsOperators<D>,
         reverse: &Reverse,
+        (mut offsets, mut area_sum): (Vec<usize>, Vec<Point<D>>),
     ) -> Self {
         let n = nb.len();
         let mut bound = vec![0usize; n + 1];
@@ -312,7 +352,9 @@ impl<const D: usize> Pairs<D> {
         let mut slot = vec![0u32; room];
         let mut area = vec![[0.0; D]; room];
         let mut counts = vec![0usize; n];
-        let mut area_sum = vec![[0.0; D]; n];
+        // Every particle's sum is overwritten.
+        area_sum.truncate(n);
+        area_sum.resize(n, [0.0; D]);
         let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
         {
             let mut rest = PairSlices {
@@ -329,11 +371,24 @@ impl<const D: usize> Pairs<D> {
                 rest = tail;
             }
         }
-        blocks.into_par_iter().for_each(|(start, block)| {
-            block.fill(cloud, options, nb, operators, reverse, start, &bound);
-        });
+        let context = FillContext {
+            cloud,
+            options,
+            operators,
+            bound: &bound,
+        };
+        if reverse.symmetric() {
+            blocks.into_par_iter().for_each(|(start, block)| {
+                block.fill(&context, start, |i| symmetric_candidates(nb, reverse, i));
+            });
+        } else {
+            blocks.into_par_iter().for_each(|(start, block)| {
+                block.fill(&context, start, |i| Candidates::of(nb, reverse, i));
+            });
+        }
         // Close the gaps left by dropped candidates (none on most clouds).
-        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.clear();
+        offsets.reserve(n + 1);
         offsets.push(0);
         for i in 0..n {
             let at = offsets[i];
@@ -385,13 +440,17 @@ impl<const D: usize> Pairs<D> {
     /// pairs: the pair (i, j) makes a face from the side of min(i, j) when
     /// both sides have it. Also the far sides of the faces that are not
     /// antisymmetric, and the face and side of every pair slot, packed as
-    /// `face << SIDE_BITS | side`.
-    pub(super) fn faces(&self, nb: &Neighbours<D>) -> Result<Faces<D>> {
+    /// `face << SIDE_BITS | side`: into `out`, a previous build's buffers,
+    /// which keep their room.
+    pub(super) fn faces_into(&self, nb: &Neighbours<D>, out: &mut Faces<D>) -> Result<()> {
         let n = self.area_sum.len();
         let total = self.index.len();
-        let mut faces = Vec::with_capacity(total / 2 + 1);
-        let mut far_sides = Vec::new();
-        let mut slot_face = vec![u32::MAX; total];
+        let (faces, far_sides, slot_face) = out;
+        faces.clear();
+        faces.reserve(total / 2 + 1);
+        far_sides.clear();
+        slot_face.clear();
+        slot_face.resize(total, u32::MAX);
         // `cursor[j]`: where the search for a lower index in j's pairs
         // resumes; the lower indices come in increasing order.
         let mut cursor: Vec<usize> = self.offsets[..n].to_vec();
@@ -455,7 +514,7 @@ impl<const D: usize> Pairs<D> {
                 });
             }
         }
-        Ok((faces, far_sides, slot_face))
+        Ok(())
     }
 }
 
@@ -486,19 +545,19 @@ impl<'a, const D: usize> PairSlices<'a, D> {
     }
 
     /// The pairs of the block's particles `start..`: for each, its candidates
-    /// with `A_ij` above round-off in increasing j from `bound[i]` on (the
-    /// faces take their separations from the neighbour lists).
-    #[allow(clippy::too_many_arguments)]
-    fn fill(
-        self,
-        cloud: &Cloud<D>,
-        options: &SchemeOptions,
-        nb: &Neighbours<D>,
-        operators: &MlsOperators<D>,
-        reverse: &Reverse,
-        start: usize,
-        bound: &[usize],
-    ) {
+    /// (`candidates(i)`, in increasing j) with `A_ij` above round-off, from
+    /// `bound[i]` on (the faces take their separations from the neighbour
+    /// lists).
+    fn fill<I>(self, context: &FillContext<D>, start: usize, candidates: impl Fn(usize) -> I)
+    where
+        I: Iterator<Item = Candidate>,
+    {
+        let FillContext {
+            cloud,
+            options,
+            operators,
+            bound,
+        } = *context;
         for (local, (count, sum_out)) in self
             .counts
             .iter_mut()
@@ -509,7 +568,7 @@ impl<'a, const D: usize> PairSlices<'a, D> {
             let mut at = bound[i] - bound[start];
             let first = at;
             let mut sum = [0.0; D];
-            for (j, slot_ij, slot_ji) in Candidates::of(nb, reverse, i) {
+            for (j, slot_ij, slot_ji) in candidates(i) {
                 let ju = j as usize;
                 let g_ij = slot_ij.map_or([0.0; D], |k| operators.gradient_weight(i, k));
                 let area: Point<D> = match options.area {
