@@ -7,7 +7,9 @@
 
 mod common;
 
-use common::{assert_real_halo, compare, taylor_green_3d, vortex_2d, Case, TGV_N};
+use common::{
+    assert_real_halo, compare, lagrangian_vortex_2d, taylor_green_3d, vortex_2d, Case, TGV_N,
+};
 use sphmls::parallel::{MpiRanks, RankSimulation, Ranks};
 use sphmls::{Simulation, State, Transport};
 use std::process::{Command, ExitCode};
@@ -31,13 +33,25 @@ fn main() -> ExitCode {
         );
         return ExitCode::FAILURE;
     }
-    let vortex = check("2D Euler vortex", &vortex_2d(40), &ranks);
+    let vortex = check(
+        "2D Euler vortex",
+        &vortex_2d(40),
+        Transport::Eulerian,
+        &ranks,
+    );
     let tgv = check(
         "3D Navier-Stokes Taylor-Green",
         &taylor_green_3d(TGV_N),
+        Transport::Eulerian,
         &ranks,
     );
-    if vortex && tgv {
+    let lagrangian = check(
+        "2D Lagrangian vortex with migration",
+        &lagrangian_vortex_2d(),
+        Transport::Lagrangian,
+        &ranks,
+    );
+    if vortex && tgv && lagrangian {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -68,33 +82,52 @@ fn launch() -> ExitCode {
 
 /// The run of `case` on the MPI ranks against the single-process run, on
 /// rank 0: whether the gathered states are equal bit for bit (true on the
-/// other ranks).
-fn check<const D: usize>(name: &str, case: &Case<D>, ranks: &MpiRanks) -> bool {
-    let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, ranks)
-        .expect("the case starts");
+/// other ranks), and, when the particles move, whether some left every rank.
+fn check<const D: usize>(
+    name: &str,
+    case: &Case<D>,
+    transport: Transport<D>,
+    ranks: &MpiRanks,
+) -> bool {
+    let moves = transport.moves();
+    let (cloud, states) = (&case.cloud, &case.states);
+    let mut sim =
+        RankSimulation::with_transport(cloud, states, case.options, transport.clone(), ranks)
+            .expect("the case starts");
     assert_real_halo(sim.halo(), case.cloud.len());
     sim.run_until(case.t_end, case.cfl, ranks).expect("the run");
     let copies = sim.halo().copies();
+    let fewest_left = ranks.min(sim.migrated as f64);
     let Some(states) = sim.gather_states(ranks) else {
         return true;
     };
-    let (worst, bitwise) = compare(&single(case), &states);
+    let (worst, bitwise) = compare(&single(case, transport), &states);
+    let migrated = !moves || fewest_left > 0.0;
+    let migration = if moves {
+        format!(", at least {fewest_left} particles left each rank")
+    } else {
+        String::new()
+    };
     println!(
         "{name}, {RANKS} MPI ranks, {} steps: max relative difference {worst:e} from one process, \
-         {copies} halo copies on rank 0: {}",
+         {copies} halo copies on rank 0{migration}: {}",
         sim.steps,
-        if bitwise { "bit-identical" } else { "MISMATCH" }
+        match (bitwise, migrated) {
+            (true, true) => "bit-identical",
+            (false, _) => "MISMATCH",
+            (true, false) => "NO MIGRATION",
+        }
     );
-    bitwise
+    bitwise && migrated
 }
 
 /// The final states of the single-process run of `case`.
-fn single<const D: usize>(case: &Case<D>) -> Vec<State<D>> {
+fn single<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Vec<State<D>> {
     let mut sim = Simulation::new(
         case.cloud.clone(),
         case.states.clone(),
         case.options,
-        Transport::Eulerian,
+        transport,
     )
     .expect("the case starts");
     sim.run_until(case.t_end, case.cfl, |_| {})

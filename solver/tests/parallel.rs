@@ -6,10 +6,12 @@
 
 mod common;
 
-use common::{assert_real_halo, compare, taylor_green_3d, vortex_2d, Case, TGV_N};
+use common::{
+    assert_real_halo, compare, lagrangian_vortex_2d, taylor_green_3d, vortex_2d, Case, TGV_N,
+};
 use sphmls::analysis::diagnostics::Totals;
 use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
-use sphmls::{Simulation, State, Transport};
+use sphmls::{Neighbours, Simulation, State, Transport};
 use std::sync::mpsc::{channel, Receiver, Sender};
 
 /// One rank of an in-process run: a channel to and from every rank.
@@ -78,18 +80,28 @@ impl Ranks for ThreadRanks {
 
 /// The single-process simulation of `case`, at its start.
 fn one_process<const D: usize>(case: &Case<D>) -> Simulation<D> {
+    moving_one_process(case, Transport::Eulerian)
+}
+
+/// [`one_process`] with the particles moving by `transport`.
+fn moving_one_process<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Simulation<D> {
     Simulation::new(
         case.cloud.clone(),
         case.states.clone(),
         case.options,
-        Transport::Eulerian,
+        transport,
     )
     .unwrap()
 }
 
 /// The single-process run of `case`, at its end.
 fn single<const D: usize>(case: &Case<D>) -> Simulation<D> {
-    let mut sim = one_process(case);
+    moving_single(case, Transport::Eulerian)
+}
+
+/// [`single`] with the particles moving by `transport`.
+fn moving_single<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Simulation<D> {
+    let mut sim = moving_one_process(case, transport);
     sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
     sim
 }
@@ -102,21 +114,43 @@ struct Distributed<const D: usize> {
     halos: Vec<Halo>,
     /// The conserved totals each rank got by reduction.
     totals: Vec<Totals<D>>,
+    /// The particles that left each rank, and the times the curve was cut again.
+    moves: Vec<(usize, usize)>,
 }
 
 /// The run of `case` on `size` ranks.
 fn distributed<const D: usize>(case: &Case<D>, size: usize) -> Distributed<D> {
+    moving_distributed(case, size, Transport::Eulerian, sphmls::parallel::REBALANCE)
+}
+
+/// [`distributed`] with the particles moving by `transport`, the curve cut
+/// again above the imbalance `rebalance`.
+fn moving_distributed<const D: usize>(
+    case: &Case<D>,
+    size: usize,
+    transport: Transport<D>,
+    rebalance: f64,
+) -> Distributed<D> {
     let results: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = ThreadRanks::all(size)
             .into_iter()
             .map(|ranks| {
+                let transport = transport.clone();
                 scope.spawn(move || {
-                    let mut sim =
-                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
-                            .unwrap();
+                    let (cloud, states) = (&case.cloud, &case.states);
+                    let mut sim = RankSimulation::with_transport(
+                        cloud,
+                        states,
+                        case.options,
+                        transport,
+                        &ranks,
+                    )
+                    .unwrap();
+                    sim.rebalance(rebalance).unwrap();
                     sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
                     let totals = sim.totals(&ranks);
-                    (sim.gather_states(&ranks), sim.halo().clone(), totals)
+                    let moves = (sim.migrated, sim.rebalanced);
+                    (sim.gather_states(&ranks), sim.halo().clone(), totals, moves)
                 })
             })
             .collect();
@@ -126,11 +160,13 @@ fn distributed<const D: usize>(case: &Case<D>, size: usize) -> Distributed<D> {
         states: Vec::new(),
         halos: Vec::new(),
         totals: Vec::new(),
+        moves: Vec::new(),
     };
-    for (states, halo, totals) in results {
+    for (states, halo, totals, moves) in results {
         run.states.extend(states.into_iter().flatten());
         run.halos.push(halo);
         run.totals.push(totals);
+        run.moves.push(moves);
     }
     run
 }
@@ -266,4 +302,81 @@ fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_proce
         "{errors:?}"
     );
     assert!(errors.iter().all(|e| !e.contains('\n')), "{errors:?}");
+}
+
+#[test]
+fn lagrangian_runs_with_migration_equal_one_process_bit_for_bit_2d() {
+    let case = lagrangian_vortex_2d();
+    let reference = moving_single(&case, Transport::Lagrangian);
+    let moved = reference
+        .cloud
+        .x
+        .iter()
+        .zip(&case.cloud.x)
+        .map(|(a, b)| {
+            let s = case.cloud.domain.separation(b, a);
+            s[0].hypot(s[1])
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "2D Lagrangian vortex, {} steps: particles moved up to {moved:.3}",
+        reference.steps
+    );
+    for size in [2, 3] {
+        let run = moving_distributed(&case, size, Transport::Lagrangian, 0.1);
+        let (worst, bitwise) = compare(&reference.states, &run.states);
+        println!(
+            "2D Lagrangian vortex, {size} ranks: max relative difference {worst:e}, \
+             (left, cuts) per rank {:?}",
+            run.moves
+        );
+        assert!(bitwise, "{size} ranks differ by {worst:e}");
+        assert!(
+            run.moves.iter().all(|&(left, _)| left > 0),
+            "particles left every rank: {:?}",
+            run.moves
+        );
+        // Each rank's halo, gathered by cells around its moved particles, is
+        // exactly the halo of its own on the whole moved cloud.
+        let neighbours = Neighbours::search_cells(&reference.cloud).unwrap();
+        for halo in &run.halos {
+            assert_real_halo(halo, case.cloud.len());
+            let mut owned = vec![false; case.cloud.len()];
+            for (&g, &o) in halo.particles.iter().zip(&halo.owned) {
+                owned[g] = o;
+            }
+            assert_eq!(*halo, Halo::new(&neighbours, &owned), "{size} ranks");
+        }
+    }
+}
+
+#[test]
+fn cutting_the_curve_again_every_step_changes_no_bit() {
+    let case = lagrangian_vortex_2d();
+    let reference = moving_single(&case, Transport::Lagrangian).states;
+    // Threshold 0: any imbalance at all cuts again, so every step does.
+    let run = moving_distributed(&case, 3, Transport::Lagrangian, 0.0);
+    let (worst, bitwise) = compare(&reference, &run.states);
+    println!("3 ranks, cut every step: {:?}", run.moves);
+    assert!(bitwise, "differs by {worst:e}");
+    assert!(
+        run.moves.iter().all(|&(_, cuts)| cuts > 0),
+        "{:?}",
+        run.moves
+    );
+}
+
+#[test]
+fn bad_rebalance_threshold_and_shifting_are_one_line_errors() {
+    let case = vortex_2d(12);
+    let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, &Alone).unwrap();
+    let err = sim.rebalance(f64::NAN).unwrap_err().to_string();
+    assert!(err.contains("rebalance") && !err.contains('\n'), "{err}");
+    let shifted = Transport::Shifted { coefficient: 0.01 };
+    let err =
+        RankSimulation::with_transport(&case.cloud, &case.states, case.options, shifted, &Alone)
+            .err()
+            .unwrap()
+            .to_string();
+    assert!(err.contains("shift") && !err.contains('\n'), "{err}");
 }

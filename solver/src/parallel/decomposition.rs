@@ -21,7 +21,7 @@ pub struct Decomposition {
 }
 
 /// The work weight of particle i: its neighbours, and one for itself.
-fn weight<const D: usize>(neighbours: &Neighbours<D>, i: usize) -> u64 {
+pub(crate) fn weight<const D: usize>(neighbours: &Neighbours<D>, i: usize) -> u64 {
     neighbours.count(i) as u64 + 1
 }
 
@@ -90,6 +90,13 @@ impl Decomposition {
         let mut owned = self.order[self.ranges[rank].clone()].to_vec();
         owned.sort_unstable();
         owned
+    }
+
+    /// The first particle of rank r's range along the curve: the key of its
+    /// position starts the rank's range of Morton keys
+    /// ([`Splitters`](super::migration::Splitters)).
+    pub fn first(&self, rank: usize) -> usize {
+        self.order[self.ranges[rank].start]
     }
 
     /// The weight of each rank's range.

@@ -8,11 +8,15 @@
 //! - [`ranks`]: what a run needs from the other ranks ([`Ranks`]), and
 //!   `MpiRanks`, its MPI form (feature `mpi`);
 //! - [`exchange`]: the halo exchange of states and volumes;
+//! - [`migration`]: moving particles between ranks, and the curve cut again;
+//! - `local`: a rank's particles and geometry, gathered again when they move;
 //! - [`rank`]: one rank's share of a run, [`RankSimulation`].
 
 pub mod decomposition;
 pub mod exchange;
 pub mod halo;
+mod local;
+pub mod migration;
 pub mod morton;
 #[cfg(feature = "mpi")]
 mod mpi;
@@ -22,7 +26,8 @@ pub mod ranks;
 pub use decomposition::Decomposition;
 pub use exchange::Exchange;
 pub use halo::Halo;
+pub use migration::{Owned, Splitters};
 #[cfg(feature = "mpi")]
 pub use mpi::MpiRanks;
-pub use rank::RankSimulation;
+pub use rank::{RankSimulation, REBALANCE};
 pub use ranks::{Alone, Ranks};

@@ -45,6 +45,16 @@ pub fn vortex_2d(n: usize) -> Case<2> {
     }
 }
 
+/// The vortex of [`vortex_2d`] for Lagrangian particles, long enough that
+/// they cross between the ranks: at the mean speed 0.36 they move about a
+/// spacing and a half (n = 30).
+pub fn lagrangian_vortex_2d() -> Case<2> {
+    Case {
+        t_end: 0.15,
+        ..vortex_2d(30)
+    }
+}
+
 /// The compressible Taylor-Green vortex on an n³ jittered periodic cloud
 /// of the box `[0, 2 pi]³`, Navier-Stokes (Re 100 on the unit velocity).
 pub fn taylor_green_3d(n: usize) -> Case<3> {
