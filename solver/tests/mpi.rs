@@ -10,8 +10,11 @@ mod common;
 use common::{
     assert_real_halo, compare, lagrangian_vortex_2d, taylor_green_3d, vortex_2d, Case, TGV_N,
 };
+use sphmls::checkpoint::Checkpoint;
 use sphmls::parallel::{MpiRanks, RankSimulation, Ranks};
 use sphmls::{Simulation, State, Transport};
+use std::ops::ControlFlow;
+use std::path::Path;
 use std::process::{Command, ExitCode};
 
 /// Set in the environment of the ranks this binary starts.
@@ -51,7 +54,8 @@ fn main() -> ExitCode {
         Transport::Lagrangian,
         &ranks,
     );
-    if vortex && tgv && lagrangian {
+    let resumed = check_resume(&lagrangian_vortex_2d(), &ranks);
+    if vortex && tgv && lagrangian && resumed {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -121,16 +125,73 @@ fn check<const D: usize>(
     bitwise && migrated
 }
 
-/// The final states of the single-process run of `case`.
-fn single<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Vec<State<D>> {
-    let mut sim = Simulation::new(
+/// The Lagrangian `case` on the MPI ranks for half its steps, checkpointed
+/// on rank 0 (through the file format) and resumed there in one process to
+/// the end: whether that ends bit for bit as the uninterrupted
+/// single-process run (true on the other ranks).
+fn check_resume<const D: usize>(case: &Case<D>, ranks: &MpiRanks) -> bool {
+    let reference = single_run(case, Transport::Lagrangian);
+    let half = reference.steps / 2;
+    let (cloud, states) = (&case.cloud, &case.states);
+    let mut sim =
+        RankSimulation::with_transport(cloud, states, case.options, Transport::Lagrangian, ranks)
+            .expect("the case starts");
+    let mut saved = None;
+    sim.advance_until(case.t_end, case.cfl, ranks, |sim| {
+        if sim.steps < half {
+            return ControlFlow::Continue(());
+        }
+        saved = sim.checkpoint("lagrangian vortex", Vec::new(), ranks);
+        ControlFlow::Break(())
+    })
+    .expect("the run");
+    let Some(saved) = saved else {
+        return true;
+    };
+    let saved = Checkpoint::from_bytes(&saved.to_bytes()).expect("the checkpoint reads back");
+    let mut resumed = start(case, Transport::Lagrangian);
+    saved
+        .restore_into(&mut resumed, Path::new("gathered checkpoint"))
+        .expect("the checkpoint fits");
+    resumed
+        .run_until(case.t_end, case.cfl, |_| {})
+        .expect("the resumed run");
+    let (worst, bitwise) = compare(&reference.states, &resumed.states);
+    let same_cloud = resumed.cloud == reference.cloud;
+    println!(
+        "2D Lagrangian vortex, {RANKS} MPI ranks to step {half}, checkpoint gathered on rank 0, \
+         resumed in one process to step {}: max relative difference {worst:e} from the \
+         uninterrupted run: {}",
+        resumed.steps,
+        if bitwise && same_cloud {
+            "bit-identical"
+        } else {
+            "MISMATCH"
+        }
+    );
+    bitwise && same_cloud
+}
+
+/// The single-process simulation of `case`, at its start.
+fn start<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Simulation<D> {
+    Simulation::new(
         case.cloud.clone(),
         case.states.clone(),
         case.options,
         transport,
     )
-    .expect("the case starts");
+    .expect("the case starts")
+}
+
+/// The single-process run of `case`, at its end.
+fn single_run<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Simulation<D> {
+    let mut sim = start(case, transport);
     sim.run_until(case.t_end, case.cfl, |_| {})
         .expect("the run");
-    sim.states
+    sim
+}
+
+/// The final states of the single-process run of `case`.
+fn single<const D: usize>(case: &Case<D>, transport: Transport<D>) -> Vec<State<D>> {
+    single_run(case, transport).states
 }

@@ -10,8 +10,10 @@ use common::{
     assert_real_halo, compare, lagrangian_vortex_2d, taylor_green_3d, vortex_2d, Case, TGV_N,
 };
 use sphmls::analysis::diagnostics::Totals;
+use sphmls::checkpoint::Checkpoint;
 use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
 use sphmls::{Neighbours, Simulation, State, Transport};
+use std::ops::ControlFlow;
 use std::sync::mpsc::{channel, Receiver, Sender};
 
 /// One rank of an in-process run: a channel to and from every rank.
@@ -379,4 +381,121 @@ fn bad_rebalance_threshold_and_shifting_are_one_line_errors() {
             .unwrap()
             .to_string();
     assert!(err.contains("shift") && !err.contains('\n'), "{err}");
+}
+
+/// The checkpoint of `case` run on `size` ranks for `steps` steps toward
+/// its end, gathered on rank 0, through its file format.
+fn checkpoint_after<const D: usize>(
+    case: &Case<D>,
+    transport: Transport<D>,
+    size: usize,
+    steps: usize,
+) -> Checkpoint<D> {
+    let saved: Vec<Option<Vec<u8>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(size)
+            .into_iter()
+            .map(|ranks| {
+                let transport = transport.clone();
+                scope.spawn(move || {
+                    let (cloud, states) = (&case.cloud, &case.states);
+                    let mut sim = RankSimulation::with_transport(
+                        cloud,
+                        states,
+                        case.options,
+                        transport,
+                        &ranks,
+                    )
+                    .unwrap();
+                    let mut bytes = None;
+                    sim.advance_until(case.t_end, case.cfl, &ranks, |sim| {
+                        if sim.steps < steps {
+                            return ControlFlow::Continue(());
+                        }
+                        bytes = sim
+                            .checkpoint("case", vec![1.5], &ranks)
+                            .map(|c| c.to_bytes());
+                        ControlFlow::Break(())
+                    })
+                    .unwrap();
+                    bytes
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert!(saved[1..].iter().all(Option::is_none), "rank 0 only");
+    Checkpoint::from_bytes(saved[0].as_ref().unwrap()).unwrap()
+}
+
+/// The run resumed from `checkpoint` on `size` ranks, to the end of `case`:
+/// its checkpoint there.
+fn resumed<const D: usize>(
+    checkpoint: &Checkpoint<D>,
+    case: &Case<D>,
+    transport: Transport<D>,
+    size: usize,
+) -> Checkpoint<D> {
+    let ends: Vec<Option<Checkpoint<D>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ThreadRanks::all(size)
+            .into_iter()
+            .map(|ranks| {
+                let transport = transport.clone();
+                scope.spawn(move || {
+                    let mut sim =
+                        RankSimulation::resume(checkpoint, case.options, transport, &ranks)
+                            .unwrap();
+                    sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+                    sim.checkpoint("case", vec![1.5], &ranks)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    ends.into_iter().next().flatten().unwrap()
+}
+
+#[test]
+fn a_two_rank_checkpoint_resumes_on_one_and_three_ranks_and_in_one_process_bit_for_bit() {
+    for (name, case, transport) in [
+        ("Lagrangian", lagrangian_vortex_2d(), Transport::Lagrangian),
+        ("Eulerian", vortex_2d(24), Transport::Eulerian),
+    ] {
+        let reference = moving_single(&case, transport.clone());
+        let expected = Checkpoint::of(&reference, "case", vec![1.5]);
+        let half = reference.steps / 2;
+        let saved = checkpoint_after(&case, transport.clone(), 2, half);
+        assert_eq!((saved.steps, saved.extra.as_slice()), (half, &[1.5][..]));
+        // In one process: Simulation::restore, as from its own checkpoint.
+        let mut sim = moving_one_process(&case, transport.clone());
+        let path = std::path::Path::new("two-rank checkpoint");
+        saved.clone().restore_into(&mut sim, path).unwrap();
+        sim.run_until(case.t_end, case.cfl, |_| {}).unwrap();
+        let one_process = Checkpoint::of(&sim, "case", vec![1.5]);
+        for (ranks, end) in [
+            ("one process", one_process),
+            ("1 rank", resumed(&saved, &case, transport.clone(), 1)),
+            ("3 ranks", resumed(&saved, &case, transport.clone(), 3)),
+        ] {
+            let (worst, bitwise) = compare(&expected.states, &end.states);
+            println!(
+                "{name}: 2 ranks to step {half}, then {ranks}: max relative difference {worst:e}"
+            );
+            assert!(bitwise, "{name}, {ranks}: differs by {worst:e}");
+            assert_eq!(end.cloud, expected.cloud, "{name}, {ranks}: the cloud");
+            assert_eq!((end.time, end.steps), (expected.time, expected.steps));
+        }
+    }
+}
+
+#[test]
+fn resuming_a_non_finite_time_is_a_one_line_error() {
+    let case = vortex_2d(12);
+    let sim = moving_one_process(&case, Transport::Eulerian);
+    let mut saved = Checkpoint::of(&sim, "case", vec![]);
+    saved.time = f64::NAN;
+    let err = RankSimulation::resume(&saved, case.options, Transport::Eulerian, &Alone)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("time") && !err.contains('\n'), "{err}");
 }

@@ -198,6 +198,18 @@ pub fn migrate<const D: usize>(
     (Owned::unpack(&globals, &values), left)
 }
 
+/// Every rank's `owned` on rank 0, merged in global order (`None` on the
+/// other ranks): for output and checkpoints, the one place a rank holds
+/// every particle.
+pub fn gather<const D: usize>(owned: Owned<D>, ranks: &impl Ranks) -> Option<Owned<D>> {
+    let mut lists = vec![Vec::new(); ranks.size()];
+    lists[0] = (0..owned.len()).collect();
+    let (globals, values) = owned.pack(&lists);
+    let globals = ranks.all_to_all_u64(&globals);
+    let values = ranks.all_to_all_f64(&values);
+    (ranks.rank() == 0).then(|| Owned::unpack(&globals, &values))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

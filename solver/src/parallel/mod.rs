@@ -10,7 +10,8 @@
 //! - [`exchange`]: the halo exchange of states and volumes;
 //! - [`migration`]: moving particles between ranks, and the curve cut again;
 //! - `local`: a rank's particles and geometry, gathered again when they move;
-//! - [`rank`]: one rank's share of a run, [`RankSimulation`].
+//! - [`rank`]: one rank's share of a run, [`RankSimulation`];
+//! - `restart`: its checkpoint gathered on rank 0, resumed on any number of ranks.
 
 pub mod decomposition;
 pub mod exchange;
@@ -22,6 +23,7 @@ pub mod morton;
 mod mpi;
 pub mod rank;
 pub mod ranks;
+mod restart;
 
 pub use decomposition::Decomposition;
 pub use exchange::Exchange;

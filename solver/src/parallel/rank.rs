@@ -14,19 +14,19 @@ use super::decomposition::Decomposition;
 use super::exchange::Exchange;
 use super::halo::Halo;
 use super::local::Local;
-use super::migration::{imbalance, migrate, Owned, Splitters};
+use super::migration::{gather, imbalance, migrate, Owned, Splitters};
 use super::ranks::Ranks;
 use crate::ale::Transport;
 use crate::analysis::diagnostics::Totals;
-use crate::cloud::{Cloud, Point};
+use crate::cloud::{Cloud, Domain, Point};
 use crate::error::{Result, SolverError};
-use crate::linear::Linear;
 use crate::neighbours::Neighbours;
 use crate::physics::State;
 use crate::scheme::{check_particle, residual, Rates, SchemeOptions};
 use crate::time::{
     before_end, check_inputs, check_periodic, particle_dt, stage_update, STAGES, STAGE_TIMES,
 };
+use std::ops::ControlFlow;
 
 /// The default of [`RankSimulation::rebalance`]: the ranges are cut again
 /// when a rank's work is 10 % off the mean.
@@ -143,8 +143,19 @@ impl<const D: usize> RankSimulation<D> {
     /// The particles (global indices) whose states this rank advances, and
     /// their states.
     pub fn owned_states(&self) -> (Vec<usize>, Vec<State<D>>) {
-        let owned = self.local.owned_part();
+        let owned = self.owned();
         (owned.global, owned.states)
+    }
+
+    /// The particles this rank owns: positions, volumes, states and work
+    /// weights.
+    pub fn owned(&self) -> Owned<D> {
+        self.local.owned_part()
+    }
+
+    /// The domain and sigma of the run's cloud.
+    pub fn domain(&self) -> (&Domain<D>, f64) {
+        (&self.local.cloud.domain, self.local.cloud.sigma)
     }
 
     /// The CFL step of [`Simulation::stable_dt`](crate::Simulation::stable_dt),
@@ -318,40 +329,41 @@ impl<const D: usize> RankSimulation<D> {
     /// Advances to `t_end` with CFL steps, the last one shortened to land on
     /// it, as [`Simulation::run_until`](crate::Simulation::run_until).
     pub fn run_until(&mut self, t_end: f64, cfl: f64, ranks: &impl Ranks) -> Result<()> {
+        self.advance_until(t_end, cfl, ranks, |_| ControlFlow::Continue(()))
+            .map(|_| ())
+    }
+
+    /// [`RankSimulation::run_until`] that `observe`, called on every rank
+    /// after every step, may stop between two steps by returning
+    /// `ControlFlow::Break` (on every rank alike: it may call collectives,
+    /// e.g. [`RankSimulation::checkpoint`]); returns whether t_end was
+    /// reached. The steps are those of an uninterrupted run, as in
+    /// [`Simulation::advance_until`](crate::Simulation::advance_until).
+    pub fn advance_until(
+        &mut self,
+        t_end: f64,
+        cfl: f64,
+        ranks: &impl Ranks,
+        mut observe: impl FnMut(&Self) -> ControlFlow<()>,
+    ) -> Result<bool> {
         if !(cfl > 0.0 && cfl.is_finite()) {
             return Err(SolverError::invalid("cfl", cfl, "must be positive"));
         }
         while before_end(self.time, t_end) {
             let dt = self.stable_dt(cfl, ranks).min(t_end - self.time);
             self.step(dt, ranks)?;
+            if observe(self).is_break() {
+                return Ok(!before_end(self.time, t_end));
+            }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// The states of the whole cloud, in global order, on rank 0 (for
     /// output and comparisons; `None` on the other ranks): the one place a
     /// rank holds every particle.
     pub fn gather_states(&self, ranks: &impl Ranks) -> Option<Vec<State<D>>> {
-        let (globals, states) = self.owned_states();
-        let values: Vec<f64> = states.iter().flat_map(|u| u.to_vec()).collect();
-        let globals: Vec<u64> = globals.into_iter().map(|g| g as u64).collect();
-        let all_globals = ranks.gather_u64(&globals);
-        let all_values = ranks.gather_f64(&values);
-        if ranks.rank() != 0 {
-            return None;
-        }
-        let n = all_globals.iter().map(Vec::len).sum();
-        let mut full = vec![State::zero(); n];
-        for (gs, vs) in all_globals.iter().zip(&all_values) {
-            for (&g, v) in gs.iter().zip(vs.chunks_exact(D + 2)) {
-                full[g as usize] = State {
-                    rho: v[0],
-                    mom: std::array::from_fn(|d| v[1 + d]),
-                    energy: v[D + 1],
-                };
-            }
-        }
-        Some(full)
+        gather(self.owned(), ranks).map(|all| all.states)
     }
 
     /// The conserved totals of [`Simulation::totals`](crate::Simulation::totals),
