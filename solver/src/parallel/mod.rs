@@ -8,21 +8,28 @@
 //! - [`ranks`]: what a run needs from the other ranks ([`Ranks`]), and
 //!   `MpiRanks`, its MPI form (feature `mpi`);
 //! - [`exchange`]: the halo exchange of states and volumes;
-//! - [`rank`]: one rank's share of a run, [`RankSimulation`].
+//! - [`migration`]: moving particles between ranks, and the curve cut again;
+//! - `local`: a rank's particles and geometry, gathered again when they move;
+//! - [`rank`]: one rank's share of a run, [`RankSimulation`];
+//! - `restart`: its checkpoint gathered on rank 0, resumed on any number of ranks.
 
 pub mod decomposition;
 pub mod exchange;
 pub mod halo;
+mod local;
+pub mod migration;
 pub mod morton;
 #[cfg(feature = "mpi")]
 mod mpi;
 pub mod rank;
 pub mod ranks;
+mod restart;
 
 pub use decomposition::Decomposition;
 pub use exchange::Exchange;
 pub use halo::Halo;
+pub use migration::{Owned, Splitters};
 #[cfg(feature = "mpi")]
 pub use mpi::MpiRanks;
-pub use rank::RankSimulation;
+pub use rank::{RankSimulation, REBALANCE};
 pub use ranks::{Alone, Ranks};
