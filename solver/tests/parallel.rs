@@ -120,6 +120,28 @@ struct Distributed<const D: usize> {
     moves: Vec<(usize, usize)>,
 }
 
+/// `run` on each of `size` thread ranks at once: the results in rank order.
+fn on_thread_ranks<T: Send>(size: usize, run: impl Fn(ThreadRanks) -> T + Sync) -> Vec<T> {
+    std::thread::scope(|scope| {
+        let run = &run;
+        let handles: Vec<_> = ThreadRanks::all(size)
+            .into_iter()
+            .map(|ranks| scope.spawn(move || run(ranks)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+/// The share of `ranks` of `case` moving by `transport`.
+fn rank_simulation<const D: usize>(
+    case: &Case<D>,
+    transport: Transport<D>,
+    ranks: &ThreadRanks,
+) -> RankSimulation<D> {
+    RankSimulation::with_transport(&case.cloud, &case.states, case.options, transport, ranks)
+        .unwrap()
+}
+
 /// The run of `case` on `size` ranks.
 fn distributed<const D: usize>(case: &Case<D>, size: usize) -> Distributed<D> {
     moving_distributed(case, size, Transport::Eulerian, sphmls::parallel::REBALANCE)
@@ -133,30 +155,13 @@ fn moving_distributed<const D: usize>(
     transport: Transport<D>,
     rebalance: f64,
 ) -> Distributed<D> {
-    let results: Vec<_> = std::thread::scope(|scope| {
-        let handles: Vec<_> = ThreadRanks::all(size)
-            .into_iter()
-            .map(|ranks| {
-                let transport = transport.clone();
-                scope.spawn(move || {
-                    let (cloud, states) = (&case.cloud, &case.states);
-                    let mut sim = RankSimulation::with_transport(
-                        cloud,
-                        states,
-                        case.options,
-                        transport,
-                        &ranks,
-                    )
-                    .unwrap();
-                    sim.rebalance(rebalance).unwrap();
-                    sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
-                    let totals = sim.totals(&ranks);
-                    let moves = (sim.migrated, sim.rebalanced);
-                    (sim.gather_states(&ranks), sim.halo().clone(), totals, moves)
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let results = on_thread_ranks(size, |ranks| {
+        let mut sim = rank_simulation(case, transport.clone(), &ranks);
+        sim.rebalance(rebalance).unwrap();
+        sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+        let totals = sim.totals(&ranks);
+        let moves = (sim.migrated, sim.rebalanced);
+        (sim.gather_states(&ranks), sim.halo().clone(), totals, moves)
     });
     let mut run = Distributed {
         states: Vec::new(),
@@ -278,19 +283,9 @@ fn a_non_physical_state_on_one_rank_fails_the_step_on_every_rank_as_in_one_proce
     let dt = 50.0 * sim.stable_dt(case.cfl);
     let expected = sim.step(dt).unwrap_err().to_string();
     let case = &case;
-    let errors: Vec<String> = std::thread::scope(|scope| {
-        let handles: Vec<_> = ThreadRanks::all(2)
-            .into_iter()
-            .map(|ranks| {
-                scope.spawn(move || {
-                    let mut sim =
-                        RankSimulation::new(&case.cloud, &case.states, case.options, &ranks)
-                            .unwrap();
-                    sim.step(dt, &ranks).unwrap_err().to_string()
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let errors = on_thread_ranks(2, |ranks| {
+        let mut sim = RankSimulation::new(&case.cloud, &case.states, case.options, &ranks).unwrap();
+        sim.step(dt, &ranks).unwrap_err().to_string()
     });
     // The owner of the first bad particle names it as one process does; the
     // other rank points to it.
@@ -391,37 +386,20 @@ fn checkpoint_after<const D: usize>(
     size: usize,
     steps: usize,
 ) -> Checkpoint<D> {
-    let saved: Vec<Option<Vec<u8>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = ThreadRanks::all(size)
-            .into_iter()
-            .map(|ranks| {
-                let transport = transport.clone();
-                scope.spawn(move || {
-                    let (cloud, states) = (&case.cloud, &case.states);
-                    let mut sim = RankSimulation::with_transport(
-                        cloud,
-                        states,
-                        case.options,
-                        transport,
-                        &ranks,
-                    )
-                    .unwrap();
-                    let mut bytes = None;
-                    sim.advance_until(case.t_end, case.cfl, &ranks, |sim| {
-                        if sim.steps < steps {
-                            return ControlFlow::Continue(());
-                        }
-                        bytes = sim
-                            .checkpoint("case", vec![1.5], &ranks)
-                            .map(|c| c.to_bytes());
-                        ControlFlow::Break(())
-                    })
-                    .unwrap();
-                    bytes
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let saved = on_thread_ranks(size, |ranks| {
+        let mut sim = rank_simulation(case, transport.clone(), &ranks);
+        let mut bytes = None;
+        sim.advance_until(case.t_end, case.cfl, &ranks, |sim| {
+            if sim.steps < steps {
+                return ControlFlow::Continue(());
+            }
+            bytes = sim
+                .checkpoint("case", vec![1.5], &ranks)
+                .map(|c| c.to_bytes());
+            ControlFlow::Break(())
+        })
+        .unwrap();
+        bytes
     });
     assert!(saved[1..].iter().all(Option::is_none), "rank 0 only");
     Checkpoint::from_bytes(saved[0].as_ref().unwrap()).unwrap()
@@ -435,21 +413,11 @@ fn resumed<const D: usize>(
     transport: Transport<D>,
     size: usize,
 ) -> Checkpoint<D> {
-    let ends: Vec<Option<Checkpoint<D>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = ThreadRanks::all(size)
-            .into_iter()
-            .map(|ranks| {
-                let transport = transport.clone();
-                scope.spawn(move || {
-                    let mut sim =
-                        RankSimulation::resume(checkpoint, case.options, transport, &ranks)
-                            .unwrap();
-                    sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
-                    sim.checkpoint("case", vec![1.5], &ranks)
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let ends = on_thread_ranks(size, |ranks| {
+        let mut sim =
+            RankSimulation::resume(checkpoint, case.options, transport.clone(), &ranks).unwrap();
+        sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+        sim.checkpoint("case", vec![1.5], &ranks)
     });
     ends.into_iter().next().flatten().unwrap()
 }
