@@ -276,9 +276,26 @@ impl<const D: usize> Cloud<D> {
         self.h = self
             .volume
             .iter()
-            .map(|v| sigma * v.powf(1.0 / D as f64))
+            .map(|&v| smoothing_length::<D>(sigma, v))
             .collect();
     }
+
+    /// The particles `picked` of this cloud, in that order, on its domain.
+    pub fn subset(&self, picked: &[usize]) -> Self {
+        let pick = |v: &[f64]| picked.iter().map(|&i| v[i]).collect();
+        Cloud {
+            domain: self.domain.clone(),
+            x: picked.iter().map(|&i| self.x[i]).collect(),
+            volume: pick(&self.volume),
+            h: pick(&self.h),
+            sigma: self.sigma,
+        }
+    }
+}
+
+/// The smoothing length `h = sigma V^(1/D)` (eq. 8) of a particle of volume `volume`.
+pub fn smoothing_length<const D: usize>(sigma: f64, volume: f64) -> f64 {
+    sigma * volume.powf(1.0 / D as f64)
 }
 
 /// An O-type (polar) cloud around a circle of radius `radius` centred at the

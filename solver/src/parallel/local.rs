@@ -8,7 +8,7 @@ use super::decomposition::Decomposition;
 use super::halo::Halo;
 use super::migration::Owned;
 use super::ranks::Ranks;
-use crate::cloud::{Cloud, Domain, Point};
+use crate::cloud::{smoothing_length, Cloud, Domain, Point};
 use crate::error::{Result, SolverError};
 use crate::neighbours::{Neighbours, SUPPORT_RADIUS};
 use crate::physics::State;
@@ -49,14 +49,7 @@ impl<const D: usize> Local<D> {
             .iter()
             .map(|&g| decomposition.owner(g))
             .collect();
-        let pick = |v: &[f64]| halo.particles.iter().map(|&g| v[g]).collect();
-        let local = Cloud {
-            domain: cloud.domain.clone(),
-            x: halo.particles.iter().map(|&g| cloud.x[g]).collect(),
-            volume: pick(&cloud.volume),
-            h: pick(&cloud.h),
-            sigma: cloud.sigma,
-        };
+        let local = cloud.subset(&halo.particles);
         let geometry = Geometry::build_partial(&local, options, &halo.complete)?;
         let part = Self {
             states: halo.particles.iter().map(|&g| states[g]).collect(),
@@ -90,7 +83,7 @@ impl<const D: usize> Local<D> {
         options: &SchemeOptions,
         ranks: &impl Ranks,
     ) -> Result<Self> {
-        let h = |v: f64| sigma * v.powf(1.0 / D as f64);
+        let h = |v: f64| smoothing_length::<D>(sigma, v);
         let h_max = -ranks.min(-owned.volume.iter().map(|&v| h(v)).fold(0.0, f64::max));
         let cells = Cells::new(domain, 2.0 * SUPPORT_RADIUS * h_max * (1.0 + REACH_MARGIN));
         let (globals, values) = owned.pack(&cells.recipients(&owned.x, ranks));
@@ -109,14 +102,7 @@ impl<const D: usize> Local<D> {
         let built = Neighbours::search_cells(&candidates).and_then(|nb| {
             let flags: Vec<bool> = nearby.global.iter().map(mine).collect();
             let halo = Halo::new(&nb, &flags);
-            let pick = |v: &[f64]| halo.particles.iter().map(|&c| v[c]).collect();
-            let cloud = Cloud {
-                domain: domain.clone(),
-                x: halo.particles.iter().map(|&c| candidates.x[c]).collect(),
-                volume: pick(&candidates.volume),
-                h: pick(&candidates.h),
-                sigma,
-            };
+            let cloud = candidates.subset(&halo.particles);
             let geometry = Geometry::build_partial(&cloud, options, &halo.complete)?;
             let states = halo.particles.iter().map(|&c| nearby.states[c]).collect();
             let halo = Halo {
