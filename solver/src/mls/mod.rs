@@ -3,8 +3,10 @@
 
 mod basis;
 mod operator;
+mod point_fit;
 mod weight;
 
 pub use basis::{depends_on_axis, Basis, MAX_TERMS};
-pub use operator::{point_fit, point_second_derivative, MlsOperators, Refusal};
+pub use operator::{MlsOperators, Refusal};
+pub use point_fit::{point_fit, point_second_derivative};
 pub use weight::Weight;

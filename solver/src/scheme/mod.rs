@@ -5,7 +5,7 @@
 //! - [`SchemeOptions`] (`options.rs`): the choices the paper leaves open or
 //!   the project adds: the area vector (eq. 7), the reconstructed variables
 //!   (eq. 16), the viscous face gradient (eq. 17), the jump damping;
-//! - [`Geometry`] (`geometry.rs`, `pairs.rs`): everything that depends on
+//! - [`Geometry`] (`geometry.rs`, `pairs.rs`, `reverse.rs`): everything that depends on
 //!   the positions alone, the neighbour lists, the MLS operators
 //!   (eqs. 11-13), and the interaction pairs with their area vectors `A_ij`
 //!   (eq. 7; the closed areas of [`conservative_area`] as an option), each
@@ -22,6 +22,7 @@ mod kernel;
 mod options;
 mod pairs;
 mod residual;
+mod reverse;
 
 pub use geometry::{Geometry, GeometryMemory, PairView};
 pub use options::{AreaForm, FaceGradient, JumpResidual, Reconstruction, SchemeOptions};
