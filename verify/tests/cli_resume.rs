@@ -346,7 +346,7 @@ fn cylinder_40_resume_after_ctrl_c_is_bit_for_bit() {
         "cylinder-40-resume",
         "cylinder-40",
         &args,
-        ("rusanov-low-mach-40", 10, Stop::Interrupt),
+        ("k2-fixes+low-mach-40", 10, Stop::Interrupt),
         &csvs,
     );
 }
@@ -368,7 +368,7 @@ fn cylinder_100_resume_after_ctrl_c_is_bit_for_bit() {
         "cylinder-100-resume",
         "cylinder-100",
         &args,
-        ("rusanov-low-mach-40", 10, Stop::Interrupt),
+        ("k2-fixes+low-mach-40", 10, Stop::Interrupt),
         &csvs,
     );
 }

@@ -209,7 +209,7 @@ fn cylinder_output_every_writes_fluid_particles_that_read_back() {
         "--set",
         "steps=4",
     ];
-    let files = vtu_outputs(&out, &args, "1e-9", "rusanov-40");
+    let files = vtu_outputs(&out, &args, "1e-9", "k2-fixes-40");
     assert_eq!(files.len(), 5, "t = 0 and each of the four steps");
     for file in &files {
         let points = vtu_f64(file, "Points");

@@ -35,10 +35,12 @@ fn runs_with_a_cubic_basis(name: &str, set: &[(&str, &str)]) {
     let _ = std::fs::remove_dir_all(&ctx.out_dir);
 }
 
-/// The refusal of `degree=3` at the default sigma of `name`, quick size.
-fn refusal(name: &str) -> String {
+/// The refusal of `degree=3` with `set`, quick size.
+fn refusal_with(name: &str, set: &[(&str, &str)]) -> String {
     let case = verify::cases::find(name).unwrap();
-    let ctx = context(name, &[("degree", "3")]);
+    let mut set = set.to_vec();
+    set.push(("degree", "3"));
+    let ctx = context(name, &set);
     format!(
         "{:#}",
         case.validate(&ctx).expect_err("sigma 1.5 is too small")
@@ -54,7 +56,7 @@ fn periodic_2d_runs_with_a_cubic_basis() {
 /// have one-sided fits, singular for the cubic basis at sigma 1.5.
 #[test]
 fn walls_refuse_sigma_1_5_and_run_with_a_cubic_basis_at_1_55() {
-    let e = refusal("walls");
+    let e = refusal_with("walls", &[]);
     assert!(e.contains("allowed: sigma >= 1.55 for degree 3"), "{e}");
     runs_with_a_cubic_basis(
         "walls",
@@ -69,10 +71,10 @@ fn walls_refuse_sigma_1_5_and_run_with_a_cubic_basis_at_1_55() {
 
 /// The outermost far-field ghosts of the quick polar cloud have one-sided
 /// fits, singular for the cubic basis at sigma 1.5 (the paper cloud, 120
-/// around, is not).
+/// around, is not); the cylinders' k = 3 readings take sigma 1.7 unless set.
 #[test]
 fn cylinders_refuse_sigma_1_5_and_run_with_a_cubic_basis_at_1_55() {
-    let e = refusal("cylinder-40");
+    let e = refusal_with("cylinder-40", &[("sigma", "1.5")]);
     assert!(e.contains("allowed: sigma >= 1.55 for degree 3"), "{e}");
     runs_with_a_cubic_basis(
         "cylinder-40",

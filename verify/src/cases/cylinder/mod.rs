@@ -17,6 +17,7 @@
 mod analysis;
 mod gates;
 mod plan;
+mod readings;
 mod reference;
 mod report;
 mod run;
@@ -24,6 +25,7 @@ mod setup;
 
 use crate::drive::loop_parameters;
 use crate::harness::{Case, CaseReport, Context, ParamSpec, Size};
+use anyhow::bail;
 use plan::{Plan, PARTICLE_STEPS_PER_SECOND_2_THREADS, STEADY_CFL, UNSTEADY_CFL};
 use setup::set_up;
 use sphmls::forces::{WallFit, WallSampler};
@@ -93,23 +95,26 @@ impl Case for Cylinder {
         p
     }
 
-    /// Refuses a sigma too small for the degree on this size's cloud: the
-    /// set-up builds the polar cloud, its ghosts, the MLS fits of all of
-    /// them, the Taylor terms of the no-slip ghosts and the wall fits of the
-    /// forces.
+    /// Refuses a sigma too small for a reading's degree on this size's
+    /// cloud: the set-up builds the polar cloud, its ghosts, the MLS fits of
+    /// all of them, the Taylor terms of the no-slip ghosts and the wall fits
+    /// of the forces.
     fn validate(&self, ctx: &Context) -> anyhow::Result<()> {
         let plan = Plan::new(self, ctx);
-        plan.scheme.check_sigma(|scheme| {
-            let plan = Plan {
-                scheme: *scheme,
-                ..plan.clone()
-            };
-            let (sim, sampler, _) = set_up(self.re, &plan, plan.riemann[0], false)?;
-            for fit in [WallFit::Ghosts, WallFit::OneSided] {
-                WallSampler::new(&sim, sampler.points().to_vec(), fit)?;
-            }
-            Ok(())
-        })
+        for &reading in &plan.readings {
+            plan.scheme(reading).check_sigma(|scheme| {
+                let plan = Plan {
+                    sigma: Some(scheme.sigma),
+                    ..plan.clone()
+                };
+                let (sim, sampler, _) = set_up(self.re, &plan, reading, false)?;
+                for fit in [WallFit::Ghosts, WallFit::OneSided] {
+                    WallSampler::new(&sim, sampler.points().to_vec(), fit)?;
+                }
+                Ok(())
+            })?;
+        }
+        Ok(())
     }
 
     fn estimated_seconds(&self, ctx: &Context) -> Option<f64> {
@@ -119,12 +124,18 @@ impl Case for Cylinder {
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let plan = Plan::new(self, ctx);
-        let runs = plan
-            .riemann
-            .iter()
-            .map(|&r| run::run_one(self, &plan, r, ctx))
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        let (sim, _, polar) = set_up(self.re, &plan, plan.riemann[0], false)?;
+        let (mut runs, mut failures) = (Vec::new(), Vec::new());
+        for &reading in &plan.readings {
+            match run::run_one(self, &plan, reading, ctx)? {
+                Ok(run) => runs.push(run),
+                Err(failure) => failures.push(failure),
+            }
+        }
+        if runs.is_empty() {
+            let why: Vec<String> = failures.iter().map(|f| f.error.clone()).collect();
+            bail!("every reading went non-physical: {}", why.join("; "));
+        }
+        let (sim, _, polar) = set_up(self.re, &plan, runs[0].reading, false)?;
         let cloud = report::cloud_section(&polar, &runs, setup::cloud_points(&sim));
         let case_section = if self.steady() {
             report::steady::section(ctx, &plan, &runs)?
@@ -132,10 +143,14 @@ impl Case for Cylinder {
             report::shedding::section(self, &plan, &runs)?
         };
         Ok(CaseReport {
-            setup: report::setup(self, &plan, &polar, &runs)?,
+            setup: report::setup(self, &plan, &polar, (&runs, &failures))?,
             choices: report::choices(&plan),
-            sections: vec![cloud, case_section],
-            gates: gates::gates(self, &plan, &runs)?,
+            sections: vec![
+                report::readings::section(self, &plan, (&runs, &failures))?,
+                cloud,
+                case_section,
+            ],
+            gates: gates::gates(self, &plan, (&runs, &failures))?,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! What a cylinder run does: the physics (Section 4.4), the sizes, the
 //! parameters, the [`Plan`] of a run from the [`Context`] and its work.
 
+use super::readings::{ablation, Fix, Fixes, Reading};
 use super::Cylinder;
 use crate::cases::common::{self, Scheme};
 use crate::cases::params;
@@ -8,7 +9,7 @@ use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::forces::WallFit;
 use sphmls::time::VISCOUS_NUMBER;
-use sphmls::{AreaForm, FaceGradient, IdealGas, JumpResidual, PolarCloud, RiemannSolver};
+use sphmls::{AreaForm, FaceGradient, IdealGas, PolarCloud, RiemannSolver};
 
 /// Body radius (Section 4.4): D = 1.
 pub const RADIUS: f64 = 0.5;
@@ -18,8 +19,14 @@ pub const RHO: f64 = 1.0;
 pub const SPEED: f64 = 1.0;
 /// Prandtl number.
 pub const PRANDTL: f64 = 0.72;
-/// Smoothing length over particle spacing unless `--set sigma=`.
+/// Smoothing length over particle spacing of the k <= 2 readings unless
+/// `--set sigma=`.
 pub const SIGMA: f64 = 1.5;
+/// Smoothing length of the k = 3 readings **[choice]**: the far-field
+/// ghosts' fits of the polar cloud need sigma >= 1.65 for the ten terms of
+/// the cubic basis (the case's check of sigma says so at 1.5); 1.7 leaves a
+/// margin.
+pub const CUBIC_SIGMA: f64 = 1.7;
 /// Courant number (section 2.4) of the local steps of the steady case.
 pub const STEADY_CFL: f64 = 0.4;
 /// Courant number of the shedding runs' global step **[choice; the paper
@@ -96,6 +103,94 @@ pub fn low_mach_only(size: Size, steady: bool) -> bool {
     size == Size::Small && !steady
 }
 
+/// The readings a case calls default, held to the paper's tables: k = 2
+/// with the fixes, with the Rusanov flux and with the low-Mach one.
+pub fn default_readings(size: Size, steady: bool) -> Vec<Reading> {
+    let fixes = Reading::new(2, Fixes::FIXES);
+    let low_mach = Reading::new(2, Fixes::FIXES.with(Fix::LowMach));
+    if low_mach_only(size, steady) {
+        vec![low_mach]
+    } else {
+        vec![fixes, low_mach]
+    }
+}
+
+/// The readings a size runs beside the defaults, to show which reproduces
+/// the paper: none at quick; at Re = 40 the paper's scheme at k = 2, the
+/// ablation at k = 3 (the paper's scheme, then one fix at a time) and k = 3
+/// with the fixes; in the shedding cases the paper's scheme at k = 3 and it
+/// with jump damping, the one fix that keeps k = 3 stable at Re = 40
+/// (`NOTES.md`), and at the paper size the paper's scheme at k = 2 too.
+pub fn studied_readings(size: Size, steady: bool) -> Vec<Reading> {
+    let paper = |k| Reading::new(k, Fixes::NONE);
+    match (size, steady) {
+        (Size::Quick, _) => Vec::new(),
+        (_, true) => std::iter::once(paper(2))
+            .chain(ablation(3))
+            .chain([Reading::new(3, Fixes::FIXES)])
+            .collect(),
+        (Size::Small, false) => vec![
+            paper(3),
+            Reading::new(3, Fixes::NONE.with(Fix::JumpDamping)),
+        ],
+        (Size::Paper, false) => vec![
+            paper(2),
+            paper(3),
+            Reading::new(3, Fixes::NONE.with(Fix::JumpDamping)),
+        ],
+    }
+}
+
+/// The fixes that `--set` turns on (true) or off (false) in every reading.
+fn switched_fixes(ctx: &Context) -> [(Fix, Option<bool>); 5] {
+    [
+        (
+            Fix::StrongArea,
+            ctx.get(&params::AREA).map(|a| a == AreaForm::Strong),
+        ),
+        (
+            Fix::CorrectedGradient,
+            ctx.get(&params::FACE_GRADIENT)
+                .map(|g| g == FaceGradient::Corrected),
+        ),
+        (
+            Fix::JumpDamping,
+            ctx.get(&params::JUMP_DAMPING).map(|alpha| alpha > 0.0),
+        ),
+        (
+            Fix::LowMach,
+            common::riemann_override(ctx).map(|r| r == RiemannSolver::RusanovLowMach),
+        ),
+        (
+            Fix::TaylorGhosts,
+            ctx.get(&params::WALL_GHOSTS)
+                .map(|g| g == NoSlipGhosts::Taylor),
+        ),
+    ]
+}
+
+/// `readings` with the fixes of `--set` switched, of the `--set degree`
+/// only (or, for `force_degree`, moved to it), each once.
+fn overridden(ctx: &Context, readings: Vec<Reading>, force_degree: bool) -> Vec<Reading> {
+    let switches = switched_fixes(ctx);
+    let degree = ctx.get(&params::DEGREE).map(|k| k as usize);
+    let mut out: Vec<Reading> = Vec::new();
+    for r in readings {
+        let fixes = switches
+            .iter()
+            .fold(r.fixes, |f, &(fix, on)| on.map_or(f, |on| f.set(fix, on)));
+        let r = match degree {
+            Some(k) if force_degree => Reading::new(k, fixes),
+            Some(k) if k != r.degree => continue,
+            _ => Reading::new(r.degree, fixes),
+        };
+        if !out.contains(&r) {
+            out.push(r);
+        }
+    }
+    out
+}
+
 /// What a run does, from the size and the overrides.
 #[derive(Clone, Debug)]
 pub struct Plan {
@@ -108,17 +203,19 @@ pub struct Plan {
     pub steps: usize,
     /// Unsteady: end time in convective units D/U.
     pub t_end: f64,
-    pub area: AreaForm,
-    pub face_gradient: FaceGradient,
+    /// The alpha of the readings with jump damping.
     pub jump_damping: f64,
     /// How the wall pressure and shear are fitted for the forces.
     pub wall_fit: WallFit,
-    /// How the no-slip ghosts continue the velocity.
-    pub wall_ghosts: NoSlipGhosts,
     /// Courant number of the time step (section 2.4; local steps when steady).
     pub cfl: f64,
-    pub riemann: Vec<RiemannSolver>,
-    /// Sigma and the basis degree (`--set sigma=`, `--set degree=`).
+    /// The readings run, the defaults last.
+    pub readings: Vec<Reading>,
+    /// The readings held to the paper's tables.
+    pub defaults: Vec<Reading>,
+    /// `--set sigma=`, for every reading.
+    pub sigma: Option<f64>,
+    /// The reconstruction and the jump damping's residual (`--set`).
     pub scheme: Scheme,
 }
 
@@ -139,13 +236,11 @@ impl Plan {
             None if ctx.size == Size::Quick => None,
             None => Some(paper_rings(n_theta)),
         };
-        let riemann = match common::riemann_override(ctx) {
-            Some(r) => vec![r],
-            None if low_mach_only(ctx.size, case.steady()) => {
-                vec![RiemannSolver::RusanovLowMach]
-            }
-            None => vec![RiemannSolver::Rusanov, RiemannSolver::RusanovLowMach],
-        };
+        let steady = case.steady();
+        let defaults = overridden(ctx, default_readings(ctx.size, steady), true);
+        let mut readings = overridden(ctx, studied_readings(ctx.size, steady), false);
+        readings.retain(|r| !defaults.contains(r));
+        readings.extend(&defaults);
         Plan {
             n_theta,
             outer_radius: ctx.get(&params::OUTER_RADIUS).unwrap_or(outer_radius),
@@ -153,50 +248,60 @@ impl Plan {
             mach: ctx.get(&params::MACH).unwrap_or(mach),
             steps: ctx.get(&params::STEPS).map_or(steps, |n| n as usize),
             t_end: ctx.get(&params::T_END).unwrap_or(t_end),
-            area: ctx.get(&params::AREA).unwrap_or(AreaForm::Strong),
-            face_gradient: ctx
-                .get(&params::FACE_GRADIENT)
-                .unwrap_or(FaceGradient::Corrected),
-            jump_damping: ctx.get(&params::JUMP_DAMPING).unwrap_or(JUMP_DAMPING),
+            jump_damping: ctx
+                .get(&params::JUMP_DAMPING)
+                .filter(|&alpha| alpha > 0.0)
+                .unwrap_or(JUMP_DAMPING),
             wall_fit: ctx.get(&params::WALL_FIT).unwrap_or_default(),
-            wall_ghosts: common::wall_ghosts_choice(ctx),
             cfl: ctx.get(&params::CFL).unwrap_or(case.default_cfl()),
-            riemann,
+            readings,
+            defaults,
+            sigma: ctx.get(&params::SIGMA),
             scheme: Scheme::new(ctx, SIGMA),
         }
     }
 
-    /// The settings in a run's checkpoint label (sigma and the degree only
-    /// where they are not the defaults, which keeps the labels of earlier
-    /// checkpoints).
-    pub fn describe(&self) -> String {
+    /// The scheme settings of `reading`: its degree, the sigma of that
+    /// degree ([`SIGMA`], [`CUBIC_SIGMA`]) unless set, its jump damping.
+    pub fn scheme(&self, reading: Reading) -> Scheme {
+        let sigma = if reading.degree >= 3 {
+            CUBIC_SIGMA
+        } else {
+            SIGMA
+        };
+        Scheme {
+            sigma: self.sigma.unwrap_or(sigma),
+            degree: reading.degree,
+            jump_damping: reading.jump_damping(self.jump_damping),
+            ..self.scheme
+        }
+    }
+
+    /// Whether `reading` is one the case is held to the paper's tables by.
+    pub fn is_default(&self, reading: Reading) -> bool {
+        self.defaults.contains(&reading)
+    }
+
+    /// The settings of a run of `reading` in its checkpoint label (sigma,
+    /// the degree and the reconstruction only where they are not the
+    /// defaults; the jump damping where it is on).
+    pub fn describe(&self, reading: Reading) -> String {
         format!(
-            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} jump_damping={} wall_fit={} wall_ghosts={} steps={} t_end={} cfl={}{}",
+            "n_theta={} outer_radius={} n_rings={} mach={} area={} face_gradient={} wall_fit={} wall_ghosts={} riemann={} steps={} t_end={} cfl={}{}",
             self.n_theta,
             self.outer_radius,
             self.n_rings.map_or("square".to_string(), |n| n.to_string()),
             self.mach,
-            self.area.name(),
-            self.face_gradient.name(),
-            self.jump_damping,
+            reading.area().name(),
+            reading.face_gradient().name(),
             self.wall_fit.name(),
-            self.wall_ghosts.name(),
+            reading.wall_ghosts().name(),
+            reading.riemann().name(),
             self.steps,
             self.t_end,
             self.cfl,
-            self.scheme.changes(SIGMA) + &self.residual_change()
+            self.scheme(reading).changes(SIGMA)
         )
-    }
-
-    /// ` jump_residual=..` where the residual is not the midpoint one and the
-    /// scheme's own label does not name it already.
-    fn residual_change(&self) -> String {
-        let residual = self.scheme.jump_residual;
-        if residual == JumpResidual::Midpoint || self.scheme.jump_damping > 0.0 {
-            String::new()
-        } else {
-            format!(" jump_residual={}", residual.name())
-        }
     }
 
     /// The cloud: `n_rings` rings, or square cells (aspect 1).
@@ -209,7 +314,7 @@ impl Plan {
 }
 
 /// Fluid-particle steps of `case` run as `plan`: particles times steps, for
-/// each flux. A steady run takes `plan.steps`, or fewer when it converges
+/// each reading (a k = 3 one counted as [`CUBIC_COST`] k = 2 ones). A steady run takes `plan.steps`, or fewer when it converges
 /// first (as the paper-size run did after [`STEADY_STEPS_PAPER`]); an unsteady one
 /// `t_end / dt` with the stable step of the first ring (the smallest
 /// particles) in the free stream, `CFL dx / (U + c)` or the viscous limit.
@@ -225,8 +330,19 @@ pub fn work(case: &Cylinder, plan: &Plan) -> anyhow::Result<f64> {
         let acoustic = plan.cfl * dx / (SPEED + SPEED / plan.mach);
         plan.t_end * UNIT / acoustic.min(VISCOUS_NUMBER * dx * dx / diffusivity)
     };
-    Ok(plan.riemann.len() as f64 * polar.len() as f64 * steps)
+    let runs: f64 = plan
+        .readings
+        .iter()
+        .map(|r| if r.degree >= 3 { CUBIC_COST } else { 1.0 })
+        .sum();
+    Ok(runs * polar.len() as f64 * steps)
 }
+
+/// The cost of a k = 3 step over a k = 2 one in the estimate of the run
+/// time: the 2D residual's ratio at equal sigma, 1.15 to 1.4 (bench/README.md,
+/// issue #22), times the (1.7 / 1.5)² = 1.28 times more neighbours of
+/// [`CUBIC_SIGMA`].
+const CUBIC_COST: f64 = 1.7;
 
 /// The size line of `case` at `size` (`verify list`).
 pub fn describe_size(case: &Cylinder, size: Size) -> String {
@@ -236,15 +352,21 @@ pub fn describe_size(case: &Cylinder, size: Size) -> String {
         (_, true) => format!("up to {} local steps", p.steps),
         (_, false) => format!("t U/D = {}", p.t_end),
     };
-    let fluxes = if low_mach_only(size, case.steady()) {
-        "the low-Mach Rusanov flux only (the Rusanov one, `--set riemann=rusanov`, \
-         damps the wake to a steady one at this size)"
+    let names = |readings: Vec<Reading>| -> String {
+        let names: Vec<String> = readings.iter().map(|r| r.short_name()).collect();
+        names.join(", ")
+    };
+    let studied = studied_readings(size, case.steady());
+    let beside = if studied.is_empty() {
+        String::new()
     } else {
-        "both Riemann solvers"
+        format!("; beside them {}", names(studied))
     };
     format!(
-        "polar cloud of {} points around, Mach {}, {work}, {fluxes}",
-        p.n_theta, p.mach
+        "polar cloud of {} points around, Mach {}, {work}; default readings {}{beside}",
+        p.n_theta,
+        p.mach,
+        names(default_readings(size, case.steady()))
     )
 }
 
@@ -253,19 +375,34 @@ const AREAS: [&str; 2] = [AreaForm::Symmetric.name(), AreaForm::Strong.name()];
 
 /// The `--set` parameters of `case` but the driver's.
 pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
-    let mut p = vec![common::sigma(SIGMA), common::degree()];
+    // The fixes' switches apply to every reading; unset, each has its own.
+    let each = Some("each reading's own");
+    let mut p = vec![
+        ParamSpec {
+            unset: Some("1.5 for k <= 2, 1.7 for k = 3"),
+            ..common::sigma(SIGMA)
+        },
+        ParamSpec {
+            help: "MLS basis degree k: run only the readings of this degree (the default ones moved to it)",
+            unset: Some("each reading's own"),
+            ..common::degree()
+        },
+    ];
     p.extend(cloud_parameters());
     p.extend([
         ParamSpec {
             name: params::AREA.name(),
-            help: "area form of DESIGN.md 2.2b",
+            help: "area form of DESIGN.md 2.2b, in every reading",
             kind: ParamKind::Choice {
                 default: AreaForm::Strong.name(),
                 options: &AREAS,
             },
-            unset: None,
+            unset: each,
         },
-        common::face_gradient(FaceGradient::Corrected),
+        ParamSpec {
+            unset: each,
+            ..common::face_gradient(FaceGradient::Corrected)
+        },
         ParamSpec {
             name: params::WALL_FIT.name(),
             help: "fit of the wall pressure and shear for the forces: through the ghosts, or one-sided (second order)",
@@ -275,10 +412,22 @@ pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
             },
             unset: None,
         },
-        common::jump_damping(JUMP_DAMPING),
+        ParamSpec {
+            help: "odd-even damping alpha of the readings that damp; 0 turns the damping off in every reading, \
+                   a positive alpha on",
+            unset: Some("each reading's own, alpha 0.5"),
+            ..common::jump_damping(JUMP_DAMPING)
+        },
         common::jump_residual(),
-        common::riemann(),
-        common::wall_ghosts(),
+        ParamSpec {
+            help: "Riemann solver of every reading: the paper's Rusanov or the low-Mach correction",
+            unset: each,
+            ..common::riemann()
+        },
+        ParamSpec {
+            unset: each,
+            ..common::wall_ghosts()
+        },
         common::cfl(case.default_cfl()),
     ]);
     p.push(if case.steady() {
@@ -342,4 +491,43 @@ fn cloud_parameters() -> [ParamSpec; 4] {
             unset: Some("the size's"),
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(case: &Cylinder, size: Size, set: &[(&str, &str)]) -> Plan {
+        let ctx = Context {
+            size,
+            ..Context::quick(std::env::temp_dir(), set)
+        };
+        Plan::new(case, &ctx)
+    }
+
+    #[test]
+    fn the_defaults_come_last_and_set_switches_a_fix_in_every_reading() {
+        let steady = Cylinder { re: 40.0 };
+        let small = plan(&steady, Size::Small, &[]);
+        let n = small.readings.len();
+        assert_eq!(small.readings[n - 2..], small.defaults[..]);
+        assert_eq!(small.defaults, default_readings(Size::Small, true));
+        assert_eq!(plan(&steady, Size::Quick, &[]).readings, small.defaults);
+        // The paper's area everywhere: no reading keeps the strong one.
+        let symmetric = plan(&steady, Size::Small, &[("area", "symmetric")]);
+        assert!(symmetric
+            .readings
+            .iter()
+            .all(|r| r.area() == AreaForm::Symmetric));
+        // One flux: the two defaults become one.
+        let rusanov = plan(&steady, Size::Quick, &[("riemann", "rusanov")]);
+        assert_eq!(rusanov.readings, [Reading::new(2, Fixes::FIXES)]);
+        // A degree keeps its own readings and moves the defaults to it.
+        let cubic = plan(&steady, Size::Small, &[("degree", "3")]);
+        assert!(cubic.readings.iter().all(|r| r.degree == 3));
+        assert!(cubic.is_default(Reading::new(3, Fixes::FIXES)));
+        assert_eq!(cubic.scheme(cubic.readings[0]).sigma, CUBIC_SIGMA);
+        let off = plan(&steady, Size::Quick, &[("jump_damping", "0")]);
+        assert!(off.readings.iter().all(|r| r.jump_damping(0.5) == 0.0));
+    }
 }

@@ -2,11 +2,12 @@
 //! (Fig. 14), and the sections of the steady case ([`steady`]) and of the
 //! shedding ones ([`shedding`]). No gate is built here.
 
+pub mod readings;
 pub mod shedding;
 pub mod steady;
 
 use super::plan::{Plan, PRANDTL, RADIUS, RHO, SPEED, STEADY_TOLERANCE};
-use super::run::Run;
+use super::run::{Failure, Run};
 use super::setup::options;
 use super::Cylinder;
 use crate::cases::common;
@@ -55,32 +56,44 @@ pub fn cloud_section(
     }
 }
 
+/// The run whose fields the figures show: the first default reading that
+/// finished, else the first run.
+pub fn shown<'a>(plan: &Plan, runs: &'a [Run]) -> &'a Run {
+    runs.iter()
+        .find(|r| plan.is_default(r.reading))
+        .unwrap_or(&runs[0])
+}
+
 /// The set-up lines: the physics, the cloud and the scheme, the start, the
 /// wall times and the reading of every run.
 pub fn setup(
     case: &Cylinder,
     plan: &Plan,
     polar: &PolarCloud,
-    runs: &[Run],
+    (runs, failures): (&[Run], &[Failure]),
 ) -> anyhow::Result<Vec<String>> {
-    let walls: Vec<String> = runs
+    let mut walls: Vec<String> = runs
         .iter()
-        .map(|r| {
-            format!(
-                "{}: {} steps in {:.1} s",
-                r.riemann.label(),
-                r.steps,
-                r.wall
-            )
-        })
+        .map(|r| format!("{}: {} steps in {:.1} s", r.label(), r.steps, r.wall))
         .collect();
+    walls.extend(failures.iter().map(|f| {
+        let name = f.reading.short_name();
+        format!(
+            "{name}: {} steps (non-physical) in {:.1} s",
+            f.steps, f.wall
+        )
+    }));
+    let run_readings = runs
+        .iter()
+        .map(|r| r.reading)
+        .chain(failures.iter().map(|f| f.reading));
     let readings = common::reading_lines(
-        runs.iter()
+        run_readings
             .map(|r| {
-                let reading = options(case.re, plan, r.riemann)?.reading();
+                let options = options(case.re, plan, r)?;
                 Ok((
-                    r.riemann.label().to_string(),
-                    reading.with_walls(plan.wall_ghosts),
+                    r.short_name(),
+                    options.reading().with_walls(r.wall_ghosts()),
                 ))
             })
             .collect::<anyhow::Result<Vec<_>>>()?,
@@ -92,22 +105,38 @@ pub fn setup(
             plan.mach, case.re
         ),
         format!(
-            "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; MLS basis degree {}, \
-             cubic spline, sigma = {}, {} area, conservative reconstruction, SSP-RK3 at CFL {} with the \
-             viscous limit.",
+            "Polar cloud of {} around and {} rings ({} particles), outer radius {:.2}; Eulerian; cubic spline, \
+             {}, conservative reconstruction, SSP-RK3 at CFL {} with the viscous limit; the basis degree \
+             and the fixes of each run are its reading (below).",
             polar.n_theta,
             polar.n_rings,
             polar.len(),
             polar.outer_radius(),
-            plan.scheme.degree,
-            plan.scheme.sigma,
-            plan.area.name(),
+            sigmas(plan),
             plan.cfl
         ),
         start_line(case, plan),
         format!("Wall times: {}.", walls.join("; ")),
     ];
     Ok(lines.into_iter().chain(readings).collect())
+}
+
+/// `MLS basis degree 2 at sigma = 1.5, degree 3 at sigma = 1.7`: the
+/// smoothing length of each degree run.
+fn sigmas(plan: &Plan) -> String {
+    let mut seen: Vec<(usize, f64)> = Vec::new();
+    for &r in &plan.readings {
+        let pair = (r.degree, plan.scheme(r).sigma);
+        if !seen.contains(&pair) {
+            seen.push(pair);
+        }
+    }
+    seen.sort_by_key(|p| p.0);
+    let parts: Vec<String> = seen
+        .iter()
+        .map(|(k, sigma)| format!("degree {k} at sigma = {sigma}"))
+        .collect();
+    format!("MLS basis {}", parts.join(", "))
 }
 
 /// The set-up line of the start and the time stepping.
@@ -129,9 +158,10 @@ fn start_line(case: &Cylinder, plan: &Plan) -> String {
 }
 
 /// The choices of the case: the wall and far field, the cloud, the forces,
-/// the known error at the wall and the scheme's fixes. The measurements
-/// behind them are in [`NOTES`].
+/// the known error at the wall and the fixes, as the first default reading
+/// has them. The measurements behind them are in [`NOTES`].
 pub fn choices(plan: &Plan) -> Vec<String> {
+    let default = plan.defaults[0];
     vec![
         "No-slip adiabatic wall and far field by mirror particles (DESIGN.md 3 [choice]): ghosts at the radial \
          reflection of every fluid particle within 4h of the wall, volumes scaled by the area element \
@@ -139,7 +169,7 @@ pub fn choices(plan: &Plan) -> Vec<String> {
          ghosts (reflections through the outer circle) hold the free stream (the paper: \"free-stream \
          variables are fixed at the outer boundary\")."
             .into(),
-        common::wall_ghosts_text(plan.wall_ghosts),
+        common::wall_ghosts_text(default.wall_ghosts()),
         format!(
             "Cloud [choice]: the paper's 120 x 90 = 10800 particles (small: 60 x 45), outer radius 20 D; the \
              paper's Fig. 14 is not available to us and it gives no outer radius. With the count fixed, the radius \
@@ -166,11 +196,11 @@ pub fn choices(plan: &Plan) -> Vec<String> {
              number, the flux and the ghosts, and our reading of it, are in {NOTES}."
         ),
         format!(
-            "Area form {} (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is smooth (no jitter): \
-             the strong area, consistent on any cloud, is the default here and stays stable over the \
-             small-size runs with viscosity; the paper's symmetric area (`--set area=symmetric`) was not run \
-             to a steady state ({NOTES}).",
-            plan.area.name()
+            "Area form {} in the default reading (DESIGN.md 2.2b). The polar cloud is not a lattice, but it is \
+             smooth (no jitter): the strong area, consistent on any cloud, is the default here; the paper's \
+             symmetric area runs in the `paper` readings and in every reading with `--set area=symmetric` \
+             (the readings table).",
+            default.area().name()
         ),
         format!(
             "Face gradient of the viscous flux: {} (a fix of ours beside eq. 17, `--set face_gradient=fit|corrected`). \
@@ -180,7 +210,7 @@ pub fn choices(plan: &Plan) -> Vec<String> {
              non-physical ({NOTES}). `corrected` replaces the component along x_j - x_i of the two sides' mean \
              gradient by the difference of the particle values over |x_j - x_i|: exact for quadratic fields \
              like the fits, and it damps the mode.",
-            plan.face_gradient.name()
+            default.face_gradient().name()
         ),
         format!(
             "Odd-even damping of the reconstruction: alpha = {} (a fix of ours beside eq. 16, \
@@ -190,7 +220,7 @@ pub fn choices(plan: &Plan) -> Vec<String> {
              the wrong sign on a lattice, so the Rusanov dissipation feeds it (solver test \
              jump_damping_damps_the_odd_even_mode), and the polar cloud is a lattice locally: with the corrected \
              face gradient alone, the Rusanov run at the paper size still went non-physical ({NOTES}).",
-            plan.jump_damping
+            default.jump_damping(plan.jump_damping)
         ),
     ]
 }

@@ -8,20 +8,21 @@ use super::analysis::{
     Coefficients, WallForces,
 };
 use super::plan::{Plan, STEADY_TOLERANCE, UNIT};
+use super::readings::Reading;
 use super::setup::{free_stream, set_up};
 use super::Cylinder;
 use crate::drive::{CaseData, Driver, End, Outcome};
 use crate::harness::{Case, Context};
-use anyhow::{anyhow, bail};
+use anyhow::anyhow;
 use sphmls::forces::{WallFit, WallSampler};
-use sphmls::{IdealGas, RiemannSolver, Simulation};
+use sphmls::{IdealGas, Simulation};
 use std::cell::RefCell;
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// A finished run of one Riemann solver.
+/// A finished run of one reading.
 pub struct Run {
-    pub riemann: RiemannSolver,
+    pub reading: Reading,
     /// (convective time or step, coefficients).
     pub history: Vec<(f64, Coefficients)>,
     /// Steady: (step, residual relative to the first step).
@@ -43,7 +44,26 @@ pub struct Run {
     pub ghosts: usize,
 }
 
+/// A run that went non-physical before its end.
+pub struct Failure {
+    pub reading: Reading,
+    /// Steps taken and the time reached (local steps and their clock when
+    /// steady, convective units when shedding) before the failed step.
+    pub steps: usize,
+    pub time: f64,
+    /// The share of the planned steps or time that was run.
+    pub completed: f64,
+    pub error: String,
+    /// Wall seconds of the run, earlier sessions' included.
+    pub wall: f64,
+}
+
 impl Run {
+    /// The reading's name in tables and gates.
+    pub fn label(&self) -> String {
+        self.reading.short_name()
+    }
+
     /// The wall pressure coefficient at the sample nearest to `theta`
     /// (radians from the rear stagnation point): C_p(0) at the base, C_p(pi)
     /// at the front of Table 1.
@@ -151,27 +171,27 @@ fn steady_step(
     Ok(ControlFlow::Continue(()))
 }
 
-/// The run of `case` with `riemann` through the driver: the steady case in
+/// The run of `case` with `reading` through the driver: the steady case in
 /// local time steps to a steady state or `plan.steps`, the unsteady ones to
-/// `plan.t_end`. Checkpoints are named `<riemann>-<n_theta>` and labelled
-/// with [`Plan::describe`].
+/// `plan.t_end`; a [`Failure`] if it goes non-physical. Checkpoints are
+/// named `<reading stem>-<n_theta>` and labelled with [`Plan::describe`].
 pub fn run_one(
     case: &Cylinder,
     plan: &Plan,
-    riemann: RiemannSolver,
+    reading: Reading,
     ctx: &Context,
-) -> anyhow::Result<Run> {
-    let (mut sim, sampler, _) = set_up(case.re, plan, riemann, !case.steady())?;
+) -> anyhow::Result<Result<Run, Failure>> {
+    let (mut sim, sampler, _) = set_up(case.re, plan, reading, !case.steady())?;
     let clock = Instant::now();
     let name = case.name();
-    let stem = format!("{}-{}", riemann.name(), plan.n_theta);
+    let stem = format!("{}-{}", reading.stem(), plan.n_theta);
     let t_end = plan.t_end * UNIT;
     let end = if case.steady() {
         End::Steps(plan.steps)
     } else {
         End::Time(t_end)
     };
-    let label = format!("{name} {stem} {}", plan.describe());
+    let label = format!("{name} {stem} {}", plan.describe(reading));
     let (mut driver, saved) = Driver::start(ctx, name, &stem, label, &mut sim, end)?;
     let record = RefCell::new(match saved {
         Some(data) => Record::decode(&data)
@@ -193,7 +213,19 @@ pub fn run_one(
         })?
     };
     if let Outcome::BlewUp(e) = outcome {
-        bail!("{name} {stem}: step {}: {e}", sim.steps);
+        let (time, completed) = if case.steady() {
+            (sim.time, sim.steps as f64 / plan.steps as f64)
+        } else {
+            (sim.time / UNIT, sim.time / t_end)
+        };
+        return Ok(Err(Failure {
+            reading,
+            steps: sim.steps,
+            time,
+            completed,
+            error: format!("{e}"),
+            wall: driver.earlier_wall_seconds() + clock.elapsed().as_secs_f64(),
+        }));
     }
     let earlier_wall = driver.earlier_wall_seconds();
     driver.finish(&sim, &extra())?;
@@ -201,20 +233,21 @@ pub fn run_one(
     finished(
         case,
         plan,
-        riemann,
+        reading,
         &sim,
         &sampler,
         record.into_inner(),
         wall,
     )
+    .map(Ok)
 }
 
-/// What the finished run `sim` of `riemann` measured, with its `record` and
+/// What the finished run `sim` of `reading` measured, with its `record` and
 /// `wall` seconds.
 fn finished(
     case: &Cylinder,
     plan: &Plan,
-    riemann: RiemannSolver,
+    reading: Reading,
     sim: &Simulation<2>,
     sampler: &WallSampler<2>,
     record: Record,
@@ -231,7 +264,7 @@ fn finished(
         _ => None,
     };
     Ok(Run {
-        riemann,
+        reading,
         residual: record.relative_residual(),
         history: record.history,
         final_coefficients: Coefficients::of(&f),

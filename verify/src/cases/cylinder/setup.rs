@@ -2,14 +2,13 @@
 //! (O-type) cloud with its no-slip wall and far field, and the start.
 
 use super::plan::{Plan, PRANDTL, RADIUS, RHO, SPEED};
+use super::readings::Reading;
 use crate::problem::{CloudSpec, Problem};
 use anyhow::Context as _;
 use sphmls::boundary::{Circle, Side, WallKind};
 use sphmls::forces::{circle_points, WallSampler};
 use sphmls::physics::Viscosity;
-use sphmls::{
-    Domain, IdealGas, Point, PolarCloud, Primitive, RiemannSolver, SchemeOptions, Simulation, State,
-};
+use sphmls::{Domain, IdealGas, Point, PolarCloud, Primitive, SchemeOptions, Simulation, State};
 
 /// The free stream: rho = 1, u = (U, 0), c = U / Mach.
 pub fn free_stream(gas: &IdealGas, mach: f64) -> State<2> {
@@ -20,26 +19,25 @@ pub fn free_stream(gas: &IdealGas, mach: f64) -> State<2> {
     })
 }
 
-/// The scheme of a run at Reynolds number `re` with `riemann`.
-pub fn options(re: f64, plan: &Plan, riemann: RiemannSolver) -> anyhow::Result<SchemeOptions> {
+/// The scheme of a run of `reading` at Reynolds number `re`.
+pub fn options(re: f64, plan: &Plan, reading: Reading) -> anyhow::Result<SchemeOptions> {
     Ok(SchemeOptions {
-        face_gradient: plan.face_gradient,
-        jump_damping: plan.jump_damping,
-        riemann,
+        face_gradient: reading.face_gradient(),
+        riemann: reading.riemann(),
         viscosity: Some(Viscosity::constant(
             RHO * SPEED * 2.0 * RADIUS / re,
             PRANDTL,
         )?),
-        ..plan.scheme.options(plan.area)
+        ..plan.scheme(reading).options(reading.area())
     })
 }
 
-/// The set-up of one run: the simulation, its wall sampler and the cloud.
-/// `perturb` adds the transverse bump that starts the shedding.
+/// The set-up of one run of `reading`: the simulation, its wall sampler and
+/// the cloud. `perturb` adds the transverse bump that starts the shedding.
 pub fn set_up(
     re: f64,
     plan: &Plan,
-    riemann: RiemannSolver,
+    reading: Reading,
     perturb: bool,
 ) -> anyhow::Result<(Simulation<2>, WallSampler<2>, PolarCloud)> {
     let gas = IdealGas::default();
@@ -49,7 +47,7 @@ pub fn set_up(
     let body = Circle::new([0.0, 0.0], RADIUS, Side::Outside)?;
     let no_slip = WallKind::NoSlip {
         velocity: [0.0; 2],
-        ghosts: plan.wall_ghosts,
+        ghosts: reading.wall_ghosts(),
     };
     // The impulsive start: free stream everywhere, the no-slip ghosts make
     // the wall. The unsteady runs add a transverse bump behind the body
@@ -72,9 +70,9 @@ pub fn set_up(
         Domain::new([-outer; 2], [outer; 2], [false; 2])?,
     )
     .cloud(CloudSpec::polar(&polar)?)
-    .sigma(plan.scheme.sigma)
+    .sigma(plan.scheme(reading).sigma)
     .initial(start)
-    .scheme(options(re, plan, riemann)?)
+    .scheme(options(re, plan, reading)?)
     .wall(no_slip, body)
     .wall(
         WallKind::FarField { state: inf },

@@ -3,7 +3,7 @@
 //! vorticity (Fig. 18).
 
 use crate::cases::cylinder::analysis::{shedding, Coefficients, Shedding};
-use crate::cases::cylinder::gates::{paper_scale, GATED_FLUX};
+use crate::cases::cylinder::gates::{is_gated_shedding, paper_scale};
 use crate::cases::cylinder::plan::Plan;
 use crate::cases::cylinder::reference::{
     cell, paper_shedding, reference_rows, table2_column, TABLE2,
@@ -11,6 +11,7 @@ use crate::cases::cylinder::reference::{
 use crate::cases::cylinder::run::Run;
 use crate::cases::cylinder::Cylinder;
 use crate::harness::{Cell, FieldPlot, Figure, LinePlot, Plot, Section, Series, Style, Table};
+use sphmls::RiemannSolver;
 
 /// Section "Table 2, forces and wake (Figs. 17-18)" of the runs `runs` of
 /// `case` as `plan`.
@@ -25,7 +26,7 @@ pub fn section(case: &Cylinder, plan: &Plan, runs: &[Run]) -> anyhow::Result<Sec
             "this run, {} around, Mach {}, {}",
             plan.n_theta,
             plan.mach,
-            r.riemann.label()
+            r.label()
         ))];
         row.extend(match &s {
             Some(s) => vec![
@@ -37,16 +38,16 @@ pub fn section(case: &Cylinder, plan: &Plan, runs: &[Run]) -> anyhow::Result<Sec
             None => vec![Cell::Text("-".into()); 4],
         });
         rows.push(row);
-        // A Rusanov run that does not shed says so in its statistics.
+        // A run that does not shed says so in its statistics.
         if let Some(s) = s
             .as_ref()
-            .filter(|_| paper_scale(plan) && r.riemann != GATED_FLUX)
+            .filter(|_| paper_scale(plan) && !is_gated_shedding(plan, r))
         {
             parts.push(not_gated(plan, r, s, paper_shedding(&table2, case.re)?));
         }
     }
     rows.extend(paper_rows(&table2, table2_column(case.re)));
-    let r0 = &runs[0];
+    let shown = super::shown(plan, runs);
     Ok(Section {
         heading: "Table 2, forces and wake (Figs. 17-18)".into(),
         paragraphs: vec![parts.join(". ") + "."],
@@ -64,7 +65,7 @@ pub fn section(case: &Cylinder, plan: &Plan, runs: &[Run]) -> anyhow::Result<Sec
         figures: vec![
             history_figure(case, runs, Coefficients::cd, "C_D"),
             history_figure(case, runs, |c| c.cl, "C_L"),
-            vorticity_figure(case, r0),
+            vorticity_figure(case, shown),
         ],
     })
 }
@@ -74,7 +75,7 @@ fn statistics(plan: &Plan, r: &Run, s: Option<&Shedding>) -> String {
     match s {
         Some(s) => format!(
             "{}: {} periods in t U/D = [{:.1}, {:.1}], mean C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L +-{:.4} (rms {:.4}), St = {:.4}; C_L amplitude of the first and last period {:.4} and {:.4} ({})",
-            r.riemann.label(),
+            r.label(),
             s.periods,
             s.window.0,
             s.window.1,
@@ -94,7 +95,7 @@ fn statistics(plan: &Plan, r: &Run, s: Option<&Shedding>) -> String {
         ),
         None => format!(
             "{}: no shedding period by t U/D = {} (final C_D = {:.4}, C_L = {:.2e})",
-            r.riemann.label(),
+            r.label(),
             plan.t_end,
             r.final_coefficients.cd(),
             r.final_coefficients.cl
@@ -102,17 +103,23 @@ fn statistics(plan: &Plan, r: &Run, s: Option<&Shedding>) -> String {
     }
 }
 
-/// How far a shedding run of the flux that is not gated lies from the
-/// paper's mean C_D and St, `(cd, st)`.
+/// How far a shedding run that is not gated lies from the paper's mean C_D
+/// and St, `(cd, st)`.
 fn not_gated(plan: &Plan, r: &Run, s: &Shedding, (cd, st): (f64, f64)) -> String {
+    let rusanov = if r.reading.riemann() == RiemannSolver::Rusanov {
+        format!(
+            "; the Rusanov dissipation, scaled by the sound speed, damps the wake at Mach {}",
+            plan.mach
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "{}, not gated (DESIGN.md 2.2a; with the quadratic basis the gates hold the low-Mach flux): mean C_D \
-         {:+.1} % and St {:+.1} % from the paper's {cd} and {st}; its dissipation, scaled by the \
-         sound speed, damps the wake at Mach {}",
-        r.riemann.label(),
+        "{}, not gated (DESIGN.md 2.2a; the gates hold the default reading of the low-Mach flux): mean C_D \
+         {:+.1} % and St {:+.1} % from the paper's {cd} and {st}{rusanov}",
+        r.label(),
         100.0 * (s.mean_cd / cd - 1.0),
         100.0 * (s.strouhal / st - 1.0),
-        plan.mach
     )
 }
 
@@ -152,7 +159,7 @@ fn history_figure(
             series: runs
                 .iter()
                 .map(|r| Series {
-                    label: r.riemann.label().into(),
+                    label: r.label(),
                     points: r.history.iter().map(|(t, c)| (*t, f(c))).collect(),
                     style: Style::Line,
                 })
@@ -166,10 +173,7 @@ fn history_figure(
 fn vorticity_figure(case: &Cylinder, r: &Run) -> Figure {
     Figure {
         name: "fig18-vorticity".into(),
-        caption: format!(
-            "Vorticity omega D/U at the end of the run ({}).",
-            r.riemann.label()
-        ),
+        caption: format!("Vorticity omega D/U at the end of the run ({}).", r.label()),
         plot: Plot::Field(FieldPlot {
             title: format!("vorticity, Re = {}", case.re),
             value_label: "omega D/U".into(),

@@ -35,7 +35,7 @@ pub fn section(ctx: &Context, plan: &Plan, runs: &[Run]) -> anyhow::Result<Secti
             residual_figure(runs),
             drag_history_figure(runs),
             stagnation_figure(plan, runs),
-            speed_figure(&runs[0]),
+            speed_figure(super::shown(plan, runs)),
         ],
     })
 }
@@ -47,7 +47,7 @@ fn summary(runs: &[Run]) -> String {
         .map(|r| {
             format!(
                 "{}: C_D = {:.4} (pressure {:.4}, viscous {:.4}), C_L = {:.2e}, residual {:.1e} after {} steps",
-                r.riemann.label(),
+                r.label(),
                 r.final_coefficients.cd(),
                 r.final_coefficients.cd_pressure,
                 r.final_coefficients.cd_viscous,
@@ -70,7 +70,7 @@ fn table1_table(plan: &Plan, runs: &[Run], table1: &[Vec<String>]) -> Table {
                     "this run, {} around, Mach {}, {}",
                     plan.n_theta,
                     plan.mach,
-                    r.riemann.label()
+                    r.label()
                 )),
                 Cell::Fixed(r.final_coefficients.cd(), 4),
                 Cell::Fixed(r.cp_at(0.0), 4),
@@ -98,7 +98,7 @@ fn difference_table(runs: &[Run], digitised: &[(String, Vec<(f64, f64)>)]) -> Op
         for r in runs {
             if let Some((rms, max, n)) = curve_difference(&r.cp, pts) {
                 rows.push(vec![
-                    Cell::Text(r.riemann.label().into()),
+                    Cell::Text(r.label()),
                     Cell::Text(l.clone()),
                     Cell::Int(n as i64),
                     Cell::Fixed(rms, 4),
@@ -130,7 +130,7 @@ fn wall_fit_table(plan: &Plan, runs: &[Run]) -> Table {
             .map(|o| (o.fit, &o.coefficients, &o.cp[..]));
         for (fit, c, cp) in std::iter::once(chosen).chain(other) {
             rows.push(vec![
-                Cell::Text(r.riemann.label().into()),
+                Cell::Text(r.label()),
                 Cell::Text(fit.name().into()),
                 Cell::Fixed(c.cd(), 4),
                 Cell::Fixed(c.cd_pressure, 4),
@@ -168,7 +168,7 @@ fn stagnation_note(runs: &[Run]) -> String {
         .iter()
         .filter_map(|r| {
             let e = first_point_excess(&r.stagnation_line)?;
-            Some(format!("{} {e:+.4}", r.riemann.label()))
+            Some(format!("{} {e:+.4}", r.label()))
         })
         .collect();
     format!(
@@ -199,7 +199,7 @@ fn cp_figure(runs: &[Run], paper: &PaperRow, digitised: Vec<(String, Vec<(f64, f
     let mut series: Vec<Series> = runs
         .iter()
         .map(|r| Series {
-            label: format!("SPH-MLS {}", r.riemann.label()),
+            label: format!("SPH-MLS {}", r.label()),
             points: r.cp.clone(),
             style: Style::LineMarkers,
         })
@@ -234,7 +234,7 @@ fn residual_figure(runs: &[Run]) -> Figure {
     let series = runs
         .iter()
         .map(|r| Series {
-            label: r.riemann.label().into(),
+            label: r.label(),
             points: r.residual.clone(),
             style: Style::Line,
         })
@@ -254,7 +254,7 @@ fn drag_history_figure(runs: &[Run]) -> Figure {
     let series = runs
         .iter()
         .map(|r| Series {
-            label: r.riemann.label().into(),
+            label: r.label(),
             points: r.history.iter().map(|(t, c)| (*t, c.cd())).collect(),
             style: Style::Line,
         })
@@ -271,7 +271,7 @@ fn stagnation_figure(plan: &Plan, runs: &[Run]) -> Figure {
     let mut series: Vec<Series> = runs
         .iter()
         .map(|r| Series {
-            label: format!("particles, {}", r.riemann.label()),
+            label: format!("particles, {}", r.label()),
             points: r.stagnation_line.clone(),
             style: Style::LineMarkers,
         })
@@ -281,7 +281,7 @@ fn stagnation_figure(plan: &Plan, runs: &[Run]) -> Figure {
             .chain(r.other_fit.as_ref().map(|o| (o.fit, nearest_cp(&o.cp, PI))));
         for (fit, cp) in wall_values {
             series.push(Series {
-                label: format!("wall, {} fit, {}", fit.name(), r.riemann.label()),
+                label: format!("wall, {} fit, {}", fit.name(), r.label()),
                 points: vec![(0.0, cp)],
                 style: Style::Markers,
             });
@@ -306,7 +306,7 @@ fn stagnation_figure(plan: &Plan, runs: &[Run]) -> Figure {
 fn speed_figure(r: &Run) -> Figure {
     Figure {
         name: "fig15-speed".into(),
-        caption: format!("Speed |u|/U near the body ({}).", r.riemann.label()),
+        caption: format!("Speed |u|/U near the body ({}).", r.label()),
         plot: Plot::Field(FieldPlot {
             title: "|u| / U".into(),
             value_label: "|u|/U".into(),
