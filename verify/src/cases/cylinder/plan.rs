@@ -4,12 +4,12 @@
 use super::readings::{ablation, Fix, Fixes, Reading};
 use super::Cylinder;
 use crate::cases::common::{self, Scheme};
-use crate::cases::params;
+use crate::cases::{params, readings};
 use crate::harness::{Context, ParamKind, ParamSpec, Size};
 use sphmls::boundary::NoSlipGhosts;
 use sphmls::forces::WallFit;
 use sphmls::time::VISCOUS_NUMBER;
-use sphmls::{AreaForm, FaceGradient, IdealGas, PolarCloud, RiemannSolver};
+use sphmls::{AreaForm, FaceGradient, IdealGas, JumpResidual, PolarCloud, RiemannSolver};
 
 /// Body radius (Section 4.4): D = 1.
 pub const RADIUS: f64 = 0.5;
@@ -51,10 +51,17 @@ pub const STEADY_STEPS_PAPER: f64 = 14012.0;
 /// wall are 0.78 times as deep as wide, which resolves the boundary layer
 /// better, and the far field is still far (`NOTES.md`).
 pub const PAPER_OUTER_RADIUS: f64 = 20.0;
-/// The odd-even damping of the reconstruction the cylinders use
-/// (`SchemeOptions::jump_damping`): without it the polar cloud, a lattice
-/// near the body, lets the Riemann solver feed the odd-even mode.
+/// The odd-even damping of the reconstruction of the k <= 2 readings that
+/// damp (`SchemeOptions::jump_damping`, midpoint residual): without it the
+/// polar cloud, a lattice near the body, lets the Riemann solver feed the
+/// odd-even mode.
 pub const JUMP_DAMPING: f64 = 0.5;
+/// The damping of the k = 3 readings that damp, with the Hermite residual
+/// (zero on cubic fields, so the damping keeps the cubic fits' accuracy):
+/// the tgv cases' smallest alpha that removes the cubic basis's odd-even
+/// mode; on the small cylinder-40 cloud it keeps the paper's k = 3 scheme
+/// stable as the midpoint residual at 0.5 does (`NOTES.md`).
+pub const CUBIC_JUMP_DAMPING: f64 = readings::JUMP_DAMPING;
 /// Relative density residual at which the steady runs stop early.
 pub const STEADY_TOLERANCE: f64 = 1e-6;
 
@@ -203,8 +210,10 @@ pub struct Plan {
     pub steps: usize,
     /// Unsteady: end time in convective units D/U.
     pub t_end: f64,
-    /// The alpha of the readings with jump damping.
-    pub jump_damping: f64,
+    /// `--set jump_damping=` (> 0), the alpha of every reading that damps.
+    pub jump_damping: Option<f64>,
+    /// `--set jump_residual=`, for every reading that damps.
+    pub jump_residual: Option<JumpResidual>,
     /// How the wall pressure and shear are fitted for the forces.
     pub wall_fit: WallFit,
     /// Courant number of the time step (section 2.4; local steps when steady).
@@ -248,10 +257,8 @@ impl Plan {
             mach: ctx.get(&params::MACH).unwrap_or(mach),
             steps: ctx.get(&params::STEPS).map_or(steps, |n| n as usize),
             t_end: ctx.get(&params::T_END).unwrap_or(t_end),
-            jump_damping: ctx
-                .get(&params::JUMP_DAMPING)
-                .filter(|&alpha| alpha > 0.0)
-                .unwrap_or(JUMP_DAMPING),
+            jump_damping: ctx.get(&params::JUMP_DAMPING).filter(|&alpha| alpha > 0.0),
+            jump_residual: ctx.get(&params::JUMP_RESIDUAL),
             wall_fit: ctx.get(&params::WALL_FIT).unwrap_or_default(),
             cfl: ctx.get(&params::CFL).unwrap_or(case.default_cfl()),
             readings,
@@ -262,19 +269,37 @@ impl Plan {
     }
 
     /// The scheme settings of `reading`: its degree, the sigma of that
-    /// degree ([`SIGMA`], [`CUBIC_SIGMA`]) unless set, its jump damping.
+    /// degree ([`SIGMA`], [`CUBIC_SIGMA`]) and its jump damping
+    /// ([`Plan::damping`]), each unless set.
     pub fn scheme(&self, reading: Reading) -> Scheme {
         let sigma = if reading.degree >= 3 {
             CUBIC_SIGMA
         } else {
             SIGMA
         };
+        let (alpha, jump_residual) = self.damping(reading.degree);
         Scheme {
             sigma: self.sigma.unwrap_or(sigma),
             degree: reading.degree,
-            jump_damping: reading.jump_damping(self.jump_damping),
+            jump_damping: reading.jump_damping(alpha),
+            jump_residual,
             ..self.scheme
         }
+    }
+
+    /// The alpha and residual of the readings of `degree` that damp:
+    /// [`JUMP_DAMPING`] with the midpoint residual for k <= 2,
+    /// [`CUBIC_JUMP_DAMPING`] with the Hermite one for k = 3, unless set.
+    pub fn damping(&self, degree: usize) -> (f64, JumpResidual) {
+        let (alpha, residual) = if degree >= 3 {
+            (CUBIC_JUMP_DAMPING, JumpResidual::Hermite)
+        } else {
+            (JUMP_DAMPING, JumpResidual::Midpoint)
+        };
+        (
+            self.jump_damping.unwrap_or(alpha),
+            self.jump_residual.unwrap_or(residual),
+        )
     }
 
     /// Whether `reading` is one the case is held to the paper's tables by.
@@ -415,10 +440,13 @@ pub fn parameters(case: &Cylinder) -> Vec<ParamSpec> {
         ParamSpec {
             help: "odd-even damping alpha of the readings that damp; 0 turns the damping off in every reading, \
                    a positive alpha on",
-            unset: Some("each reading's own, alpha 0.5"),
+            unset: Some("each reading's own; alpha 0.5 at k <= 2, 0.1 at k = 3"),
             ..common::jump_damping(JUMP_DAMPING)
         },
-        common::jump_residual(),
+        ParamSpec {
+            unset: Some("midpoint at k <= 2, hermite at k = 3"),
+            ..common::jump_residual()
+        },
         ParamSpec {
             help: "Riemann solver of every reading: the paper's Rusanov or the low-Mach correction",
             unset: each,

@@ -72,24 +72,26 @@ pub fn setup(
     polar: &PolarCloud,
     (runs, failures): (&[Run], &[Failure]),
 ) -> anyhow::Result<Vec<String>> {
-    let mut walls: Vec<String> = runs
+    let walls: Vec<String> = plan
+        .readings
         .iter()
-        .map(|r| format!("{}: {} steps in {:.1} s", r.label(), r.steps, r.wall))
+        .filter_map(|&reading| {
+            let name = reading.short_name();
+            if let Some(r) = runs.iter().find(|r| r.reading == reading) {
+                Some(format!("{name}: {} steps in {:.1} s", r.steps, r.wall))
+            } else {
+                let f = failures.iter().find(|f| f.reading == reading)?;
+                Some(format!(
+                    "{name}: {} steps (non-physical) in {:.1} s",
+                    f.steps, f.wall
+                ))
+            }
+        })
         .collect();
-    walls.extend(failures.iter().map(|f| {
-        let name = f.reading.short_name();
-        format!(
-            "{name}: {} steps (non-physical) in {:.1} s",
-            f.steps, f.wall
-        )
-    }));
-    let run_readings = runs
-        .iter()
-        .map(|r| r.reading)
-        .chain(failures.iter().map(|f| f.reading));
     let readings = common::reading_lines(
-        run_readings
-            .map(|r| {
+        plan.readings
+            .iter()
+            .map(|&r| {
                 let options = options(case.re, plan, r)?;
                 Ok((
                     r.short_name(),
@@ -220,7 +222,7 @@ pub fn choices(plan: &Plan) -> Vec<String> {
              the wrong sign on a lattice, so the Rusanov dissipation feeds it (solver test \
              jump_damping_damps_the_odd_even_mode), and the polar cloud is a lattice locally: with the corrected \
              face gradient alone, the Rusanov run at the paper size still went non-physical ({NOTES}).",
-            default.jump_damping(plan.jump_damping)
+            default.jump_damping(plan.damping(default.degree).0)
         ),
     ]
 }

@@ -82,16 +82,32 @@ fn intro(plan: &Plan, columns: [&str; 2], paper: [f64; 2]) -> String {
     format!(
         "Each reading is the paper's scheme (`paper`: symmetric area, the fits' face gradient, the Rusanov flux, \
          no jump damping, odd no-slip ghosts) at basis degree k with the fixes named after it on; `fixes` is the \
-         strong area, the corrected face gradient, jump damping {} and the Taylor ghosts. The default readings \
+         strong area, the corrected face gradient, jump damping ({}) and the Taylor ghosts. The default readings \
          ({}) are held to the paper's {} = {} and {} = {}; the others are reported. A run that went non-physical \
          says after how many steps.",
-        plan.jump_damping,
+        damping(plan),
         names(&plan.defaults),
         columns[0],
         paper[0],
         columns[1],
         paper[1]
     )
+}
+
+/// `alpha 0.5, midpoint residual at k = 2; 0.1, hermite residual at k = 3`:
+/// the jump damping of each degree run.
+fn damping(plan: &Plan) -> String {
+    let mut degrees: Vec<usize> = plan.readings.iter().map(|r| r.degree).collect();
+    degrees.sort_unstable();
+    degrees.dedup();
+    let parts: Vec<String> = degrees
+        .iter()
+        .map(|&k| {
+            let (alpha, residual) = plan.damping(k);
+            format!("alpha {alpha}, {} residual at k = {k}", residual.name())
+        })
+        .collect();
+    parts.join("; ")
 }
 
 /// `non-physical after N local steps` (steady) or `at t U/D = ..`.
