@@ -203,7 +203,7 @@ fn sigterm_stops_a_run_at_the_largest_thread_count_allowed() {
     let threads = (8 * cores).to_string();
     let mut args = vec!["--out", path_str(&out), "-v", "--threads", &threads];
     args.extend(["--size", "quick"]);
-    args.extend(&VORTEX[4..]);
+    args.extend(&vortex()[4..]);
     let mut child = verify_cmd(&args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -96,7 +96,7 @@ fn a_second_run_into_the_same_folder_is_refused() {
     let dir = scratch("lock");
     let out = dir.join("out");
     let mut args = vec!["--out", path_str(&out), "-v"];
-    args.extend(VORTEX);
+    args.extend(vortex());
     args.extend(["--set", "t_end=0.5", "--output-every", "0.05"]);
     let mut first = verify_cmd(&args)
         .stdout(Stdio::piped())

@@ -6,6 +6,8 @@
 //! helpers they share are here.
 
 mod bounds;
+#[path = "../common/mod.rs"]
+mod common;
 mod folders;
 mod kills;
 
@@ -131,26 +133,18 @@ fn assert_pvds_complete(dir: &Path) {
     }
 }
 
-/// A quick vortex run of one configuration at 16²: a second or two.
-const VORTEX: [&str; 12] = [
-    "--size",
-    "quick",
-    "--threads",
-    "1",
-    "run",
-    "vortex",
-    "--set",
-    "n=16",
-    "--set",
-    "area=symmetric",
-    "--set",
-    "ale=eulerian",
-];
+/// A quick vortex run of one configuration at 16², Eulerian: a second or
+/// two (`--size quick --threads 1 run vortex --set ...`).
+fn vortex() -> Vec<&'static str> {
+    let mut args = common::SMALL_VORTEX.to_vec();
+    args.extend(["--set", "ale=eulerian"]);
+    args
+}
 
-/// `verify --out OUT -q <VORTEX> <extra>`.
+/// `verify --out OUT -q <vortex()> <extra>`.
 fn vortex_args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut args = vec!["--out", path_str(out), "-q"];
-    args.extend(VORTEX);
+    args.extend(vortex());
     args.extend(extra);
     args
 }
