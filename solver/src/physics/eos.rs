@@ -2,10 +2,12 @@
 //! equation of state `p = (gamma - 1)(rho E - rho |u|² / 2)` (eq. 6).
 
 use crate::error::{Result, SolverError};
-use crate::linear::Linear;
+use crate::linear::{axpy_components, Linear};
 
-/// The conservative state of eq. (3) in D dimensions.
+/// The conservative state of eq. (3) in D dimensions. `repr(C)`: D + 2
+/// consecutive `f64`s, for [`axpy_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct State<const D: usize> {
     /// Density rho.
     pub rho: f64,
@@ -53,16 +55,15 @@ impl<const D: usize> Linear for State<D> {
 
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
-        self.rho += a * x.rho;
-        for d in 0..D {
-            self.mom[d] += a * x.mom[d];
-        }
-        self.energy += a * x.energy;
+        // SAFETY: `repr(C)`, `f64` fields only.
+        unsafe { axpy_components(self, a, x) }
     }
 }
 
-/// Primitive variables (rho, u, p).
+/// Primitive variables (rho, u, p). `repr(C)`: D + 2 consecutive `f64`s,
+/// for [`axpy_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Primitive<const D: usize> {
     pub rho: f64,
     pub u: [f64; D],
@@ -81,11 +82,8 @@ impl<const D: usize> Linear for Primitive<D> {
 
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
-        self.rho += a * x.rho;
-        for d in 0..D {
-            self.u[d] += a * x.u[d];
-        }
-        self.p += a * x.p;
+        // SAFETY: `repr(C)`, `f64` fields only.
+        unsafe { axpy_components(self, a, x) }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::eos::{IdealGas, State};
 use crate::error::{Result, SolverError};
-use crate::linear::Linear;
+use crate::linear::{axpy_components, Linear};
 
 /// How the dynamic viscosity depends on temperature.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,8 +83,10 @@ impl Viscosity {
     }
 }
 
-/// The variables whose gradients the viscous flux needs: velocity and temperature.
+/// The variables whose gradients the viscous flux needs: velocity and
+/// temperature. `repr(C)`: D + 1 consecutive `f64`s, for [`axpy_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct ThermalState<const D: usize> {
     pub u: [f64; D],
     pub t: f64,
@@ -100,10 +102,8 @@ impl<const D: usize> Linear for ThermalState<D> {
     }
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
-        for d in 0..D {
-            self.u[d] += a * x.u[d];
-        }
-        self.t += a * x.t;
+        // SAFETY: `repr(C)`, `f64` fields only.
+        unsafe { axpy_components(self, a, x) }
     }
 }
 
