@@ -224,6 +224,21 @@ pub const fn depends_on_axis(dim: usize) -> [[bool; MAX_TERMS]; 3] {
     out
 }
 
+/// `odd[t]`: whether term t of the D-dimensional basis has odd degree, so
+/// that `p_t(-xi) = -p_t(xi)` (the mirror image of [`Basis::parity`], known
+/// at compile time).
+pub const fn odd_terms(dim: usize) -> [bool; MAX_TERMS] {
+    let e = cubic_exponents(dim);
+    let mut out = [false; MAX_TERMS];
+    let mut t = 0;
+    while t < MAX_TERMS {
+        let degree = e[t][0] + e[t][1] + e[t][2];
+        out[t] = degree % 2 == 1;
+        t += 1;
+    }
+    out
+}
+
 /// Every monomial of degree <= 3 in D variables, in the order of
 /// [`Basis::exponents`] (degree by degree, lexicographic within a degree);
 /// a basis of m terms is the first m. Unused entries are zero.

@@ -6,7 +6,7 @@ mod operator;
 mod point_fit;
 mod weight;
 
-pub use basis::{depends_on_axis, Basis, MAX_TERMS};
+pub use basis::{depends_on_axis, odd_terms, Basis, MAX_TERMS};
 pub use operator::{MlsOperators, Refusal};
 pub use point_fit::{point_fit, point_second_derivative};
 pub use weight::Weight;

@@ -12,7 +12,7 @@ use super::pairs::{Face, SIDE_BITS, SIDE_MASK};
 use super::residual::{fill, fits, FitBuffers, CHUNK};
 use crate::cloud::{Cloud, Point};
 use crate::linear::Linear;
-use crate::mls::depends_on_axis;
+use crate::mls::{depends_on_axis, odd_terms};
 use crate::physics::{
     normal_flux, viscous_normal_flux, IdealGas, Primitive, RiemannSolver, State, ThermalState,
     Viscosity,
@@ -29,8 +29,6 @@ pub(super) struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool>
     cloud: &'a Cloud<D>,
     states: &'a [State<D>],
     transport: &'a [Point<D>],
-    /// `(-1)^degree` of each basis term: `p(-xi) = parity * p(xi)`.
-    parity: [f64; M],
     /// The basis's xi-gradient at xi = 0, a fit's gradient at its particle.
     gradient_at_particle: [[f64; M]; D],
     /// 1 for the basis terms of degree 2, 0 for the others.
@@ -46,14 +44,19 @@ pub(super) struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool>
     thermal_fits: &'a [[ThermalState<D>; M]],
 }
 
-/// The basis of both sides at a face's midpoint: its values (p for i's
-/// fit, q for j's) and their derivatives along `x_j - x_i`.
-struct BasisAtMidpoint<const M: usize> {
+/// A face's midpoint in the scaled coordinates of both sides (eq. 16): the
+/// separation `s = x_j - x_i`, the smoothing lengths, and the basis values
+/// there, p for i's fit and q for j's.
+struct Midpoint<'f, const D: usize, const M: usize> {
+    s: &'f Point<D>,
+    hi: f64,
+    hj: f64,
     p: [f64; M],
     q: [f64; M],
-    dp_along: [f64; M],
-    dq_along: [f64; M],
 }
+
+/// The xi-gradients of the basis at a face's midpoint, i's side and j's.
+type MidpointGradients<const D: usize, const M: usize> = ([[f64; M]; D], [[f64; M]; D]);
 
 /// One side of a face for the viscous flux: the velocity-temperature fit's
 /// value and x-gradient at the midpoint.
@@ -71,8 +74,6 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         let gas = options.gas;
         let basis = geometry.operators.basis();
         debug_assert!(basis.len() == M);
-        let mut parity = [1.0; M];
-        parity.copy_from_slice(&basis.parity());
         let gradient_at_particle = basis.gradient_fixed(&[0.0; D]);
         let quadratic = std::array::from_fn(|t| {
             let degree: u8 = basis.exponents()[t].iter().sum();
@@ -125,7 +126,6 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             cloud,
             states,
             transport,
-            parity,
             gradient_at_particle,
             quadratic,
             conservative,
@@ -137,16 +137,14 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
     }
 
     /// The two sides' states at the midpoint (eq. 16): particle i's fit where
-    /// the basis takes the values p (its gradient dp), j's where it takes q
-    /// (dq), with the odd-even damping of [`SchemeOptions::jump_damping`].
+    /// the basis takes the values p, j's where it takes q, with the odd-even
+    /// damping of [`SchemeOptions::jump_damping`].
     #[inline(always)]
-    fn reconstruct(&self, i: usize, j: usize, sides: &BasisAtMidpoint<M>) -> [State<D>; 2] {
+    fn reconstruct(&self, i: usize, j: usize, mid: &Midpoint<D, M>) -> [State<D>; 2] {
         match self.options.reconstruction {
-            Reconstruction::Conservative => {
-                self.damped(self.conservative, self.states, i, j, sides)
-            }
+            Reconstruction::Conservative => self.damped(self.conservative, self.states, i, j, mid),
             Reconstruction::Primitive => {
-                let [l, r] = self.damped(self.primitive, self.primitive_values, i, j, sides);
+                let [l, r] = self.damped(self.primitive, self.primitive_values, i, j, mid);
                 [
                     self.options.gas.conservative(&l),
                     self.options.gas.conservative(&r),
@@ -164,18 +162,19 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         values: &[T],
         i: usize,
         j: usize,
-        sides: &BasisAtMidpoint<M>,
+        mid: &Midpoint<D, M>,
     ) -> [T; 2] {
-        let mut left = combine(&sides.p, &fits[i]);
-        let mut right = combine(&sides.q, &fits[j]);
+        let mut left = combine(&mid.p, &fits[i]);
+        let mut right = combine(&mid.q, &fits[j]);
         let alpha = self.options.jump_damping;
         if alpha > 0.0 {
+            let (dp_along, dq_along) = self.along_separation(mid);
             let mut r = T::zero();
             r.axpy(1.0, &values[j]);
             r.axpy(-1.0, &values[i]);
             for t in 0..M {
-                r.axpy(-0.5 * sides.dp_along[t], &fits[i][t]);
-                r.axpy(-0.5 * sides.dq_along[t], &fits[j][t]);
+                r.axpy(-0.5 * dp_along[t], &fits[i][t]);
+                r.axpy(-0.5 * dq_along[t], &fits[j][t]);
             }
             left.axpy(-0.5 * alpha, &r);
             right.axpy(0.5 * alpha, &r);
@@ -259,77 +258,94 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         Some(f.scaled(0.5))
     }
 
+    /// The basis at the midpoint of separation s in i's scaled coordinates;
+    /// j's are the mirror image when `h_j = h_i` (eq. 16).
+    #[inline(always)]
+    fn midpoint<'f>(&self, s: &'f Point<D>, hi: f64, hj: f64) -> Midpoint<'f, D, M> {
+        let basis = self.geometry.operators.basis();
+        let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+        let p: [f64; M] = basis.eval_fixed(&xi);
+        let q: [f64; M] = if hj == hi {
+            let odd = const { odd_terms(D) };
+            std::array::from_fn(|t| if odd[t] { -p[t] } else { p[t] })
+        } else {
+            let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+            basis.eval_fixed(&xj)
+        };
+        Midpoint { s, hi, hj, p, q }
+    }
+
+    /// The xi-gradients of the basis at the midpoint, for the viscous face
+    /// gradients and the damping's jump.
+    #[inline(always)]
+    fn gradients(&self, mid: &Midpoint<D, M>) -> MidpointGradients<D, M> {
+        let (s, hi, hj) = (mid.s, mid.hi, mid.hj);
+        let basis = self.geometry.operators.basis();
+        let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+        let dp = basis.gradient_fixed(&xi);
+        let dq = if hj == hi {
+            // The gradient of an even term is odd and that of an odd one even.
+            let odd = const { odd_terms(D) };
+            std::array::from_fn(|d| {
+                std::array::from_fn(|t| if odd[t] { dp[d][t] } else { -dp[d][t] })
+            })
+        } else {
+            let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+            basis.gradient_fixed(&xj)
+        };
+        (dp, dq)
+    }
+
+    /// The derivatives of both sides' basis along `x_j - x_i` that the
+    /// damping's jump residual takes (see [`JumpResidual`]).
+    #[inline(always)]
+    fn along_separation(&self, mid: &Midpoint<D, M>) -> ([f64; M], [f64; M]) {
+        let (s, hi, hj) = (mid.s, mid.hi, mid.hj);
+        let residual = self.options.jump_residual;
+        let (dp, dq) = match residual {
+            JumpResidual::Midpoint => self.gradients(mid),
+            _ => (self.gradient_at_particle, self.gradient_at_particle),
+        };
+        let mut dp_along = [0.0; M];
+        let mut dq_along = [0.0; M];
+        for d in 0..D {
+            for t in 0..M {
+                dp_along[t] += dp[d][t] * s[d] / hi;
+                dq_along[t] += dq[d][t] * s[d] / hj;
+            }
+        }
+        if residual == JumpResidual::Hermite {
+            // A quadratic term at s / h is 4 times its value at the
+            // midpoint, s / 2h: (H_j - H_i)[s, s] / 12 in the units of
+            // the gradient terms, which enter r with the factor -1/2.
+            for t in 0..M {
+                dp_along[t] += 4.0 / 3.0 * self.quadratic[t] * mid.p[t];
+                dq_along[t] -= 4.0 / 3.0 * self.quadratic[t] * mid.q[t];
+            }
+        }
+        (dp_along, dq_along)
+    }
+
     /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An
     /// antisymmetric face leaves the second unused: j gathers minus the first
     /// (slot side [`REVERSED`](super::pairs::REVERSED)).
     #[inline(always)]
     pub(super) fn face_flux(&self, face: &Face<D>) -> [State<D>; 2] {
         let (i, j) = (face.i as usize, face.j as usize);
-        let s = &face.separation;
-        let (hi, hj) = (self.cloud.h[i], self.cloud.h[j]);
-        let basis = self.geometry.operators.basis();
-        // Basis at the midpoint in i's scaled coordinates; j's are the
-        // mirror image when h_j = h_i (eq. 16).
-        let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
-        let p: [f64; M] = basis.eval_fixed(&xi);
-        let q: [f64; M] = if hj == hi {
-            std::array::from_fn(|t| self.parity[t] * p[t])
-        } else {
-            let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-            basis.eval_fixed(&xj)
-        };
-        let needs_gradient = self.options.viscosity.is_some() || self.options.jump_damping > 0.0;
-        let (dp, dq): ([[f64; M]; D], [[f64; M]; D]) = if needs_gradient {
-            let dp = basis.gradient_fixed(&xi);
-            let dq = if hj == hi {
-                std::array::from_fn(|d| std::array::from_fn(|t| -self.parity[t] * dp[d][t]))
-            } else {
-                let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                basis.gradient_fixed(&xj)
-            };
-            (dp, dq)
-        } else {
-            ([[0.0; M]; D], [[0.0; M]; D])
-        };
-        let mut dp_along = [0.0; M];
-        let mut dq_along = [0.0; M];
-        if self.options.jump_damping > 0.0 {
-            let residual = self.options.jump_residual;
-            let (gp, gq) = match residual {
-                JumpResidual::Midpoint => (&dp, &dq),
-                _ => (&self.gradient_at_particle, &self.gradient_at_particle),
-            };
-            for d in 0..D {
-                for t in 0..M {
-                    dp_along[t] += gp[d][t] * s[d] / hi;
-                    dq_along[t] += gq[d][t] * s[d] / hj;
+        let mid = self.midpoint(&face.separation, self.cloud.h[i], self.cloud.h[j]);
+        let [left, right] = self.reconstruct(i, j, &mid);
+        let viscous_sides = match &self.options.viscosity {
+            Some(visc) => {
+                let (dp, dq) = self.gradients(&mid);
+                let mut side_i = self.thermal_from(i, &mid.p, &dp, mid.hi);
+                let mut side_j = self.thermal_from(j, &mid.q, &dq, mid.hj);
+                if self.options.face_gradient == FaceGradient::Corrected {
+                    self.correct_along_separation(i, j, mid.s, &mut side_i.1, &mut side_j.1);
                 }
+                Some((visc, side_i, side_j))
             }
-            if residual == JumpResidual::Hermite {
-                // A quadratic term at s / h is 4 times its value at the
-                // midpoint, s / 2h: (H_j - H_i)[s, s] / 12 in the units of
-                // the gradient terms, which enter r with the factor -1/2.
-                for t in 0..M {
-                    dp_along[t] += 4.0 / 3.0 * self.quadratic[t] * p[t];
-                    dq_along[t] -= 4.0 / 3.0 * self.quadratic[t] * q[t];
-                }
-            }
-        }
-        let sides = BasisAtMidpoint {
-            p,
-            q,
-            dp_along,
-            dq_along,
+            None => None,
         };
-        let [left, right] = self.reconstruct(i, j, &sides);
-        let viscous_sides = self.options.viscosity.as_ref().map(|visc| {
-            let mut side_i = self.thermal_from(i, &p, &dp, hi);
-            let mut side_j = self.thermal_from(j, &q, &dq, hj);
-            if self.options.face_gradient == FaceGradient::Corrected {
-                self.correct_along_separation(i, j, s, &mut side_i.1, &mut side_j.1);
-            }
-            (visc, side_i, side_j)
-        });
         let (riemann, gas) = (self.options.riemann, &self.options.gas);
         let mut out = [State::zero(); 2];
         if face.magnitude_i > 0.0 {
