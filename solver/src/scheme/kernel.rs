@@ -15,7 +15,6 @@ use crate::linear::Linear;
 use crate::mls::{depends_on_axis, odd_terms};
 use crate::physics::{
     normal_flux, viscous_normal_flux, IdealGas, Primitive, RiemannSolver, State, ThermalState,
-    Viscosity,
 };
 
 /// What the face and gather loops of one residual evaluation read: the
@@ -61,6 +60,24 @@ type MidpointGradients<const D: usize, const M: usize> = ([[f64; M]; D], [[f64; 
 /// One side of a face for the viscous flux: the velocity-temperature fit's
 /// value and x-gradient at the midpoint.
 type ThermalSide<const D: usize> = (ThermalState<D>, [ThermalState<D>; D]);
+
+/// What a face's fluxes take from the fits at its midpoint (eqs. 16-17):
+/// both sides' states and, with viscosity, their velocity-temperature values
+/// and gradients, i's side first.
+#[derive(Clone, Copy)]
+pub(super) struct FaceStates<const D: usize> {
+    states: [State<D>; 2],
+    thermal: Option<[ThermalSide<D>; 2]>,
+}
+
+impl<const D: usize> Default for FaceStates<D> {
+    fn default() -> Self {
+        Self {
+            states: [State::zero(); 2],
+            thermal: None,
+        }
+    }
+}
 
 impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MOVING> {
     pub(super) fn new(
@@ -242,13 +259,11 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
 
     /// `F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2` (eq. 17).
     #[inline(always)]
-    fn viscous_flux(
-        &self,
-        sides: &Option<(&Viscosity, ThermalSide<D>, ThermalSide<D>)>,
-        n: &Point<D>,
-    ) -> Option<State<D>> {
+    fn viscous_flux(&self, sides: &Option<[ThermalSide<D>; 2]>, n: &Point<D>) -> Option<State<D>> {
         // No closure (`Option::map`): it would be compiled out of line.
-        let (visc, side_i, side_j) = sides.as_ref()?;
+        let ([side_i, side_j], Some(visc)) = (sides.as_ref()?, &self.options.viscosity) else {
+            return None;
+        };
         let gas = &self.options.gas;
         let mut f = viscous_normal_flux(visc, gas, &side_i.0, &side_i.1, n);
         f.axpy(
@@ -326,41 +341,51 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         (dp_along, dq_along)
     }
 
-    /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An
-    /// antisymmetric face leaves the second unused: j gathers minus the first
-    /// (slot side [`REVERSED`](super::pairs::REVERSED)).
+    /// The fits of both sides at the face's midpoint, what
+    /// [`face_flux`](Self::face_flux) takes.
     #[inline(always)]
-    pub(super) fn face_flux(&self, face: &Face<D>) -> [State<D>; 2] {
+    pub(super) fn face_states(&self, face: &Face<D>) -> FaceStates<D> {
         let (i, j) = (face.i as usize, face.j as usize);
         let mid = self.midpoint(&face.separation, self.cloud.h[i], self.cloud.h[j]);
-        let [left, right] = self.reconstruct(i, j, &mid);
-        let viscous_sides = match &self.options.viscosity {
-            Some(visc) => {
-                let (dp, dq) = self.gradients(&mid);
-                let mut side_i = self.thermal_from(i, &mid.p, &dp, mid.hi);
-                let mut side_j = self.thermal_from(j, &mid.q, &dq, mid.hj);
-                if self.options.face_gradient == FaceGradient::Corrected {
-                    self.correct_along_separation(i, j, mid.s, &mut side_i.1, &mut side_j.1);
-                }
-                Some((visc, side_i, side_j))
+        let states = self.reconstruct(i, j, &mid);
+        let thermal = if self.options.viscosity.is_some() {
+            let (dp, dq) = self.gradients(&mid);
+            let mut side_i = self.thermal_from(i, &mid.p, &dp, mid.hi);
+            let mut side_j = self.thermal_from(j, &mid.q, &dq, mid.hj);
+            if self.options.face_gradient == FaceGradient::Corrected {
+                self.correct_along_separation(i, j, mid.s, &mut side_i.1, &mut side_j.1);
             }
-            None => None,
+            Some([side_i, side_j])
+        } else {
+            None
         };
+        FaceStates { states, thermal }
+    }
+
+    /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10),
+    /// from its [`face_states`](Self::face_states). An antisymmetric face
+    /// leaves the second unused: j gathers minus the first (slot side
+    /// [`REVERSED`](super::pairs::REVERSED)).
+    #[inline(always)]
+    pub(super) fn face_flux(&self, face: &Face<D>, sides: &FaceStates<D>) -> [State<D>; 2] {
+        let (i, j) = (face.i as usize, face.j as usize);
+        let [left, right] = &sides.states;
+        let viscous_sides = &sides.thermal;
         let (riemann, gas) = (self.options.riemann, &self.options.gas);
         let mut out = [State::zero(); 2];
         if face.magnitude_i > 0.0 {
             let n = &face.normal_i;
-            let fe = self.viscous_flux(&viscous_sides, n);
+            let fe = self.viscous_flux(viscous_sides, n);
             let w_n = self.face_speed(i, j, n);
-            out[0] = side_flux(riemann, gas, &left, &right, n, w_n, fe, face.magnitude_i);
+            out[0] = side_flux(riemann, gas, left, right, n, w_n, fe, face.magnitude_i);
         }
         if !face.antisymmetric() {
             let far = face.far_side(&self.geometry.far_sides);
             if far.magnitude > 0.0 {
                 let n = &far.normal;
-                let fe = self.viscous_flux(&viscous_sides, n);
+                let fe = self.viscous_flux(viscous_sides, n);
                 let w_n = self.face_speed(i, j, n);
-                out[1] = side_flux(riemann, gas, &right, &left, n, w_n, fe, far.magnitude);
+                out[1] = side_flux(riemann, gas, right, left, n, w_n, fe, far.magnitude);
             }
         }
         out

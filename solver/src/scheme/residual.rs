@@ -7,7 +7,7 @@
 //! range of a state.
 
 use super::geometry::Geometry;
-use super::kernel::Kernel;
+use super::kernel::{FaceStates, Kernel};
 use super::options::SchemeOptions;
 use super::pairs::Face;
 use crate::cloud::{Cloud, Point};
@@ -295,6 +295,10 @@ fn phases<const D: usize, const M: usize, const MOVING: bool, const S: usize>(
         });
 }
 
+/// Faces per batch of [`FaceChunk`]: their fits at the midpoints stay in
+/// the first-level cache (11 KB in 3D with viscosity).
+const FACE_BATCH: usize = 32;
+
 /// The fluxes of a run of faces.
 struct FaceChunk<'a, const D: usize, const M: usize, const MOVING: bool, const S: usize> {
     kernel: &'a Kernel<'a, D, M, MOVING>,
@@ -308,9 +312,22 @@ impl<const D: usize, const M: usize, const MOVING: bool, const S: usize> simd::W
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        for (o, face) in self.out.iter_mut().zip(self.faces) {
-            let flux = self.kernel.face_flux(face);
-            o.write(std::array::from_fn(|s| flux[s]));
+        // The fits at the midpoints of a batch of faces, then its fluxes: the
+        // compiler packs the fits' sums into vector registers when they go to
+        // memory, not when they feed the Riemann problem directly.
+        let mut batch = [FaceStates::default(); FACE_BATCH];
+        let runs = self
+            .out
+            .chunks_mut(FACE_BATCH)
+            .zip(self.faces.chunks(FACE_BATCH));
+        for (out, faces) in runs {
+            for (sides, face) in batch.iter_mut().zip(faces) {
+                *sides = self.kernel.face_states(face);
+            }
+            for ((o, face), sides) in out.iter_mut().zip(faces).zip(&batch) {
+                let flux = self.kernel.face_flux(face, sides);
+                o.write(std::array::from_fn(|s| flux[s]));
+            }
         }
     }
 }
