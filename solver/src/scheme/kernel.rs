@@ -341,25 +341,24 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         (dp_along, dq_along)
     }
 
-    /// The fits of both sides at the face's midpoint, what
-    /// [`face_flux`](Self::face_flux) takes.
+    /// Sets `sides` to the fits of both sides at the face's midpoint, what
+    /// [`face_flux`](Self::face_flux) takes (the velocity-temperature sides
+    /// only with viscosity, else `None`). Written field by field: a whole
+    /// `FaceStates` built in registers and stored cost a shuffle per value.
     #[inline(always)]
-    pub(super) fn face_states(&self, face: &Face<D>) -> FaceStates<D> {
+    pub(super) fn face_states(&self, face: &Face<D>, sides: &mut FaceStates<D>) {
         let (i, j) = (face.i as usize, face.j as usize);
         let mid = self.midpoint(&face.separation, self.cloud.h[i], self.cloud.h[j]);
-        let states = self.reconstruct(i, j, &mid);
-        let thermal = if self.options.viscosity.is_some() {
+        sides.states = self.reconstruct(i, j, &mid);
+        if self.options.viscosity.is_some() {
             let (dp, dq) = self.gradients(&mid);
             let mut side_i = self.thermal_from(i, &mid.p, &dp, mid.hi);
             let mut side_j = self.thermal_from(j, &mid.q, &dq, mid.hj);
             if self.options.face_gradient == FaceGradient::Corrected {
                 self.correct_along_separation(i, j, mid.s, &mut side_i.1, &mut side_j.1);
             }
-            Some([side_i, side_j])
-        } else {
-            None
-        };
-        FaceStates { states, thermal }
+            sides.thermal = Some([side_i, side_j]);
+        }
     }
 
     /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10),
@@ -408,15 +407,18 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
             let packed = geometry.pair_slot[k];
             let (f, side) = ((packed >> SIDE_BITS) as usize, packed & SIDE_MASK);
-            let flux = &face_flux[f];
-            match side {
-                0 => acc.axpy(1.0, &flux[0]),
-                1 => {
-                    debug_assert!(S == 2, "a side-1 slot on an antisymmetric geometry");
-                    acc.axpy(1.0, &flux[S - 1])
-                }
-                _ => acc.axpy(-1.0, &flux[0]),
-            }
+            debug_assert!(
+                side != 1 || S == 2,
+                "a side-1 slot on an antisymmetric geometry"
+            );
+            // One multiply-add with the sign, not a branch per side: adding
+            // -1 times the flux is subtracting it, bit for bit.
+            let (column, sign) = match side {
+                0 => (0, 1.0),
+                1 => (S - 1, 1.0),
+                _ => (0, -1.0),
+            };
+            acc.axpy(sign, &face_flux[f][column]);
             if MOVING {
                 // The partner, n_ij and |A_ij| of the slot, from its face.
                 let face = &geometry.faces[f];

@@ -322,7 +322,7 @@ impl<const D: usize, const M: usize, const MOVING: bool, const S: usize> simd::W
             .zip(self.faces.chunks(FACE_BATCH));
         for (out, faces) in runs {
             for (sides, face) in batch.iter_mut().zip(faces) {
-                *sides = self.kernel.face_states(face);
+                self.kernel.face_states(face, sides);
             }
             for ((o, face), sides) in out.iter_mut().zip(faces).zip(&batch) {
                 let flux = self.kernel.face_flux(face, sides);
