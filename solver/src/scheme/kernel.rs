@@ -12,10 +12,9 @@ use super::pairs::{Face, SIDE_BITS, SIDE_MASK};
 use super::residual::{fill, fits, FitBuffers, CHUNK};
 use crate::cloud::{Cloud, Point};
 use crate::linear::Linear;
-use crate::mls::depends_on_axis;
+use crate::mls::{depends_on_axis, odd_terms};
 use crate::physics::{
     normal_flux, viscous_normal_flux, IdealGas, Primitive, RiemannSolver, State, ThermalState,
-    Viscosity,
 };
 
 /// What the face and gather loops of one residual evaluation read: the
@@ -29,8 +28,6 @@ pub(super) struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool>
     cloud: &'a Cloud<D>,
     states: &'a [State<D>],
     transport: &'a [Point<D>],
-    /// `(-1)^degree` of each basis term: `p(-xi) = parity * p(xi)`.
-    parity: [f64; M],
     /// The basis's xi-gradient at xi = 0, a fit's gradient at its particle.
     gradient_at_particle: [[f64; M]; D],
     /// 1 for the basis terms of degree 2, 0 for the others.
@@ -46,18 +43,41 @@ pub(super) struct Kernel<'a, const D: usize, const M: usize, const MOVING: bool>
     thermal_fits: &'a [[ThermalState<D>; M]],
 }
 
-/// The basis of both sides at a face's midpoint: its values (p for i's
-/// fit, q for j's) and their derivatives along `x_j - x_i`.
-struct BasisAtMidpoint<const M: usize> {
+/// A face's midpoint in the scaled coordinates of both sides (eq. 16): the
+/// separation `s = x_j - x_i`, the smoothing lengths, and the basis values
+/// there, p for i's fit and q for j's.
+struct Midpoint<'f, const D: usize, const M: usize> {
+    s: &'f Point<D>,
+    hi: f64,
+    hj: f64,
     p: [f64; M],
     q: [f64; M],
-    dp_along: [f64; M],
-    dq_along: [f64; M],
 }
+
+/// The xi-gradients of the basis at a face's midpoint, i's side and j's.
+type MidpointGradients<const D: usize, const M: usize> = ([[f64; M]; D], [[f64; M]; D]);
 
 /// One side of a face for the viscous flux: the velocity-temperature fit's
 /// value and x-gradient at the midpoint.
 type ThermalSide<const D: usize> = (ThermalState<D>, [ThermalState<D>; D]);
+
+/// What a face's fluxes take from the fits at its midpoint (eqs. 16-17):
+/// both sides' states and, with viscosity, their velocity-temperature values
+/// and gradients, i's side first.
+#[derive(Clone, Copy)]
+pub(super) struct FaceStates<const D: usize> {
+    states: [State<D>; 2],
+    thermal: Option<[ThermalSide<D>; 2]>,
+}
+
+impl<const D: usize> Default for FaceStates<D> {
+    fn default() -> Self {
+        Self {
+            states: [State::zero(); 2],
+            thermal: None,
+        }
+    }
+}
 
 impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MOVING> {
     pub(super) fn new(
@@ -71,8 +91,6 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         let gas = options.gas;
         let basis = geometry.operators.basis();
         debug_assert!(basis.len() == M);
-        let mut parity = [1.0; M];
-        parity.copy_from_slice(&basis.parity());
         let gradient_at_particle = basis.gradient_fixed(&[0.0; D]);
         let quadratic = std::array::from_fn(|t| {
             let degree: u8 = basis.exponents()[t].iter().sum();
@@ -125,7 +143,6 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             cloud,
             states,
             transport,
-            parity,
             gradient_at_particle,
             quadratic,
             conservative,
@@ -137,16 +154,14 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
     }
 
     /// The two sides' states at the midpoint (eq. 16): particle i's fit where
-    /// the basis takes the values p (its gradient dp), j's where it takes q
-    /// (dq), with the odd-even damping of [`SchemeOptions::jump_damping`].
+    /// the basis takes the values p, j's where it takes q, with the odd-even
+    /// damping of [`SchemeOptions::jump_damping`].
     #[inline(always)]
-    fn reconstruct(&self, i: usize, j: usize, sides: &BasisAtMidpoint<M>) -> [State<D>; 2] {
+    fn reconstruct(&self, i: usize, j: usize, mid: &Midpoint<D, M>) -> [State<D>; 2] {
         match self.options.reconstruction {
-            Reconstruction::Conservative => {
-                self.damped(self.conservative, self.states, i, j, sides)
-            }
+            Reconstruction::Conservative => self.damped(self.conservative, self.states, i, j, mid),
             Reconstruction::Primitive => {
-                let [l, r] = self.damped(self.primitive, self.primitive_values, i, j, sides);
+                let [l, r] = self.damped(self.primitive, self.primitive_values, i, j, mid);
                 [
                     self.options.gas.conservative(&l),
                     self.options.gas.conservative(&r),
@@ -164,18 +179,19 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         values: &[T],
         i: usize,
         j: usize,
-        sides: &BasisAtMidpoint<M>,
+        mid: &Midpoint<D, M>,
     ) -> [T; 2] {
-        let mut left = combine(&sides.p, &fits[i]);
-        let mut right = combine(&sides.q, &fits[j]);
+        let mut left = combine(&mid.p, &fits[i]);
+        let mut right = combine(&mid.q, &fits[j]);
         let alpha = self.options.jump_damping;
         if alpha > 0.0 {
+            let (dp_along, dq_along) = self.along_separation(mid);
             let mut r = T::zero();
             r.axpy(1.0, &values[j]);
             r.axpy(-1.0, &values[i]);
             for t in 0..M {
-                r.axpy(-0.5 * sides.dp_along[t], &fits[i][t]);
-                r.axpy(-0.5 * sides.dq_along[t], &fits[j][t]);
+                r.axpy(-0.5 * dp_along[t], &fits[i][t]);
+                r.axpy(-0.5 * dq_along[t], &fits[j][t]);
             }
             left.axpy(-0.5 * alpha, &r);
             right.axpy(0.5 * alpha, &r);
@@ -243,13 +259,11 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
 
     /// `F_E,ij . n = (F_E(U⁻, grad⁻) + F_E(U⁺, grad⁺)) . n / 2` (eq. 17).
     #[inline(always)]
-    fn viscous_flux(
-        &self,
-        sides: &Option<(&Viscosity, ThermalSide<D>, ThermalSide<D>)>,
-        n: &Point<D>,
-    ) -> Option<State<D>> {
+    fn viscous_flux(&self, sides: &Option<[ThermalSide<D>; 2]>, n: &Point<D>) -> Option<State<D>> {
         // No closure (`Option::map`): it would be compiled out of line.
-        let (visc, side_i, side_j) = sides.as_ref()?;
+        let ([side_i, side_j], Some(visc)) = (sides.as_ref()?, &self.options.viscosity) else {
+            return None;
+        };
         let gas = &self.options.gas;
         let mut f = viscous_normal_flux(visc, gas, &side_i.0, &side_i.1, n);
         f.axpy(
@@ -259,92 +273,118 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         Some(f.scaled(0.5))
     }
 
-    /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10). An
-    /// antisymmetric face leaves the second unused: j gathers minus the first
-    /// (slot side [`REVERSED`](super::pairs::REVERSED)).
+    /// The basis at the midpoint of separation s in i's scaled coordinates;
+    /// j's are the mirror image when `h_j = h_i` (eq. 16).
     #[inline(always)]
-    pub(super) fn face_flux(&self, face: &Face<D>) -> [State<D>; 2] {
-        let (i, j) = (face.i as usize, face.j as usize);
-        let s = &face.separation;
-        let (hi, hj) = (self.cloud.h[i], self.cloud.h[j]);
+    fn midpoint<'f>(&self, s: &'f Point<D>, hi: f64, hj: f64) -> Midpoint<'f, D, M> {
         let basis = self.geometry.operators.basis();
-        // Basis at the midpoint in i's scaled coordinates; j's are the
-        // mirror image when h_j = h_i (eq. 16).
         let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
         let p: [f64; M] = basis.eval_fixed(&xi);
         let q: [f64; M] = if hj == hi {
-            std::array::from_fn(|t| self.parity[t] * p[t])
+            let odd = const { odd_terms(D) };
+            std::array::from_fn(|t| if odd[t] { -p[t] } else { p[t] })
         } else {
             let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
             basis.eval_fixed(&xj)
         };
-        let needs_gradient = self.options.viscosity.is_some() || self.options.jump_damping > 0.0;
-        let (dp, dq): ([[f64; M]; D], [[f64; M]; D]) = if needs_gradient {
-            let dp = basis.gradient_fixed(&xi);
-            let dq = if hj == hi {
-                std::array::from_fn(|d| std::array::from_fn(|t| -self.parity[t] * dp[d][t]))
-            } else {
-                let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
-                basis.gradient_fixed(&xj)
-            };
-            (dp, dq)
+        Midpoint { s, hi, hj, p, q }
+    }
+
+    /// The xi-gradients of the basis at the midpoint, for the viscous face
+    /// gradients and the damping's jump.
+    #[inline(always)]
+    fn gradients(&self, mid: &Midpoint<D, M>) -> MidpointGradients<D, M> {
+        let (s, hi, hj) = (mid.s, mid.hi, mid.hj);
+        let basis = self.geometry.operators.basis();
+        let xi: Point<D> = std::array::from_fn(|d| 0.5 * s[d] / hi);
+        let dp = basis.gradient_fixed(&xi);
+        let dq = if hj == hi {
+            // The gradient of an even term is odd and that of an odd one even.
+            let odd = const { odd_terms(D) };
+            std::array::from_fn(|d| {
+                std::array::from_fn(|t| if odd[t] { dp[d][t] } else { -dp[d][t] })
+            })
         } else {
-            ([[0.0; M]; D], [[0.0; M]; D])
+            let xj: Point<D> = std::array::from_fn(|d| -0.5 * s[d] / hj);
+            basis.gradient_fixed(&xj)
+        };
+        (dp, dq)
+    }
+
+    /// The derivatives of both sides' basis along `x_j - x_i` that the
+    /// damping's jump residual takes (see [`JumpResidual`]).
+    #[inline(always)]
+    fn along_separation(&self, mid: &Midpoint<D, M>) -> ([f64; M], [f64; M]) {
+        let (s, hi, hj) = (mid.s, mid.hi, mid.hj);
+        let residual = self.options.jump_residual;
+        let (dp, dq) = match residual {
+            JumpResidual::Midpoint => self.gradients(mid),
+            _ => (self.gradient_at_particle, self.gradient_at_particle),
         };
         let mut dp_along = [0.0; M];
         let mut dq_along = [0.0; M];
-        if self.options.jump_damping > 0.0 {
-            let residual = self.options.jump_residual;
-            let (gp, gq) = match residual {
-                JumpResidual::Midpoint => (&dp, &dq),
-                _ => (&self.gradient_at_particle, &self.gradient_at_particle),
-            };
-            for d in 0..D {
-                for t in 0..M {
-                    dp_along[t] += gp[d][t] * s[d] / hi;
-                    dq_along[t] += gq[d][t] * s[d] / hj;
-                }
-            }
-            if residual == JumpResidual::Hermite {
-                // A quadratic term at s / h is 4 times its value at the
-                // midpoint, s / 2h: (H_j - H_i)[s, s] / 12 in the units of
-                // the gradient terms, which enter r with the factor -1/2.
-                for t in 0..M {
-                    dp_along[t] += 4.0 / 3.0 * self.quadratic[t] * p[t];
-                    dq_along[t] -= 4.0 / 3.0 * self.quadratic[t] * q[t];
-                }
+        for d in 0..D {
+            for t in 0..M {
+                dp_along[t] += dp[d][t] * s[d] / hi;
+                dq_along[t] += dq[d][t] * s[d] / hj;
             }
         }
-        let sides = BasisAtMidpoint {
-            p,
-            q,
-            dp_along,
-            dq_along,
-        };
-        let [left, right] = self.reconstruct(i, j, &sides);
-        let viscous_sides = self.options.viscosity.as_ref().map(|visc| {
-            let mut side_i = self.thermal_from(i, &p, &dp, hi);
-            let mut side_j = self.thermal_from(j, &q, &dq, hj);
-            if self.options.face_gradient == FaceGradient::Corrected {
-                self.correct_along_separation(i, j, s, &mut side_i.1, &mut side_j.1);
+        if residual == JumpResidual::Hermite {
+            // A quadratic term at s / h is 4 times its value at the
+            // midpoint, s / 2h: (H_j - H_i)[s, s] / 12 in the units of
+            // the gradient terms, which enter r with the factor -1/2.
+            for t in 0..M {
+                dp_along[t] += 4.0 / 3.0 * self.quadratic[t] * mid.p[t];
+                dq_along[t] -= 4.0 / 3.0 * self.quadratic[t] * mid.q[t];
             }
-            (visc, side_i, side_j)
-        });
+        }
+        (dp_along, dq_along)
+    }
+
+    /// Sets `sides` to the fits of both sides at the face's midpoint, what
+    /// [`face_flux`](Self::face_flux) takes (the velocity-temperature sides
+    /// only with viscosity, else `None`). Written field by field: a whole
+    /// `FaceStates` built in registers and stored cost a shuffle per value.
+    #[inline(always)]
+    pub(super) fn face_states(&self, face: &Face<D>, sides: &mut FaceStates<D>) {
+        let (i, j) = (face.i as usize, face.j as usize);
+        let mid = self.midpoint(&face.separation, self.cloud.h[i], self.cloud.h[j]);
+        sides.states = self.reconstruct(i, j, &mid);
+        if self.options.viscosity.is_some() {
+            let (dp, dq) = self.gradients(&mid);
+            let mut side_i = self.thermal_from(i, &mid.p, &dp, mid.hi);
+            let mut side_j = self.thermal_from(j, &mid.q, &dq, mid.hj);
+            if self.options.face_gradient == FaceGradient::Corrected {
+                self.correct_along_separation(i, j, mid.s, &mut side_i.1, &mut side_j.1);
+            }
+            sides.thermal = Some([side_i, side_j]);
+        }
+    }
+
+    /// The face's flux for each side, `-(G_ij - F_E,ij) . n |A|` (eq. 10),
+    /// from its [`face_states`](Self::face_states). An antisymmetric face
+    /// leaves the second unused: j gathers minus the first (slot side
+    /// [`REVERSED`](super::pairs::REVERSED)).
+    #[inline(always)]
+    pub(super) fn face_flux(&self, face: &Face<D>, sides: &FaceStates<D>) -> [State<D>; 2] {
+        let (i, j) = (face.i as usize, face.j as usize);
+        let [left, right] = &sides.states;
+        let viscous_sides = &sides.thermal;
         let (riemann, gas) = (self.options.riemann, &self.options.gas);
         let mut out = [State::zero(); 2];
         if face.magnitude_i > 0.0 {
             let n = &face.normal_i;
-            let fe = self.viscous_flux(&viscous_sides, n);
+            let fe = self.viscous_flux(viscous_sides, n);
             let w_n = self.face_speed(i, j, n);
-            out[0] = side_flux(riemann, gas, &left, &right, n, w_n, fe, face.magnitude_i);
+            out[0] = side_flux(riemann, gas, left, right, n, w_n, fe, face.magnitude_i);
         }
         if !face.antisymmetric() {
             let far = face.far_side(&self.geometry.far_sides);
             if far.magnitude > 0.0 {
                 let n = &far.normal;
-                let fe = self.viscous_flux(&viscous_sides, n);
+                let fe = self.viscous_flux(viscous_sides, n);
                 let w_n = self.face_speed(i, j, n);
-                out[1] = side_flux(riemann, gas, &right, &left, n, w_n, fe, far.magnitude);
+                out[1] = side_flux(riemann, gas, right, left, n, w_n, fe, far.magnitude);
             }
         }
         out
@@ -367,15 +407,18 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
         for k in geometry.pair_offsets[i]..geometry.pair_offsets[i + 1] {
             let packed = geometry.pair_slot[k];
             let (f, side) = ((packed >> SIDE_BITS) as usize, packed & SIDE_MASK);
-            let flux = &face_flux[f];
-            match side {
-                0 => acc.axpy(1.0, &flux[0]),
-                1 => {
-                    debug_assert!(S == 2, "a side-1 slot on an antisymmetric geometry");
-                    acc.axpy(1.0, &flux[S - 1])
-                }
-                _ => acc.axpy(-1.0, &flux[0]),
-            }
+            debug_assert!(
+                side != 1 || S == 2,
+                "a side-1 slot on an antisymmetric geometry"
+            );
+            // One multiply-add with the sign, not a branch per side: adding
+            // -1 times the flux is subtracting it, bit for bit.
+            let (column, sign) = match side {
+                0 => (0, 1.0),
+                1 => (S - 1, 1.0),
+                _ => (0, -1.0),
+            };
+            acc.axpy(sign, &face_flux[f][column]);
             if MOVING {
                 // The partner, n_ij and |A_ij| of the slot, from its face.
                 let face = &geometry.faces[f];
