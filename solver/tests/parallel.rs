@@ -12,7 +12,11 @@ use common::{
 use sphmls::analysis::diagnostics::Totals;
 use sphmls::checkpoint::Checkpoint;
 use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
-use sphmls::{Neighbours, Simulation, State, Transport};
+use sphmls::physics::RiemannSolver;
+use sphmls::turbulence::{velocity_gradients, FlowStatistics};
+use sphmls::{
+    AreaForm, Cloud, Neighbours, Reconstruction, SchemeOptions, Simulation, State, Transport,
+};
 use std::ops::ControlFlow;
 use std::sync::mpsc::{channel, Receiver, Sender};
 
@@ -219,6 +223,73 @@ fn two_ranks_equal_one_process_bit_for_bit_3d_navier_stokes() {
     let (worst, bitwise) = compare(&reference, &run.states);
     println!("3D Taylor-Green, 2 ranks: max relative difference {worst:e}");
     assert!(bitwise, "2 ranks differ by {worst:e}");
+}
+
+/// The Taylor-Green case with the scheme of tgv-3d's default reading: the
+/// cubic basis (sigma 1.5 for its neighbours), the low-Mach flux, the jump
+/// damping, the conservative reconstruction and the symmetric area, a
+/// few steps.
+fn taylor_green_3d_cubic() -> Case<3> {
+    let base = taylor_green_3d(TGV_N);
+    let cloud = Cloud::jittered(base.cloud.domain.clone(), [TGV_N; 3], 1.5, 0.2, 5).unwrap();
+    Case {
+        cloud,
+        options: SchemeOptions {
+            degree: 3,
+            riemann: RiemannSolver::RusanovLowMach,
+            jump_damping: 0.1,
+            reconstruction: Reconstruction::Conservative,
+            area: AreaForm::Symmetric,
+            ..base.options
+        },
+        t_end: 0.02,
+        ..base
+    }
+}
+
+#[test]
+fn two_ranks_equal_one_process_bit_for_bit_3d_cubic_low_mach_jump_damping() {
+    let case = taylor_green_3d_cubic();
+    let reference = single(&case);
+    let grads = velocity_gradients(&reference);
+    let stats = FlowStatistics::with_gradients(&reference, &grads);
+    let ranks = on_thread_ranks(2, |ranks| {
+        let mut sim = rank_simulation(&case, Transport::Eulerian, &ranks);
+        sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
+        let own = sim.velocity_gradients(&ranks);
+        let same = sim.owned().global.iter().zip(&own).all(|(&g, a)| {
+            let bits =
+                |t: &[[f64; 3]; 3]| t.concat().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            bits(a) == bits(&grads[g])
+        });
+        let stats = sim.flow_statistics(&own, &ranks);
+        (sim.gather_states(&ranks), same, stats)
+    });
+    let states: Vec<State<3>> = ranks
+        .iter()
+        .flat_map(|r| r.0.clone().into_iter().flatten())
+        .collect();
+    let (worst, bitwise) = compare(&reference.states, &states);
+    println!(
+        "3D Taylor-Green, cubic low-Mach jump damping, 2 ranks: max relative difference {worst:e}"
+    );
+    assert!(bitwise, "2 ranks differ by {worst:e}");
+    assert!(ranks.iter().all(|r| r.1), "the owned gradients differ");
+    for (_, _, s) in &ranks {
+        let (a, b) = (format!("{stats:?}"), format!("{s:?}"));
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(y.abs());
+        let pairs = [
+            (stats.kinetic_energy, s.kinetic_energy),
+            (stats.enstrophy, s.enstrophy),
+            (stats.viscous_dissipation, s.viscous_dissipation),
+            (stats.pressure_dilatation, s.pressure_dilatation),
+            (stats.u_rms, s.u_rms),
+            (stats.density_rms, s.density_rms),
+            (stats.temperature_rms, s.temperature_rms),
+        ];
+        assert!(pairs.iter().all(|&(x, y)| close(x, y)), "{a} vs {b}");
+        assert_eq!(stats.max_mach, s.max_mach);
+    }
 }
 
 #[test]

@@ -16,6 +16,9 @@
 
 use crate::cloud::{Cloud, Point};
 use crate::error::{Result, SolverError};
+use crate::parallel::{Alone, Ranks};
+use crate::physics::State;
+use crate::scheme::{Geometry, SchemeOptions};
 use crate::time::Simulation;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -31,16 +34,26 @@ pub type Tensor = [[f64; 3]; 3];
 /// `(grad u)_i = sum_j g_ij u_j` (the first-derivative rows of `B_i`,
 /// eqs. 19-21), with the velocities `u = rho u / rho` of the current state.
 pub fn velocity_gradients(sim: &Simulation<3>) -> Vec<Tensor> {
-    let nb = &sim.geometry().neighbours;
-    let ops = &sim.geometry().operators;
-    let velocity: Vec<Point<3>> = sim
-        .states
+    let all: Vec<usize> = (0..sim.cloud.len()).collect();
+    gradients_at(sim.geometry(), &sim.states, &all)
+}
+
+/// [`velocity_gradients`] at the particles `at` of the cloud whose
+/// geometry is `geometry` and states `states` (each of `at` with its whole
+/// support there), in the order of `at`.
+pub(crate) fn gradients_at(
+    geometry: &Geometry<3>,
+    states: &[State<3>],
+    at: &[usize],
+) -> Vec<Tensor> {
+    let nb = &geometry.neighbours;
+    let ops = &geometry.operators;
+    let velocity: Vec<Point<3>> = states
         .iter()
         .map(|u| std::array::from_fn(|d| u.mom[d] / u.rho))
         .collect();
-    (0..sim.cloud.len())
-        .into_par_iter()
-        .map(|i| {
+    at.par_iter()
+        .map(|&i| {
             let mut grad = [[0.0; 3]; 3];
             for (slot, &j) in nb.slots(i).zip(nb.of(i)) {
                 let g = ops.gradient_weight(i, slot);
@@ -121,16 +134,30 @@ impl FlowStatistics {
     /// The statistics with velocity gradients already computed by
     /// [`velocity_gradients`].
     pub fn with_gradients(sim: &Simulation<3>, grads: &[Tensor]) -> Self {
-        let gas = &sim.options.gas;
-        let visc = sim.options.viscosity.as_ref();
-        let volume = &sim.cloud.volume;
+        let particles = (&sim.cloud.volume[..], &sim.states[..]);
+        Self::over_ranks(&sim.options, particles, grads, &Alone)
+    }
+
+    /// The statistics of a cloud spread over `ranks`: each rank gives its
+    /// own particles' volumes, states and velocity gradients, and the sums
+    /// are reduced over the ranks (the same on every rank; equal to those
+    /// of one process to round-off, the order of the sum differing, and bit
+    /// for bit on one rank).
+    pub fn over_ranks(
+        options: &SchemeOptions,
+        (volume, states): (&[f64], &[State<3>]),
+        grads: &[Tensor],
+        ranks: &(impl Ranks + ?Sized),
+    ) -> Self {
+        let gas = &options.gas;
+        let visc = options.viscosity.as_ref();
         let (mut vol, mut mass) = (0.0, 0.0);
         let (mut ke, mut ens, mut eps, mut eps_s, mut eps_d, mut pdil) =
             (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let (mut rho_m, mut t_m, mut c_m) = (0.0, 0.0, 0.0);
         let mut u_m = [0.0; 3];
         let mut max_mach: f64 = 0.0;
-        let prims: Vec<_> = sim.states.iter().map(|u| gas.primitive(u)).collect();
+        let prims: Vec<_> = states.iter().map(|u| gas.primitive(u)).collect();
         for ((p, g), &v) in prims.iter().zip(grads).zip(volume) {
             let speed2: f64 = p.u.iter().map(|x| x * x).sum();
             let c = gas.sound_speed(p);
@@ -164,14 +191,22 @@ impl FlowStatistics {
             }
             max_mach = max_mach.max(speed2.sqrt() / c);
         }
+        let sums = [
+            vol, mass, ke, ens, eps, eps_s, eps_d, pdil, rho_m, t_m, c_m, u_m[0], u_m[1], u_m[2],
+        ];
+        let [vol, mass, ke, ens, eps, eps_s, eps_d, pdil, rho_m, t_m, c_m, u0, u1, u2] =
+            <[f64; 14]>::try_from(ranks.sum(&sums)).expect("one sum per value");
+        let max_mach = -ranks.min(-max_mach);
         let (rho_m, t_m, c_m) = (rho_m / vol, t_m / vol, c_m / vol);
-        let u_m = u_m.map(|x| x / vol);
+        let u_m = [u0, u1, u2].map(|x| x / vol);
         let (mut uu, mut rr, mut tt) = (0.0, 0.0, 0.0);
         for (p, &v) in prims.iter().zip(volume) {
             uu += v * (0..3).map(|d| (p.u[d] - u_m[d]).powi(2)).sum::<f64>();
             rr += v * (p.rho - rho_m).powi(2);
             tt += v * (gas.temperature(p) - t_m).powi(2);
         }
+        let [uu, rr, tt] =
+            <[f64; 3]>::try_from(ranks.sum(&[uu, rr, tt])).expect("one sum per value");
         let (uu, rr, tt) = (uu / vol, rr / vol, tt / vol);
         Self {
             kinetic_energy: ke / mass,

@@ -25,7 +25,7 @@ const fn values<const D: usize>() -> usize {
 impl Exchange {
     /// Agrees the plan with the other ranks: `owner[k]` is the rank owning
     /// local particle k of `halo`.
-    pub fn plan(halo: &Halo, owner: &[usize], ranks: &impl Ranks) -> Self {
+    pub fn plan(halo: &Halo, owner: &[usize], ranks: &(impl Ranks + ?Sized)) -> Self {
         let mut receive = vec![Vec::new(); ranks.size()];
         for (k, &o) in owner.iter().enumerate() {
             if !halo.owned[k] {
@@ -58,7 +58,7 @@ impl Exchange {
     /// Refreshes the halo copies' states and volumes from their owners.
     pub fn run<const D: usize>(
         &self,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
         states: &mut [State<D>],
         volume: &mut [f64],
     ) {

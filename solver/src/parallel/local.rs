@@ -81,7 +81,7 @@ impl<const D: usize> Local<D> {
         owned: &Owned<D>,
         (domain, sigma): (&Domain<D>, f64),
         options: &SchemeOptions,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Result<Self> {
         let h = |v: f64| smoothing_length::<D>(sigma, v);
         let h_max = -ranks.min(-owned.volume.iter().map(|&v| h(v)).fold(0.0, f64::max));
@@ -123,7 +123,7 @@ impl<const D: usize> Local<D> {
 
 /// `result` if every rank has succeeded; otherwise an error on every rank
 /// (the failing ones return their own).
-fn agree<T>(result: Result<T>, ranks: &impl Ranks) -> Result<T> {
+fn agree<T>(result: Result<T>, ranks: &(impl Ranks + ?Sized)) -> Result<T> {
     let all_ok = ranks.min(if result.is_ok() { 1.0 } else { 0.0 }) == 1.0;
     match result {
         Ok(_) if !all_ok => Err(SolverError::invalid(
@@ -188,7 +188,7 @@ impl<const D: usize> Cells<D> {
     /// a cell holding that rank's own particles: everything another rank
     /// might need (this rank's own included, sent to itself). One
     /// all-to-all of the ranks' occupied cells.
-    fn recipients(&self, x: &[Point<D>], ranks: &impl Ranks) -> Vec<Vec<usize>> {
+    fn recipients(&self, x: &[Point<D>], ranks: &(impl Ranks + ?Sized)) -> Vec<Vec<usize>> {
         let cells: Vec<[usize; D]> = x.iter().map(|p| self.cell(p)).collect();
         let mut occupied: Vec<u64> = cells.iter().map(|c| self.id(c)).collect();
         occupied.sort_unstable();

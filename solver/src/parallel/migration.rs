@@ -121,7 +121,11 @@ impl Splitters {
     /// (the ranks' own in rank order, each sorted by key and index), rank r
     /// starts at the particle whose weight interval holds `r W / ranks`.
     /// Each cut is found by the rank holding that particle and sent to all.
-    pub fn recut<const D: usize>(owned: &Owned<D>, domain: &Domain<D>, ranks: &impl Ranks) -> Self {
+    pub fn recut<const D: usize>(
+        owned: &Owned<D>,
+        domain: &Domain<D>,
+        ranks: &(impl Ranks + ?Sized),
+    ) -> Self {
         let size = ranks.size();
         let mut along: Vec<(u64, usize)> = (0..owned.len())
             .map(|m| (morton::key(domain, &owned.x[m]), m))
@@ -154,7 +158,10 @@ impl Splitters {
 
 /// Each rank's total weight and particle count, on every rank (exact: sums
 /// of integers below 2^53).
-pub fn rank_totals<const D: usize>(owned: &Owned<D>, ranks: &impl Ranks) -> (Vec<u64>, Vec<u64>) {
+pub fn rank_totals<const D: usize>(
+    owned: &Owned<D>,
+    ranks: &(impl Ranks + ?Sized),
+) -> (Vec<u64>, Vec<u64>) {
     let size = ranks.size();
     let mut share = vec![0.0; 2 * size];
     share[ranks.rank()] = owned.weight.iter().sum::<u64>() as f64;
@@ -166,7 +173,7 @@ pub fn rank_totals<const D: usize>(owned: &Owned<D>, ranks: &impl Ranks) -> (Vec
 
 /// The largest deviation of a rank's weight from the mean, relative to the
 /// mean ([`Decomposition::imbalance`]); infinite when a rank owns nothing.
-pub fn imbalance<const D: usize>(owned: &Owned<D>, ranks: &impl Ranks) -> f64 {
+pub fn imbalance<const D: usize>(owned: &Owned<D>, ranks: &(impl Ranks + ?Sized)) -> f64 {
     let (weights, counts) = rank_totals(owned, ranks);
     if counts.contains(&0) {
         return f64::INFINITY;
@@ -185,7 +192,7 @@ pub fn migrate<const D: usize>(
     owned: Owned<D>,
     splitters: &Splitters,
     domain: &Domain<D>,
-    ranks: &impl Ranks,
+    ranks: &(impl Ranks + ?Sized),
 ) -> (Owned<D>, usize) {
     let mut lists = vec![Vec::new(); ranks.size()];
     for (m, x) in owned.x.iter().enumerate() {
@@ -201,7 +208,7 @@ pub fn migrate<const D: usize>(
 /// Every rank's `owned` on rank 0, merged in global order (`None` on the
 /// other ranks): for output and checkpoints, the one place a rank holds
 /// every particle.
-pub fn gather<const D: usize>(owned: Owned<D>, ranks: &impl Ranks) -> Option<Owned<D>> {
+pub fn gather<const D: usize>(owned: Owned<D>, ranks: &(impl Ranks + ?Sized)) -> Option<Owned<D>> {
     let mut lists = vec![Vec::new(); ranks.size()];
     lists[0] = (0..owned.len()).collect();
     let (globals, values) = owned.pack(&lists);

@@ -11,7 +11,8 @@
 //! - [`migration`]: moving particles between ranks, and the curve cut again;
 //! - `local`: a rank's particles and geometry, gathered again when they move;
 //! - [`rank`]: one rank's share of a run, [`RankSimulation`];
-//! - `restart`: its checkpoint gathered on rank 0, resumed on any number of ranks.
+//! - `restart`: its checkpoint gathered on rank 0, resumed on any number of ranks;
+//! - `statistics`: the flow statistics of a 3D run, reduced over the ranks.
 
 pub mod decomposition;
 pub mod exchange;
@@ -24,6 +25,7 @@ mod mpi;
 pub mod rank;
 pub mod ranks;
 mod restart;
+mod statistics;
 
 pub use decomposition::Decomposition;
 pub use exchange::Exchange;

@@ -66,7 +66,7 @@ impl<const D: usize> RankSimulation<D> {
         cloud: &Cloud<D>,
         states: &[State<D>],
         options: SchemeOptions,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Result<Self> {
         Self::with_transport(cloud, states, options, Transport::Eulerian, ranks)
     }
@@ -84,7 +84,7 @@ impl<const D: usize> RankSimulation<D> {
         states: &[State<D>],
         options: SchemeOptions,
         transport: Transport<D>,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Result<Self> {
         if matches!(transport, Transport::Shifted { .. }) {
             return Err(SolverError::invalid(
@@ -153,6 +153,28 @@ impl<const D: usize> RankSimulation<D> {
         self.local.owned_part()
     }
 
+    /// The scheme options of the run.
+    pub fn options(&self) -> &SchemeOptions {
+        &self.options
+    }
+
+    /// The rank's particles, owned and halo copies, and their geometry.
+    pub(crate) fn local(&self) -> &Local<D> {
+        &self.local
+    }
+
+    /// The states of the rank's particles, the halo copies as their owners
+    /// hold them now: those of fixed particles are exchanged (every rank
+    /// must call it), those of moving ones were gathered after the step.
+    pub(crate) fn current_states(&self, ranks: &(impl Ranks + ?Sized)) -> Vec<State<D>> {
+        let mut states = self.local.states.clone();
+        if let Some(exchange) = &self.exchange {
+            let mut volume = self.local.cloud.volume.clone();
+            exchange.run(ranks, &mut states, &mut volume);
+        }
+        states
+    }
+
     /// The domain and sigma of the run's cloud.
     pub fn domain(&self) -> (&Domain<D>, f64) {
         (&self.local.cloud.domain, self.local.cloud.sigma)
@@ -160,7 +182,7 @@ impl<const D: usize> RankSimulation<D> {
 
     /// The CFL step of [`Simulation::stable_dt`](crate::Simulation::stable_dt),
     /// the minimum over the owned particles reduced over the ranks.
-    pub fn stable_dt(&self, cfl: f64, ranks: &impl Ranks) -> f64 {
+    pub fn stable_dt(&self, cfl: f64, ranks: &(impl Ranks + ?Sized)) -> f64 {
         let local = &self.local;
         let w = self.transport.velocities(
             &local.cloud,
@@ -183,7 +205,7 @@ impl<const D: usize> RankSimulation<D> {
     /// the halo copies are refreshed before each stage, and moving
     /// particles migrate after the step. On error (on any rank: every rank
     /// returns it) the rank keeps the state it had.
-    pub fn step(&mut self, dt: f64, ranks: &impl Ranks) -> Result<()> {
+    pub fn step(&mut self, dt: f64, ranks: &(impl Ranks + ?Sized)) -> Result<()> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SolverError::invalid(
                 "dt",
@@ -263,7 +285,7 @@ impl<const D: usize> RankSimulation<D> {
     }
 
     /// The rank's part around its own particles `owned` (moved).
-    fn gather(&self, owned: &Owned<D>, ranks: &impl Ranks) -> Result<Local<D>> {
+    fn gather(&self, owned: &Owned<D>, ranks: &(impl Ranks + ?Sized)) -> Result<Local<D>> {
         let cloud = &self.local.cloud;
         Local::around(owned, (&cloud.domain, cloud.sigma), &self.options, ranks)
     }
@@ -278,7 +300,7 @@ impl<const D: usize> RankSimulation<D> {
     fn redistribute(
         &self,
         local: &Local<D>,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Result<(Local<D>, Splitters, usize, bool)> {
         let domain = &local.cloud.domain;
         let (mut owned, mut left) = migrate(local.owned_part(), &self.splitters, domain, ranks);
@@ -302,7 +324,7 @@ impl<const D: usize> RankSimulation<D> {
 
     /// The state check of a stage, agreed by all ranks: the first
     /// non-physical particle in global order fails the step everywhere.
-    fn check(&self, local: &Local<D>, time: f64, ranks: &impl Ranks) -> Result<()> {
+    fn check(&self, local: &Local<D>, time: f64, ranks: &(impl Ranks + ?Sized)) -> Result<()> {
         let gas = &self.options.gas;
         let when = (self.steps + 1, time);
         let (cloud, states) = (&local.cloud, &local.states);
@@ -328,7 +350,7 @@ impl<const D: usize> RankSimulation<D> {
 
     /// Advances to `t_end` with CFL steps, the last one shortened to land on
     /// it, as [`Simulation::run_until`](crate::Simulation::run_until).
-    pub fn run_until(&mut self, t_end: f64, cfl: f64, ranks: &impl Ranks) -> Result<()> {
+    pub fn run_until(&mut self, t_end: f64, cfl: f64, ranks: &(impl Ranks + ?Sized)) -> Result<()> {
         self.advance_until(t_end, cfl, ranks, |_| ControlFlow::Continue(()))
             .map(|_| ())
     }
@@ -343,7 +365,7 @@ impl<const D: usize> RankSimulation<D> {
         &mut self,
         t_end: f64,
         cfl: f64,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
         mut observe: impl FnMut(&Self) -> ControlFlow<()>,
     ) -> Result<bool> {
         if !(cfl > 0.0 && cfl.is_finite()) {
@@ -362,7 +384,7 @@ impl<const D: usize> RankSimulation<D> {
     /// The states of the whole cloud, in global order, on rank 0 (for
     /// output and comparisons; `None` on the other ranks): the one place a
     /// rank holds every particle.
-    pub fn gather_states(&self, ranks: &impl Ranks) -> Option<Vec<State<D>>> {
+    pub fn gather_states(&self, ranks: &(impl Ranks + ?Sized)) -> Option<Vec<State<D>>> {
         gather(self.owned(), ranks).map(|all| all.states)
     }
 
@@ -370,7 +392,7 @@ impl<const D: usize> RankSimulation<D> {
     /// each rank's owned particles summed in global order and the shares
     /// added over the ranks: the same to round-off (the order of the sum
     /// differs), the same on every rank.
-    pub fn totals(&self, ranks: &impl Ranks) -> Totals<D> {
+    pub fn totals(&self, ranks: &(impl Ranks + ?Sized)) -> Totals<D> {
         let mut share = vec![0.0; D + 3];
         for &k in &self.local.owned {
             let (u, v) = (&self.local.states[k], self.local.cloud.volume[k]);

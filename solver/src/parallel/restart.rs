@@ -23,7 +23,7 @@ impl<const D: usize> RankSimulation<D> {
         &self,
         label: impl Into<String>,
         extra: Vec<f64>,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Option<Checkpoint<D>> {
         let all = gather(self.owned(), ranks)?;
         let (domain, sigma) = self.domain();
@@ -59,7 +59,7 @@ impl<const D: usize> RankSimulation<D> {
         checkpoint: &Checkpoint<D>,
         options: SchemeOptions,
         transport: Transport<D>,
-        ranks: &impl Ranks,
+        ranks: &(impl Ranks + ?Sized),
     ) -> Result<Self> {
         let time = checkpoint.time;
         if !(time >= 0.0 && time.is_finite()) {
