@@ -12,9 +12,9 @@ use clap::{Parser, Subcommand};
 
 use verify::cases;
 use verify::config::{read_config, show};
-use verify::harness::{Busy, Case, Context, RunControl, Size, Verbosity};
+use verify::harness::{Busy, Case, CaseRanks, Context, RunControl, Size, Verbosity};
 use verify::report::fmt_duration;
-use verify::runner::{check_overrides, run_cases, RunSummary};
+use verify::runner::{check_overrides, follow_cases, run_cases, RunSummary};
 
 /// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
 /// with figures, CSV data and pass/fail gates.
@@ -139,8 +139,18 @@ impl From<anyhow::Error> for Failure {
 
 fn main() -> ExitCode {
     default_sigpipe();
+    #[cfg(feature = "mpi")]
+    let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
+        eprintln!("error: MPI could not be started");
+        return ExitCode::FAILURE;
+    };
+    #[cfg(feature = "mpi")]
+    let ranks = several_ranks(&universe);
+    #[cfg(not(feature = "mpi"))]
+    let ranks = None;
+    let writes = ranks.as_ref().map_or(true, CaseRanks::is_root);
     let result = match Cli::try_parse() {
-        Ok(cli) => run(cli),
+        Ok(cli) => run(cli, ranks),
         // Help and version go to stdout; a bare `verify` shows the help.
         Err(e)
             if !e.use_stderr()
@@ -153,10 +163,21 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(failure) => {
-            eprintln!("error: {}", clipped(&failure.message));
+            if writes {
+                eprintln!("error: {}", clipped(&failure.message));
+            }
             ExitCode::from(failure.code)
         }
     }
+}
+
+/// The ranks of an `mpiexec -n N` run with N > 1 (feature `mpi`); `None`
+/// for one rank, which runs as a process without MPI does.
+#[cfg(feature = "mpi")]
+fn several_ranks(universe: &mpi::environment::Universe) -> Option<CaseRanks> {
+    use sphmls::parallel::{MpiRanks, Ranks};
+    let ranks = MpiRanks::new(universe.world());
+    (ranks.size() > 1).then(|| CaseRanks::new(ranks))
 }
 
 /// Lets SIGPIPE end the process, as it ends `cat` or `ls`, when stdout is a
@@ -192,7 +213,12 @@ fn clap_message(e: &clap::Error) -> String {
         .to_string()
 }
 
-fn run(cli: Cli) -> Result<ExitCode, Failure> {
+fn run(cli: Cli, ranks: Option<CaseRanks>) -> Result<ExitCode, Failure> {
+    let writes = ranks.as_ref().map_or(true, CaseRanks::is_root);
+    if !writes && !matches!(cli.command, Command::Run { .. } | Command::All) {
+        // Listing, indexing and showing are rank 0's alone.
+        return Ok(ExitCode::SUCCESS);
+    }
     let selected = match &cli.command {
         Command::List => {
             list();
@@ -209,12 +235,15 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
     };
     let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
     let overrides = overrides(&cli, &refs)?;
+    if ranks.is_some() {
+        check_ranks(&refs, &overrides, cli.resume.is_some())?;
+    }
     let reference_dir = reference_dir(cli.reference_dir)?;
     let threads = threads(cli.threads)?;
     if let Some(dir) = &cli.resume {
         check_resume_dir(dir, &refs)?;
     }
-    let verbosity = match (cli.quiet, cli.verbose) {
+    let verbosity = match (cli.quiet || !writes, cli.verbose) {
         (true, _) => Verbosity::Quiet,
         (_, true) => Verbosity::Verbose,
         _ => Verbosity::Normal,
@@ -232,6 +261,7 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
             force: cli.force,
             ..Default::default()
         },
+        ranks,
     };
     for case in &refs {
         case.validate(&ctx).map_err(|e| {
@@ -251,8 +281,51 @@ fn run(cli: Cli) -> Result<ExitCode, Failure> {
         .num_threads(threads)
         .build()
         .map_err(|e| Failure::from(anyhow::anyhow!("building a pool of {threads} threads: {e}")))?;
+    if !writes {
+        let summary = pool.install(|| follow_cases(&refs, &ctx));
+        return Ok(ExitCode::from(u8::from(!summary.success())));
+    }
     let summary = pool.install(|| run_cases(&refs, &ctx))?;
     exit_code(&summary, &ctx.out_dir)
+}
+
+/// Refuses, on several ranks, a case that does not run there, and the
+/// output the runs on ranks do not write yet: ParaView files and
+/// checkpoints (`overrides` from `--set`, `--config` and the flags), and
+/// `--resume` (`resume`).
+fn check_ranks(
+    refs: &[&dyn Case],
+    overrides: &BTreeMap<String, String>,
+    resume: bool,
+) -> Result<(), Failure> {
+    if let Some(case) = refs.iter().find(|case| !case.runs_on_ranks()) {
+        let on_ranks: Vec<&str> = cases::all()
+            .iter()
+            .filter(|c| c.runs_on_ranks())
+            .map(|c| c.name())
+            .collect();
+        return Err(Failure::usage(format!(
+            "case {} does not run on several ranks (only {} {}); run it without mpiexec",
+            case.name(),
+            on_ranks.join(", "),
+            if on_ranks.len() == 1 { "does" } else { "do" }
+        )));
+    }
+    let flags = [
+        ("--output-every", overrides.contains_key("output_every")),
+        (
+            "--checkpoint-every",
+            overrides.contains_key("checkpoint_every"),
+        ),
+        ("--resume", resume),
+    ];
+    match flags.iter().find(|(_, given)| *given) {
+        Some((flag, _)) => Err(Failure::usage(format!(
+            "{flag} is not available on several ranks (the runs on ranks write no ParaView \
+             files or checkpoints yet); run without mpiexec"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The parameter overrides of `--config`, `--set` and the flags that stand for

@@ -95,11 +95,7 @@ pub fn check_overrides(cases: &[&dyn Case], overrides: &BTreeMap<String, String>
 /// reported as `ERROR` and counted; the other cases still run. Returns an
 /// error only if the output folder is refused or its index cannot be written.
 pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
-    let root = OutRoot::open(&ctx.out_dir, ctx.control.force)?;
-    let folders = cases
-        .iter()
-        .map(|case| root.case_folder(case.name()))
-        .collect::<Result<Vec<_>>>()?;
+    let (root, folders) = told_to_ranks(ctx, open_folders(cases, ctx))?;
     let (commit, date) = commit_and_date();
     let start = Instant::now();
     let mut summary = RunSummary::default();
@@ -142,6 +138,56 @@ pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
     );
     write_index(&root, &ctx.out_dir, &commit, &date, &kept)?;
     Ok(summary)
+}
+
+/// The output folder, locked, and the folder of each case, checked.
+fn open_folders(cases: &[&dyn Case], ctx: &Context) -> Result<(OutRoot, Vec<CaseFolder>)> {
+    let root = OutRoot::open(&ctx.out_dir, ctx.control.force)?;
+    let folders = cases
+        .iter()
+        .map(|case| root.case_folder(case.name()))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((root, folders))
+}
+
+/// `result` of rank 0 told to the other ranks of a run on several ranks,
+/// which go on only when it is a success ([`follow_cases`]).
+fn told_to_ranks<T>(ctx: &Context, result: Result<T>) -> Result<T> {
+    if let Some(ranks) = &ctx.ranks {
+        ranks.agree(result.is_ok());
+    }
+    result
+}
+
+/// [`run_cases`] on a rank other than 0 of a run on several ranks: the
+/// same case code, so that the collectives match, where rank 0 goes on
+/// (its folders ready), writing and printing nothing (rank 0 reports).
+/// Counts the gates and errors of this rank's runs.
+pub fn follow_cases(cases: &[&dyn Case], ctx: &Context) -> RunSummary {
+    let mut summary = RunSummary::default();
+    let ranks = ctx
+        .ranks
+        .as_ref()
+        .expect("a follower runs on several ranks");
+    if !ranks.agree(true) {
+        return summary;
+    }
+    for &case in cases {
+        if !ranks.agree(true) {
+            continue;
+        }
+        match run_guarded(case, ctx) {
+            Ok(report) => {
+                let passed = report.gates.iter().filter(|g| g.passed()).count();
+                summary.passed_gates += passed;
+                summary.failed_gates += report.gates.len() - passed;
+            }
+            Err(e) => summary
+                .errors
+                .push(format!("{}: {}", case.name(), one_line_error(&e))),
+        }
+    }
+    summary
 }
 
 /// The table printed after several cases: per case its wall time, gates
@@ -193,8 +239,7 @@ fn run_case(
     let start = Instant::now();
     ctx.control.take_resumed_wall();
     ctx.control.take_tally();
-    let result = folder
-        .prepare(resumes_in_place(ctx))
+    let result = told_to_ranks(ctx, folder.prepare(resumes_in_place(ctx)))
         .and_then(|()| run_guarded(case, ctx));
     let wall = start.elapsed().as_secs_f64();
     let earlier = ctx.control.take_resumed_wall();
@@ -706,6 +751,7 @@ mod tests {
             threads: 1,
             overrides: BTreeMap::from([("level".to_string(), "2".to_string())]),
             control: Default::default(),
+            ranks: None,
         };
         let gates = Fake {
             name: "gates",

@@ -21,6 +21,7 @@ fn run_with(name: &str, overrides: &[(&str, &str)]) -> CaseReport {
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect::<BTreeMap<_, _>>(),
         control: Default::default(),
+        ranks: None,
     };
     let case = verify::cases::find(name).expect("registered case");
     let report = case.run(&ctx).expect("case runs");

@@ -21,6 +21,7 @@ fn quick_context(tag: &str) -> Context {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         overrides: BTreeMap::new(),
         control: Default::default(),
+        ranks: None,
     }
 }
 

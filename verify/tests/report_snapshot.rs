@@ -37,6 +37,7 @@ fn mls_1d_quick_report_tables() {
         threads: 1,
         overrides: BTreeMap::new(),
         control: Default::default(),
+        ranks: None,
     };
     let case = verify::cases::find("mls-1d").expect("mls-1d is registered");
     run_cases(&[case.as_ref()], &ctx).expect("writing the report");

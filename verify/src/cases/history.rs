@@ -1,12 +1,14 @@
 //! Time series of the periodic 3D cases (`tgv-3d`, `hit`): the flow
 //! statistics of `sphmls::turbulence` sampled during a run, the dissipation
 //! rate `-dEk/dt` from them, their CSV file, and their form as checkpoint
-//! data (so a resumed run keeps the samples taken before it stopped).
+//! data (so a resumed run keeps the samples taken before it stopped); on
+//! several ranks, reduced over them.
 
 use crate::drive::CaseData;
 use crate::harness::{Criterion, Gate};
 use anyhow::Context as _;
 use sphmls::diagnostics::totals;
+use sphmls::parallel::{RankSimulation, Ranks};
 use sphmls::turbulence::{FlowStatistics, Tensor};
 use sphmls::Simulation;
 use std::fmt::Write as _;
@@ -29,6 +31,26 @@ impl Sample {
         Self {
             t: sim.time,
             stats: FlowStatistics::with_gradients(sim, grads),
+            mass: totals.mass,
+            energy: totals.energy,
+        }
+    }
+}
+
+impl Sample {
+    /// The sample of the current state of a run on several ranks, `grads`
+    /// the velocity gradients of the rank's own particles
+    /// ([`RankSimulation::velocity_gradients`]): sums over the own
+    /// particles reduced over `ranks` (every rank calls it and gets the same).
+    pub fn on_ranks(
+        sim: &RankSimulation<3>,
+        grads: &[Tensor],
+        ranks: &(impl Ranks + ?Sized),
+    ) -> Self {
+        let totals = sim.totals(ranks);
+        Self {
+            t: sim.time,
+            stats: sim.flow_statistics(grads, ranks),
             mass: totals.mass,
             energy: totals.energy,
         }

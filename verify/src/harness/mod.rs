@@ -16,10 +16,12 @@
 mod content;
 mod gate;
 mod params;
+mod ranks;
 
 pub use content::*;
 pub use gate::*;
 pub use params::*;
+pub use ranks::CaseRanks;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
@@ -61,6 +63,9 @@ pub struct Context {
     pub overrides: BTreeMap<String, String>,
     /// Progress, resume and interruption of the time loops (see [`crate::drive`]).
     pub control: RunControl,
+    /// The ranks of a run under `mpiexec -n N` with N > 1 (feature `mpi`),
+    /// given only to cases that [`Case::runs_on_ranks`]; `None` in one process.
+    pub ranks: Option<CaseRanks>,
 }
 
 /// How many parts of the process under way must end before it stops:
@@ -188,8 +193,16 @@ impl Context {
                 .map(|(k, v)| (k.to_string(), v.to_string()))
                 .collect(),
             control: Default::default(),
+            ranks: None,
         }
     }
+
+    /// Whether this process writes files and prints: in one process, or on
+    /// rank 0 of several ranks.
+    pub fn writes(&self) -> bool {
+        self.ranks.as_ref().map_or(true, CaseRanks::is_root)
+    }
+
     /// The folder this case's report, figures and CSV files go into.
     pub fn case_dir(&self, case: &str) -> PathBuf {
         self.out_dir.join(case)
@@ -251,6 +264,12 @@ pub trait Case: Send + Sync {
     fn estimated_particles(&self, _ctx: &Context) -> Option<usize> {
         None
     }
+    /// Whether [`Case::run`] runs on several ranks (`mpiexec -n N`, the
+    /// ranks in [`Context::ranks`]); a case that does not (the default) is
+    /// refused there before anything runs.
+    fn runs_on_ranks(&self) -> bool {
+        false
+    }
 }
 
 /// Memory per particle of a 3D periodic run of basis degree `degree`, with
@@ -282,6 +301,7 @@ mod tests {
                 .map(|(k, v)| (k.to_string(), v.to_string()))
                 .into(),
             control: RunControl::default(),
+            ranks: None,
         };
         assert_eq!(ctx.get(&Param::<f64>::new("sigma")), Some(2.5));
         assert_eq!(ctx.get(&Param::<i64>::new("n")), Some(64));

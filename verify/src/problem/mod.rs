@@ -31,9 +31,10 @@ pub use run::{check, Solution};
 use crate::drive::End;
 use anyhow::{bail, Context as _, Result};
 use sphmls::boundary::{NoSlipGhosts, Surface};
+use sphmls::parallel::{RankSimulation, Ranks};
 use sphmls::time::{body_force, Source};
 use sphmls::{
-    Cloud, Domain, Point, PolarCloud, Primitive, SchemeOptions, Simulation, Transport, Wall,
+    Cloud, Domain, Point, PolarCloud, Primitive, SchemeOptions, Simulation, State, Transport, Wall,
     WallKind,
 };
 use std::ops::ControlFlow;
@@ -268,7 +269,27 @@ impl<const D: usize> Problem<D> {
             .with_context(|| format!("problem `{}`", self.name))
     }
 
-    fn build_inner(&self) -> Result<Simulation<D>> {
+    /// This rank's share of the simulation at t = 0 on `ranks`
+    /// ([`RankSimulation`]): every rank builds the whole initial cloud and
+    /// keeps its part. Errors: walls and sources (not available on ranks),
+    /// and those of [`Problem::build`].
+    pub fn build_on_ranks(&self, ranks: &(impl Ranks + ?Sized)) -> Result<RankSimulation<D>> {
+        self.build_on_ranks_inner(ranks)
+            .with_context(|| format!("problem `{}`", self.name))
+    }
+
+    fn build_on_ranks_inner(&self, ranks: &(impl Ranks + ?Sized)) -> Result<RankSimulation<D>> {
+        if !self.walls.is_empty() || self.source.is_some() {
+            bail!("walls and sources do not run on several ranks");
+        }
+        let (cloud, states) = self.initial_states()?;
+        let transport = self.transport.clone();
+        let sim = RankSimulation::with_transport(&cloud, &states, self.options, transport, ranks)?;
+        Ok(sim)
+    }
+
+    /// The cloud and its initial conservative states.
+    fn initial_states(&self) -> Result<(Cloud<D>, Vec<State<D>>)> {
         if self.name.is_empty()
             || !self
                 .name
@@ -303,6 +324,12 @@ impl<const D: usize> Problem<D> {
                 states.iter().map(|w| gas.conservative(w)).collect()
             }
         };
+        Ok((cloud, states))
+    }
+
+    fn build_inner(&self) -> Result<Simulation<D>> {
+        let (cloud, states) = self.initial_states()?;
+        let gas = self.options.gas;
         let walls: Vec<Wall<D>> = self
             .walls
             .iter()

@@ -180,6 +180,7 @@ impl RunOptions {
                 stop: stop_flag()?,
                 ..Default::default()
             },
+            ranks: None,
         })
     }
 

@@ -6,6 +6,7 @@
 mod dns;
 mod gates;
 mod plan;
+mod ranked;
 mod report;
 mod run;
 mod setup;
@@ -80,6 +81,10 @@ impl Case for TaylorGreen3d {
     fn estimated_particles(&self, ctx: &Context) -> Option<usize> {
         let n = Plan::new(ctx).levels.into_iter().max()?;
         Some(n * n * n)
+    }
+
+    fn runs_on_ranks(&self) -> bool {
+        true
     }
 
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {

@@ -1,4 +1,5 @@
-//! One tgv-3d run: the time loop with its samples, the Q slice and checkpoints.
+//! One tgv-3d run: the time loop with its samples, the Q slice and
+//! checkpoints; on several ranks, that of [`super::ranked`].
 
 use super::super::history::{self, Sample};
 use super::plan::{Flow, Plan, Variant};
@@ -68,7 +69,12 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
     Some((data.value("next_sample")? as usize, history::samples(data)?))
 }
 
+/// The run of `variant` at `n³`: in one process, or on the ranks of
+/// `ctx` ([`super::ranked`]).
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
+    if let Some(ranks) = &ctx.ranks {
+        return super::ranked::run_on_ranks(variant, n, plan, ctx, ranks);
+    }
     let mut sim = problem(variant, n, plan)?.build()?;
     let reading = sim.options.reading().to_string();
     let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
@@ -129,12 +135,17 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
 /// Q at the particles of the layer nearest z = pi: (x, y, Q).
 fn q_slice(sim: &Simulation<3>, n: usize) -> Vec<(f64, f64, f64)> {
     let grads = velocity_gradients(sim);
-    let dx = 2.0 * PI / n as f64;
     sim.cloud
         .x
         .iter()
         .zip(&grads)
-        .filter(|(x, _)| (x[2] - (PI - 0.5 * dx)).abs() < 0.25 * dx)
+        .filter(|(x, _)| in_q_slice(x, n))
         .map(|(x, g)| (x[0], x[1], q_criterion(g)))
         .collect()
+}
+
+/// Whether a particle at x is in the layer of an `n³` lattice nearest z = pi.
+pub fn in_q_slice(x: &[f64; 3], n: usize) -> bool {
+    let dx = 2.0 * PI / n as f64;
+    (x[2] - (PI - 0.5 * dx)).abs() < 0.25 * dx
 }
