@@ -148,7 +148,7 @@ fn main() -> ExitCode {
     let ranks = several_ranks(&universe);
     #[cfg(not(feature = "mpi"))]
     let ranks = None;
-    let writes = ranks.as_ref().map_or(true, CaseRanks::is_root);
+    let writes = ranks.as_ref().is_none_or(CaseRanks::is_root);
     let result = match Cli::try_parse() {
         Ok(cli) => run(cli, ranks),
         // Help and version go to stdout; a bare `verify` shows the help.
@@ -214,7 +214,7 @@ fn clap_message(e: &clap::Error) -> String {
 }
 
 fn run(cli: Cli, ranks: Option<CaseRanks>) -> Result<ExitCode, Failure> {
-    let writes = ranks.as_ref().map_or(true, CaseRanks::is_root);
+    let writes = ranks.as_ref().is_none_or(CaseRanks::is_root);
     if !writes && !matches!(cli.command, Command::Run { .. } | Command::All) {
         // Listing, indexing and showing are rank 0's alone.
         return Ok(ExitCode::SUCCESS);

@@ -200,7 +200,7 @@ impl Context {
     /// Whether this process writes files and prints: in one process, or on
     /// rank 0 of several ranks.
     pub fn writes(&self) -> bool {
-        self.ranks.as_ref().map_or(true, CaseRanks::is_root)
+        self.ranks.as_ref().is_none_or(CaseRanks::is_root)
     }
 
     /// The folder this case's report, figures and CSV files go into.
