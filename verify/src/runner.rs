@@ -94,6 +94,8 @@ pub fn check_overrides(cases: &[&dyn Case], overrides: &BTreeMap<String, String>
 /// before anything is deleted. A case that fails (error or panic) is
 /// reported as `ERROR` and counted; the other cases still run. Returns an
 /// error only if the output folder is refused or its index cannot be written.
+/// On several ranks this is rank 0's part: it tells the others, which run
+/// [`follow_cases`], whether the folders are ready and each case goes ahead.
 pub fn run_cases(cases: &[&dyn Case], ctx: &Context) -> Result<RunSummary> {
     let (root, folders) = told_to_ranks(ctx, open_folders(cases, ctx))?;
     let (commit, date) = commit_and_date();
