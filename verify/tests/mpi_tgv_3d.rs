@@ -34,6 +34,14 @@ fn main() -> ExitCode {
         1,
         "only rank 0 prints"
     );
+    let says_ranks = |run: &Run| {
+        let report = std::fs::read_to_string(run.dir.join("tgv-3d/report.md")).expect("the report");
+        report.contains(&format!("Ran on {RANKS} MPI ranks"))
+    };
+    assert!(
+        says_ranks(&two) && !says_ranks(&one),
+        "the report says it ran on ranks"
+    );
     let (a, b) = (gates(&one.dir), gates(&two.dir));
     let series = same_time_series(&one.dir, &two.dir);
     let _ = std::fs::remove_dir_all(&one.dir);

@@ -98,7 +98,7 @@ impl Case for TaylorGreen3d {
         let dns = dns::values()?;
         let series = dns::series(ctx)?;
         Ok(CaseReport {
-            setup: report::setup(&plan, &runs),
+            setup: report::setup(&plan, &runs, ctx.ranks.as_ref().map(|r| r.size())),
             choices: report::choices(),
             sections: vec![
                 report::readings_section(&plan, &runs, &dns),

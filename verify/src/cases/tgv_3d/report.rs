@@ -13,7 +13,9 @@ use crate::harness::{
 };
 use std::f64::consts::PI;
 
-pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
+/// The set-up lines of `runs` as `plan`; `ranks`: the number of MPI ranks
+/// of a run on several (`mpiexec -n N`).
+pub fn setup(plan: &Plan, runs: &[Run], ranks: Option<usize>) -> Vec<String> {
     let mut lines = vec![
         "Periodic cube [0, 2 pi)³, cell-centred lattice, Eulerian (w = 0).".into(),
         format!(
@@ -46,6 +48,13 @@ pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
         DEFAULT,
         runs.iter().map(|r| (r.variant.reading, r.reading.as_str())),
     ));
+    if let Some(n) = ranks {
+        lines.push(format!(
+            "Ran on {n} MPI ranks (`mpiexec -n {n}`), each advancing its share of the particles with the \
+             halo of the others; the samples are sums over the ranks' own particles, the thread counts are \
+             per rank."
+        ));
+    }
     lines
 }
 
