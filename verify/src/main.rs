@@ -410,10 +410,19 @@ fn print_estimates(refs: &[&dyn Case], ctx: &Context, threads: usize) {
 
 /// Installs the Ctrl-C handler: it leaves at once outside the time loops, and
 /// inside them asks the runs to stop with a checkpoint (a second one leaves).
+/// A run on several ranks, which writes no checkpoints, leaves at once, rank
+/// 0 saying so.
 fn install_ctrlc(ctx: &Context) -> Result<(), Failure> {
     let stop = ctx.control.stop.clone();
     let out = ctx.out_dir.clone();
+    let ranks = ctx.ranks.as_ref().map(|r| r.is_root());
     ctrlc::set_handler(move || {
+        if let Some(root) = ranks {
+            if root {
+                eprintln!("error: interrupted; a run on several ranks writes no checkpoints, so it starts afresh");
+            }
+            std::process::exit(130);
+        }
         if !Busy::any() {
             // Set-up or analysis: nothing to save, so no reason to wait.
             eprintln!(
