@@ -68,13 +68,14 @@ fn final_state(case_dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 #[test]
 fn kill_9_at_random_moments_then_resume_ends_in_the_uninterrupted_bytes() {
     let dir = scratch("kill9");
-    // About 4 s of work on one thread, so that the kills (0.15 to 0.9 s into
+    // About 3 s of work on one thread on a quiet machine (since the
+    // residual's cuts of issue 24), so that the kills (0.15 to 0.9 s into
     // each round) land inside the run on a fast machine too.
     let settings = [
         "--set",
-        "t_end=100",
+        "t_end=300",
         "--output-every",
-        "2.5",
+        "7.5",
         "--checkpoint-every",
         "0.1",
     ];
