@@ -6,5 +6,6 @@
 
 pub mod diagnostics;
 pub mod forces;
+mod lattice;
 pub mod stability;
 pub mod turbulence;
