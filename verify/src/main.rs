@@ -14,7 +14,7 @@ use verify::cases;
 use verify::config::{read_config, show};
 use verify::harness::{Busy, Case, CaseRanks, Context, RunControl, Size, Verbosity};
 use verify::report::fmt_duration;
-use verify::runner::{check_overrides, follow_cases, run_cases, RunSummary};
+use verify::runner::{check_overrides, check_ranks, follow_cases, run_cases, RunSummary};
 
 /// Runs the verification cases of the SPH-MLS paper and writes Markdown reports
 /// with figures, CSV data and pass/fail gates.
@@ -236,7 +236,8 @@ fn run(cli: Cli, ranks: Option<CaseRanks>) -> Result<ExitCode, Failure> {
     let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
     let overrides = overrides(&cli, &refs)?;
     if ranks.is_some() {
-        check_ranks(&refs, &overrides, cli.resume.is_some())?;
+        check_ranks(&refs, &overrides, cli.resume.is_some())
+            .map_err(|e| Failure::usage(format!("{e:#}")))?;
     }
     let reference_dir = reference_dir(cli.reference_dir)?;
     let threads = threads(cli.threads)?;
@@ -287,45 +288,6 @@ fn run(cli: Cli, ranks: Option<CaseRanks>) -> Result<ExitCode, Failure> {
     }
     let summary = pool.install(|| run_cases(&refs, &ctx))?;
     exit_code(&summary, &ctx.out_dir)
-}
-
-/// Refuses, on several ranks, a case that does not run there, and the
-/// output the runs on ranks do not write yet: ParaView files and
-/// checkpoints (`overrides` from `--set`, `--config` and the flags), and
-/// `--resume` (`resume`).
-fn check_ranks(
-    refs: &[&dyn Case],
-    overrides: &BTreeMap<String, String>,
-    resume: bool,
-) -> Result<(), Failure> {
-    if let Some(case) = refs.iter().find(|case| !case.runs_on_ranks()) {
-        let on_ranks: Vec<&str> = cases::all()
-            .iter()
-            .filter(|c| c.runs_on_ranks())
-            .map(|c| c.name())
-            .collect();
-        return Err(Failure::usage(format!(
-            "case {} does not run on several ranks (only {} {}); run it without mpiexec",
-            case.name(),
-            on_ranks.join(", "),
-            if on_ranks.len() == 1 { "does" } else { "do" }
-        )));
-    }
-    let flags = [
-        ("--output-every", overrides.contains_key("output_every")),
-        (
-            "--checkpoint-every",
-            overrides.contains_key("checkpoint_every"),
-        ),
-        ("--resume", resume),
-    ];
-    match flags.iter().find(|(_, given)| *given) {
-        Some((flag, _)) => Err(Failure::usage(format!(
-            "{flag} is not available on several ranks (the runs on ranks write no ParaView \
-             files or checkpoints yet); run without mpiexec"
-        ))),
-        None => Ok(()),
-    }
 }
 
 /// The parameter overrides of `--config`, `--set` and the flags that stand for
