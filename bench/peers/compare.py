@@ -115,10 +115,10 @@ def main():
         r["loop_rate"] = r["particles"] * r["steps"] / r["loop_s"]
 
     head = ["code", "scheme", "particles", "steps", "wall s", "loop s",
-            "particle-steps/s", "Ek error t=end (%)", "max |Ek error| (%)"]
+            "particle-steps/s", "Ek error t=end (%)", "max abs Ek error (%)"]
     rows = [
         ["PySPH", "EDAC (taylor_green example)", p],
-        ["sphmls", "SPH-MLS k=3 + jump damping, Lagrangian+shifting", s],
+        ["sphmls", s["label"], s],
     ]
     table = [head]
     for code, scheme, r in rows:

@@ -6,7 +6,7 @@ set -euo pipefail
 
 usage() {
     cat <<'EOF'
-Usage: bench/peers/run.sh [--out DIR] [--core N] [--nx N] [--tf T] [--help]
+Usage: bench/peers/run.sh [--out DIR] [--core N] [--nx N] [--tf T] [--ale A] [--help]
 
 Times, pinned to one core (taskset) with one thread each, PySPH's
 taylor_green example (--scheme edac --nx 50 --re 100 --tf 2) and sphmls's
@@ -21,6 +21,8 @@ Options:
   --core N    the CPU both runs are pinned to (default 0).
   --nx N      particles per axis of both runs (default 50).
   --tf T      end time of both runs (default 2); e.g. --tf 0.1 for a smoke test.
+  --ale A     sphmls's transport: lagrangian-shifting (default, the issue's
+              reading) or eulerian (the same reading on fixed particles).
   --help      this text.
 
 Environment:
@@ -43,16 +45,23 @@ core=0
 nx=50
 tf=2
 re=100
+ale=lagrangian-shifting
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --out) out="${2:?--out needs a folder}"; shift 2 ;;
         --core) core="${2:?--core needs a CPU number}"; shift 2 ;;
         --nx) nx="${2:?--nx needs a number}"; shift 2 ;;
         --tf) tf="${2:?--tf needs a time}"; shift 2 ;;
+        --ale) ale="${2:?--ale needs lagrangian-shifting or eulerian}"; shift 2 ;;
         -h|--help) usage; exit 0 ;;
         *) echo "run.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
+
+case "$ale" in
+    lagrangian-shifting|eulerian) ;;
+    *) echo "run.sh: --ale must be lagrangian-shifting or eulerian, not '$ale'" >&2; exit 2 ;;
+esac
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -126,12 +135,12 @@ start="$(now)"
 status=0
 "${pin[@]}" "$verify" run tgv-2d --threads 1 --out "$out/sphmls" \
     --set n="$nx" --set t_end="$tf" --set re="$re" \
-    --set ale=lagrangian-shifting --set degree=3 --set reading=jump-damping \
+    --set ale="$ale" --set degree=3 --set reading=jump-damping \
     >"$out/sphmls.log" 2>&1 || status=$?
 sphmls_wall="$(elapsed "$start" "$(now)")"
 echo "sphmls: ${sphmls_wall} s (exit status $status: non-zero is a failed gate of the small size or an error; see $out/sphmls.log), load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 echo
-echo "PySPH $pysph_version, $(uname -m), core $core, nx $nx, Re $re, t_end $tf"
+echo "PySPH $pysph_version, $(uname -m), core $core, nx $nx, Re $re, t_end $tf, sphmls transport $ale"
 "$venv/bin/python" "$here/compare.py" --pysph "$out/pysph" --sphmls "$out/sphmls" \
     --pysph-wall "$pysph_wall" --sphmls-wall "$sphmls_wall" --re "$re" | tee "$out/table.md"
