@@ -236,8 +236,7 @@ fn run(cli: Cli, ranks: Option<CaseRanks>) -> Result<ExitCode, Failure> {
     let refs: Vec<&dyn Case> = selected.iter().map(|case| case.as_ref()).collect();
     let overrides = overrides(&cli, &refs)?;
     if ranks.is_some() {
-        check_ranks(&refs, &overrides, cli.resume.is_some())
-            .map_err(|e| Failure::usage(format!("{e:#}")))?;
+        check_ranks(&refs).map_err(|e| Failure::usage(format!("{e:#}")))?;
     }
     let reference_dir = reference_dir(cli.reference_dir)?;
     let threads = threads(cli.threads)?;
@@ -372,25 +371,21 @@ fn print_estimates(refs: &[&dyn Case], ctx: &Context, threads: usize) {
 
 /// Installs the Ctrl-C handler: it leaves at once outside the time loops, and
 /// inside them asks the runs to stop with a checkpoint (a second one leaves).
-/// A run on several ranks, which writes no checkpoints, leaves at once, rank
-/// 0 saying so.
+/// On several ranks (`mpiexec` passes the signal to every rank) the ranks
+/// stop at the same step, and rank 0 alone says so.
 fn install_ctrlc(ctx: &Context) -> Result<(), Failure> {
     let stop = ctx.control.stop.clone();
     let out = ctx.out_dir.clone();
-    let ranks = ctx.ranks.as_ref().map(|r| r.is_root());
+    let talks = ctx.writes();
     ctrlc::set_handler(move || {
-        if let Some(root) = ranks {
-            if root {
-                eprintln!("error: interrupted; a run on several ranks writes no checkpoints, so it starts afresh");
-            }
-            std::process::exit(130);
-        }
         if !Busy::any() {
             // Set-up or analysis: nothing to save, so no reason to wait.
-            eprintln!(
-                "error: interrupted; the checkpoints written so far are under {0}; continue with the same command and `--resume {0}`",
-                out.display()
-            );
+            if talks {
+                eprintln!(
+                    "error: interrupted; the checkpoints written so far are under {0}; continue with the same command and `--resume {0}`",
+                    out.display()
+                );
+            }
             std::process::exit(130);
         }
         if stop.swap(true, Ordering::SeqCst) {
@@ -398,7 +393,9 @@ fn install_ctrlc(ctx: &Context) -> Result<(), Failure> {
             // renamed into place), so leaving at once loses nothing saved.
             std::process::exit(130);
         }
-        eprintln!("\nstopping after the current step and saving a checkpoint (Ctrl-C again to quit at once)");
+        if talks {
+            eprintln!("\nstopping after the current step and saving a checkpoint (Ctrl-C again to quit at once)");
+        }
     })
     .map_err(|e| Failure::from(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
 }

@@ -11,9 +11,10 @@
 //! of Ek between samples) differ by far more than 1e-12 of their own size,
 //! hence the bound below 1. The sampled statistics underneath (every
 //! column of the time series but `-dEk/dt`, a difference of samples)
-//! agree to 1e-12 of each column's largest value. Also checks that a case that
-//! does not run on ranks, and the checkpoint flag, are refused on two
-//! ranks in one line. Harness-free (one `main`, no test threads), as
+//! agree to 1e-12 of each column's largest value. Then a run on two ranks
+//! with checkpoints and `.pvtu` output, stopped by Ctrl-C and resumed in
+//! one process, ends with the single-process run's gates. Also checks that
+//! a case that does not run on ranks is refused on two ranks in one line. Harness-free (one `main`, no test threads), as
 //! sphmls's `tests/mpi.rs`; needs MPICH's `mpiexec`.
 
 use std::path::{Path, PathBuf};
@@ -44,9 +45,11 @@ fn main() -> ExitCode {
     );
     let (a, b) = (gates(&one.dir), gates(&two.dir));
     let series = same_time_series(&one.dir, &two.dir);
+    let agree = side_by_side(&a, &b, &format!("{RANKS} ranks"));
+    let resumed = stopped_on_ranks_resumed_alone(&one);
     let _ = std::fs::remove_dir_all(&one.dir);
     let _ = std::fs::remove_dir_all(&two.dir);
-    if side_by_side(&a, &b) && series {
+    if agree && series && resumed {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -62,13 +65,9 @@ struct Run {
 /// `verify run tgv-3d --size quick` into a fresh folder named by `tag`, on
 /// [`RANKS`] ranks when `ranks`; asserts it exits 0.
 fn run_tgv(tag: &str, ranks: bool) -> Run {
-    let dir = std::env::temp_dir().join(format!("verify-mpi-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut args = vec!["--out".into(), dir.display().to_string()];
-    if let Some(reference) = reference_dir() {
-        args.extend(["--reference-dir".into(), reference.display().to_string()]);
-    }
-    args.extend(["--threads", "1", "run", "tgv-3d", "--size", "quick"].map(String::from));
+    let dir = fresh_dir(tag);
+    let mut args = common_args(&dir);
+    args.extend(["run", "tgv-3d", "--size", "quick"].map(String::from));
     let output = verify(&args, ranks);
     let stdout = String::from_utf8_lossy(&output.stdout).to_string();
     assert!(
@@ -80,6 +79,24 @@ fn run_tgv(tag: &str, ranks: bool) -> Run {
         String::from_utf8_lossy(&output.stderr)
     );
     Run { dir, stdout }
+}
+
+/// A fresh output folder of this test named by `tag`.
+fn fresh_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("verify-mpi-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The arguments before the command: the output folder `dir`, the
+/// reference curves where they are, one thread.
+fn common_args(dir: &Path) -> Vec<String> {
+    let mut args = vec!["--out".into(), dir.display().to_string()];
+    if let Some(reference) = reference_dir() {
+        args.extend(["--reference-dir".into(), reference.display().to_string()]);
+    }
+    args.extend(["--threads", "1"].map(String::from));
+    args
 }
 
 /// The binary with `args`, under `mpiexec -n RANKS` when `ranks`.
@@ -215,17 +232,14 @@ fn fields(line: &str) -> Vec<String> {
     fields
 }
 
-/// Prints the gates of one rank (`a`) and of [`RANKS`] (`b`) side by side
-/// with their relative difference; whether they are the same gates, all
-/// passed, and agree to [`TOLERANCE`].
-fn side_by_side(a: &[GateRow], b: &[GateRow]) -> bool {
+/// Prints the gates of one rank (`a`) and of another run (`b`, titled
+/// `b_title`) side by side with their relative difference; whether they
+/// are the same gates, all passed, and agree to [`TOLERANCE`].
+fn side_by_side(a: &[GateRow], b: &[GateRow], b_title: &str) -> bool {
     let mut ok = !a.is_empty() && a.len() == b.len();
     println!(
         "{:<112} {:>22} {:>22} {:>10}",
-        "gate (tgv-3d, quick)",
-        "1 rank",
-        format!("{RANKS} ranks"),
-        "rel. diff"
+        "gate (tgv-3d, quick)", "1 rank", b_title, "rel. diff"
     );
     for ((name, x, status_x), (other, y, status_y)) in a.iter().zip(b) {
         let scale = x.abs().max(y.abs());
@@ -254,27 +268,115 @@ fn side_by_side(a: &[GateRow], b: &[GateRow]) -> bool {
     ok
 }
 
-/// A case that does not run on ranks and `--checkpoint-every` are refused
-/// on [`RANKS`] ranks with one line on stderr and the usage exit code.
+/// A case that does not run on ranks is refused on [`RANKS`] ranks with
+/// one line on stderr and the usage exit code.
 fn refusals() {
-    for (args, expected) in [
-        (
-            &["run", "vortex", "--size", "quick"][..],
-            "case vortex does not run on several ranks (only tgv-3d does); run it without mpiexec",
-        ),
-        (
-            &["run", "tgv-3d", "--checkpoint-every", "0.05"][..],
-            "--checkpoint-every is not available on several ranks",
-        ),
-    ] {
-        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-        let output = verify(&args, true);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
-        let lines: Vec<&str> = stderr.lines().collect();
-        assert_eq!(lines.len(), 1, "{args:?}: one line on stderr: {stderr}");
-        assert!(lines[0].starts_with("error: "), "{stderr}");
-        assert!(lines[0].contains(expected), "{args:?}: {stderr}");
-        println!("refused on {RANKS} ranks: {}", lines[0]);
+    let args: Vec<String> = ["run", "vortex", "--size", "quick"]
+        .map(String::from)
+        .to_vec();
+    let expected =
+        "case vortex does not run on several ranks (only tgv-3d does); run it without mpiexec";
+    let output = verify(&args, true);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: one line on stderr: {stderr}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(lines[0].contains(expected), "{args:?}: {stderr}");
+    println!("refused on {RANKS} ranks: {}", lines[0]);
+}
+
+/// The flags of the interrupted and resumed runs: checkpoints and ParaView
+/// output every sample of the quick size.
+const EVERY: [&str; 4] = ["--checkpoint-every", "0.025", "--output-every", "0.025"];
+
+/// The run of [`run_tgv`] on [`RANKS`] ranks with checkpoints and ParaView
+/// output, stopped by a Ctrl-C (SIGINT to `mpiexec`, which passes it to
+/// every rank) at its third step, then resumed from its checkpoint in one
+/// process: whether the resumed run's gates are those of the uninterrupted
+/// single-process run `one` (to [`TOLERANCE`]), the ranks wrote each
+/// output as a `.pvtu` index with a piece per rank, and the resumed run's
+/// `.pvd` lists those and its own `.vtu` files.
+fn stopped_on_ranks_resumed_alone(one: &Run) -> bool {
+    use std::io::{BufRead, BufReader};
+    let stopped = fresh_dir("stopped");
+    let mut args = common_args(&stopped);
+    args.push("-v".into());
+    args.extend(["run", "tgv-3d", "--size", "quick"].map(String::from));
+    args.extend(EVERY.map(String::from));
+    let mut child = Command::new("mpiexec")
+        .args(["-n", &RANKS.to_string(), env!("CARGO_BIN_EXE_verify")])
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("starting mpiexec (MPICH)");
+    let stdout = child.stdout.take().expect("piped stdout");
+    let mut sent = false;
+    for line in BufReader::new(stdout).lines() {
+        let line = line.expect("a line of stdout");
+        if !sent && line.contains(" step 3 t = ") {
+            let status = Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .status()
+                .expect("kill");
+            assert!(status.success());
+            sent = true;
+        }
     }
+    let status = child.wait().expect("mpiexec ends");
+    assert!(sent && !status.success(), "stopped by Ctrl-C: {status:?}");
+    let vtu = stopped.join("tgv-3d/vtu");
+    let stem = first_stem(&vtu);
+    let index = vtu.join(&stem).join(format!("{stem}-00000.pvtu"));
+    let pieces = (0..RANKS).all(|r| {
+        vtu.join(&stem)
+            .join(format!("{stem}-00000_{r}.vtu"))
+            .is_file()
+    });
+    let pvtu = index.is_file() && pieces;
+    println!(
+        "{RANKS} ranks stopped by Ctrl-C after step 3 of {stem}: {} (a .pvtu index and {RANKS} pieces)",
+        if pvtu { "wrote" } else { "did NOT write" }
+    );
+
+    let resumed = fresh_dir("resumed");
+    let mut args = common_args(&resumed);
+    args.extend(["run", "tgv-3d", "--size", "quick"].map(String::from));
+    args.extend(EVERY.map(String::from));
+    args.extend(["--resume".into(), stopped.display().to_string()]);
+    let output = verify(&args, false);
+    assert!(
+        output.status.success(),
+        "resumed in one process: {output:?}"
+    );
+    let pvd = std::fs::read_to_string(resumed.join(format!("tgv-3d/vtu/{stem}.pvd")))
+        .expect("the resumed run's .pvd");
+    let both = pvd.contains(".pvtu\"") && pvd.contains(".vtu\"");
+    println!(
+        "resumed in one process: the .pvd lists the ranks' .pvtu and its own .vtu files: {}",
+        if both { "yes" } else { "NO" }
+    );
+    let title = format!("{RANKS} ranks, resumed on 1");
+    let same = side_by_side(&gates(&one.dir), &gates(&resumed), &title);
+    let _ = std::fs::remove_dir_all(&stopped);
+    let _ = std::fs::remove_dir_all(&resumed);
+    pvtu && both && same
+}
+
+/// The stem of the first run under a `vtu/` folder (its `.pvd` file's).
+fn first_stem(vtu: &Path) -> String {
+    let mut stems: Vec<String> = std::fs::read_dir(vtu)
+        .expect("the vtu folder")
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().to_string_lossy().into_owned();
+            Some(name.strip_suffix(".pvd")?.to_string())
+        })
+        .collect();
+    stems.sort();
+    assert_eq!(
+        stems.len(),
+        1,
+        "one run started before the Ctrl-C: {stems:?}"
+    );
+    stems.remove(0)
 }

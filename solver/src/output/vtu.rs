@@ -14,7 +14,9 @@
 //! states, so they are left out (they still enter the gradients and
 //! neighbour counts of the fluid particles near a wall).
 
-use crate::cloud::Point;
+use crate::cloud::{Cloud, Point};
+use crate::physics::{IdealGas, State};
+use crate::scheme::Geometry;
 use crate::time::Simulation;
 use std::io::Write;
 use std::path::Path;
@@ -57,77 +59,224 @@ struct Array {
     data: Data,
 }
 
-/// The velocity of every particle and the MLS gradient `[d u_a / d x_b]` of
-/// the fluid particles.
-fn velocity_and_gradient<const D: usize>(
-    sim: &Simulation<D>,
-) -> (Vec<Point<D>>, Vec<[Point<D>; D]>) {
-    let u: Vec<Point<D>> = sim
-        .states
-        .iter()
-        .map(|s| std::array::from_fn(|d| s.mom[d] / s.rho))
-        .collect();
-    let g = sim.geometry();
-    let grad = (0..sim.n_fluid())
-        .map(|i| {
-            let mut du = [[0.0; D]; D];
-            for (slot, &j) in g.neighbours.slots(i).zip(g.neighbours.of(i)) {
-                let w = g.operators.gradient_weight(i, slot);
-                for a in 0..D {
-                    for b in 0..D {
-                        du[a][b] += w[b] * u[j as usize][a];
-                    }
-                }
-            }
-            du
-        })
-        .collect();
-    (u, grad)
+/// The particles one `.vtu` file holds: `indices` of a cloud with its
+/// geometry and states (the fluid particles of a [`Simulation`], or a
+/// rank's own particles of a distributed run).
+pub(crate) struct Piece<'a, const D: usize> {
+    pub time: f64,
+    pub gas: &'a IdealGas,
+    pub cloud: &'a Cloud<D>,
+    pub geometry: &'a Geometry<D>,
+    /// The states of every particle of `cloud` (the gradients read them).
+    pub states: &'a [State<D>],
+    pub indices: &'a [usize],
 }
 
-/// The arrays written for the fluid particles of `sim`, in file order.
-fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
-    let gas = &sim.options.gas;
-    let n = sim.n_fluid();
-    let prim: Vec<_> = sim
-        .fluid_states()
-        .iter()
-        .map(|u| gas.primitive(u))
-        .collect();
-    let (u, grad) = velocity_and_gradient(sim);
-    let scalar = |name, v: Vec<f64>| Array {
-        name,
-        components: 1,
-        data: Data::F64(v),
-    };
-    let mut arrays = vec![
-        scalar("volume", sim.cloud.volume[..n].to_vec()),
-        scalar("h", sim.cloud.h[..n].to_vec()),
-        scalar("density", prim.iter().map(|w| w.rho).collect()),
-        Array {
-            name: "velocity",
+impl<const D: usize> Piece<'_, D> {
+    /// The MLS gradient `[d u_a / d x_b]` at each written particle,
+    /// `grad u_i = sum_j g_ij u_j`.
+    fn velocity_gradients(&self) -> Vec<[Point<D>; D]> {
+        let u: Vec<Point<D>> = self
+            .states
+            .iter()
+            .map(|s| std::array::from_fn(|d| s.mom[d] / s.rho))
+            .collect();
+        let g = self.geometry;
+        self.indices
+            .iter()
+            .map(|&i| {
+                let mut du = [[0.0; D]; D];
+                for (slot, &j) in g.neighbours.slots(i).zip(g.neighbours.of(i)) {
+                    let w = g.operators.gradient_weight(i, slot);
+                    for a in 0..D {
+                        for b in 0..D {
+                            du[a][b] += w[b] * u[j as usize][a];
+                        }
+                    }
+                }
+                du
+            })
+            .collect()
+    }
+
+    /// The point data, in file order.
+    fn point_data(&self) -> Vec<Array> {
+        let gas = self.gas;
+        let pick = |v: &[f64]| self.indices.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        let prim: Vec<_> = self
+            .indices
+            .iter()
+            .map(|&i| gas.primitive(&self.states[i]))
+            .collect();
+        let grad = self.velocity_gradients();
+        let scalar = |name, v: Vec<f64>| Array {
+            name,
+            components: 1,
+            data: Data::F64(v),
+        };
+        let mut arrays = vec![
+            scalar("volume", pick(&self.cloud.volume)),
+            scalar("h", pick(&self.cloud.h)),
+            scalar("density", prim.iter().map(|w| w.rho).collect()),
+            Array {
+                name: "velocity",
+                components: 3,
+                data: Data::F64(
+                    self.indices
+                        .iter()
+                        .map(|&i| &self.states[i])
+                        .flat_map(|s| {
+                            (0..3).map(move |d| if d < D { s.mom[d] / s.rho } else { 0.0 })
+                        })
+                        .collect(),
+                ),
+            },
+            scalar("pressure", prim.iter().map(|w| w.p).collect()),
+            scalar(
+                "temperature",
+                prim.iter().map(|w| gas.temperature(w)).collect(),
+            ),
+        ];
+        arrays.extend(vorticity(&grad));
+        let nb = &self.geometry.neighbours;
+        arrays.push(Array {
+            name: "neighbours",
+            components: 1,
+            data: Data::I32(self.indices.iter().map(|&i| nb.count(i) as i32).collect()),
+        });
+        arrays
+    }
+
+    /// The points and the cells, one vertex per point.
+    fn points_and_cells(&self) -> (Array, [Array; 3]) {
+        let n = self.indices.len();
+        let x = &self.cloud.x;
+        let points = Array {
+            name: "Points",
             components: 3,
             data: Data::F64(
-                u[..n]
+                self.indices
                     .iter()
-                    .flat_map(|v| (0..3).map(move |d| if d < D { v[d] } else { 0.0 }))
+                    .flat_map(|&i| (0..3).map(move |d| if d < D { x[i][d] } else { 0.0 }))
                     .collect(),
             ),
-        },
-        scalar("pressure", prim.iter().map(|w| w.p).collect()),
-        scalar(
-            "temperature",
-            prim.iter().map(|w| gas.temperature(w)).collect(),
-        ),
-    ];
-    // grad[a][b] = d u_a / d x_b.
+        };
+        let cells = [
+            Array {
+                name: "connectivity",
+                components: 1,
+                data: Data::I64((0..n as i64).collect()),
+            },
+            Array {
+                name: "offsets",
+                components: 1,
+                data: Data::I64((1..=n as i64).collect()),
+            },
+            Array {
+                name: "types",
+                components: 1,
+                data: Data::U8(vec![VTK_VERTEX; n]),
+            },
+        ];
+        (points, cells)
+    }
+
+    /// Writes the piece to `path` (via `<path>.tmp` and a rename, so
+    /// ParaView never opens a half-written file).
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let n = self.indices.len();
+        let (points, cells) = self.points_and_cells();
+        let mut xml = String::new();
+        let mut block = Vec::new();
+        let mut entry = |xml: &mut String, a: &Array| {
+            xml.push_str(&format!(
+                "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n",
+                a.data.type_name(),
+                a.name,
+                a.components,
+                block.len()
+            ));
+            let bytes = a.data.bytes();
+            block.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+            block.extend_from_slice(&bytes);
+        };
+        xml.push_str(
+            "<?xml version=\"1.0\"?>\n\
+             <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
+             \x20 <UnstructuredGrid>\n",
+        );
+        xml.push_str(&format!(
+            "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:e}</DataArray>\n    </FieldData>\n",
+            self.time
+        ));
+        xml.push_str(&format!(
+            "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n      <PointData>\n"
+        ));
+        for a in &self.point_data() {
+            entry(&mut xml, a);
+        }
+        xml.push_str("      </PointData>\n      <Points>\n");
+        entry(&mut xml, &points);
+        xml.push_str("      </Points>\n      <Cells>\n");
+        for a in &cells {
+            entry(&mut xml, a);
+        }
+        xml.push_str(
+            "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _",
+        );
+        let mut bytes = xml.into_bytes();
+        bytes.extend_from_slice(&block);
+        bytes.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
+        write_atomic(path, &bytes)
+    }
+
+    /// The `.pvtu` index of pieces like this one, the files `sources`
+    /// (relative to the index's folder, one per rank): the arrays' names,
+    /// types and components, which every piece shares.
+    pub fn write_index(&self, path: &Path, sources: &[String]) -> std::io::Result<()> {
+        let declare = |a: &Array| {
+            format!(
+                "      <PDataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\"/>\n",
+                a.data.type_name(),
+                a.name,
+                a.components
+            )
+        };
+        // The layout alone: the arrays of no particle.
+        let layout = Piece {
+            indices: &[],
+            ..*self
+        };
+        let mut xml = String::from(
+            "<?xml version=\"1.0\"?>\n\
+             <VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
+             \x20 <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData>\n",
+        );
+        for a in &layout.point_data() {
+            xml.push_str(&declare(a));
+        }
+        xml.push_str("    </PPointData>\n    <PPoints>\n");
+        xml.push_str(&declare(&layout.points_and_cells().0));
+        xml.push_str("    </PPoints>\n");
+        for source in sources {
+            xml.push_str(&format!("    <Piece Source=\"{source}\"/>\n"));
+        }
+        xml.push_str("  </PUnstructuredGrid>\n</VTKFile>\n");
+        write_atomic(path, xml.as_bytes())
+    }
+}
+
+/// The vorticity from the velocity gradients `grad[a][b] = d u_a / d x_b`:
+/// 2D the scalar `dv/dx - du/dy`, 3D the curl; none in 1D.
+fn vorticity<const D: usize>(grad: &[[Point<D>; D]]) -> Option<Array> {
     let at = |g: &[Point<D>; D], a: usize, b: usize| g[a][b];
     match D {
-        2 => arrays.push(scalar(
-            "vorticity",
-            grad.iter().map(|g| at(g, 1, 0) - at(g, 0, 1)).collect(),
-        )),
-        3 => arrays.push(Array {
+        2 => Some(Array {
+            name: "vorticity",
+            components: 1,
+            data: Data::F64(grad.iter().map(|g| at(g, 1, 0) - at(g, 0, 1)).collect()),
+        }),
+        3 => Some(Array {
             name: "vorticity",
             components: 3,
             data: Data::F64(
@@ -142,99 +291,35 @@ fn point_data<const D: usize>(sim: &Simulation<D>) -> Vec<Array> {
                     .collect(),
             ),
         }),
-        _ => {}
+        _ => None,
     }
-    let nb = &sim.geometry().neighbours;
-    arrays.push(Array {
-        name: "neighbours",
-        components: 1,
-        data: Data::I32((0..n).map(|i| nb.count(i) as i32).collect()),
-    });
-    arrays
+}
+
+/// Writes `bytes` to `path` through `<path>.tmp` and a rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        f.write_all(bytes)?;
+        f.flush()?;
+    }
+    std::fs::rename(&tmp, path)
 }
 
 /// Writes the fluid particles of `sim` to `path` as a `.vtu` file (via
 /// `<path>.tmp` and a rename, so ParaView never opens a half-written file).
 pub fn write_vtu<const D: usize>(path: &Path, sim: &Simulation<D>) -> std::io::Result<()> {
-    let n = sim.n_fluid();
-    let points = Array {
-        name: "Points",
-        components: 3,
-        data: Data::F64(
-            sim.cloud.x[..n]
-                .iter()
-                .flat_map(|x| (0..3).map(move |d| if d < D { x[d] } else { 0.0 }))
-                .collect(),
-        ),
-    };
-    let cells = [
-        Array {
-            name: "connectivity",
-            components: 1,
-            data: Data::I64((0..n as i64).collect()),
-        },
-        Array {
-            name: "offsets",
-            components: 1,
-            data: Data::I64((1..=n as i64).collect()),
-        },
-        Array {
-            name: "types",
-            components: 1,
-            data: Data::U8(vec![VTK_VERTEX; n]),
-        },
-    ];
-    let fields = point_data(sim);
-
-    let mut xml = String::new();
-    let mut block = Vec::new();
-    let mut entry = |xml: &mut String, a: &Array| {
-        xml.push_str(&format!(
-            "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n",
-            a.data.type_name(),
-            a.name,
-            a.components,
-            block.len()
-        ));
-        let bytes = a.data.bytes();
-        block.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
-        block.extend_from_slice(&bytes);
-    };
-    xml.push_str(
-        "<?xml version=\"1.0\"?>\n\
-         <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n\
-         \x20 <UnstructuredGrid>\n",
-    );
-    xml.push_str(&format!(
-        "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:e}</DataArray>\n    </FieldData>\n",
-        sim.time
-    ));
-    xml.push_str(&format!(
-        "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">\n      <PointData>\n"
-    ));
-    for a in &fields {
-        entry(&mut xml, a);
+    let fluid: Vec<usize> = (0..sim.n_fluid()).collect();
+    Piece {
+        time: sim.time,
+        gas: &sim.options.gas,
+        cloud: &sim.cloud,
+        geometry: sim.geometry(),
+        states: &sim.states,
+        indices: &fluid,
     }
-    xml.push_str("      </PointData>\n      <Points>\n");
-    entry(&mut xml, &points);
-    xml.push_str("      </Points>\n      <Cells>\n");
-    for a in &cells {
-        entry(&mut xml, a);
-    }
-    xml.push_str(
-        "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _",
-    );
-
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        f.write_all(xml.as_bytes())?;
-        f.write_all(&block)?;
-        f.write_all(b"\n  </AppendedData>\n</VTKFile>\n")?;
-        f.flush()?;
-    }
-    std::fs::rename(&tmp, path)
+    .write(path)
 }
 
 /// Writes a ParaView collection listing `(time, file)` pairs; the file names
@@ -249,10 +334,7 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> 
         ));
     }
     xml.push_str("  </Collection>\n</VTKFile>\n");
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, xml)?;
-    std::fs::rename(&tmp, path)
+    write_atomic(path, xml.as_bytes())
 }
 
 /// Reads back the array `name` of a `.vtu` file as this module writes it

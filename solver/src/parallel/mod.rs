@@ -11,6 +11,7 @@
 //! - [`migration`]: moving particles between ranks, and the curve cut again;
 //! - `local`: a rank's particles and geometry, gathered again when they move;
 //! - [`rank`]: one rank's share of a run, [`RankSimulation`];
+//! - [`output`]: its ParaView files, a piece per rank and a `.pvtu` index;
 //! - `restart`: its checkpoint gathered on rank 0, resumed on any number of ranks;
 //! - `statistics`: the flow statistics of a 3D run, reduced over the ranks.
 
@@ -22,6 +23,7 @@ pub mod migration;
 pub mod morton;
 #[cfg(feature = "mpi")]
 mod mpi;
+pub mod output;
 pub mod rank;
 pub mod ranks;
 mod restart;

@@ -158,6 +158,11 @@ impl<const D: usize> RankSimulation<D> {
         &self.options
     }
 
+    /// How the particles move.
+    pub fn transport(&self) -> &Transport<D> {
+        &self.transport
+    }
+
     /// The rank's particles, owned and halo copies, and their geometry.
     pub(crate) fn local(&self) -> &Local<D> {
         &self.local

@@ -6,9 +6,8 @@ use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use sphmls::diagnostics::extremes;
-use sphmls::Simulation;
 
+use super::Stepper;
 use crate::harness::Verbosity;
 
 /// Where a run ends, for its progress line and bar.
@@ -22,24 +21,26 @@ pub enum End {
 
 impl End {
     /// The share of the run done at `sim`'s time and step, in [0, 1].
-    fn fraction<const D: usize>(self, sim: &Simulation<D>) -> f64 {
+    fn fraction<const D: usize>(self, sim: &impl Stepper<D>) -> f64 {
         let done = match self {
-            End::Time(t_end) => sim.time / t_end,
-            End::Steps(steps) => sim.steps as f64 / steps.max(1) as f64,
+            End::Time(t_end) => sim.time() / t_end,
+            End::Steps(steps) => sim.steps() as f64 / steps.max(1) as f64,
         };
         done.clamp(0.0, 1.0)
     }
 
     /// `t = .. / ..` or `step .. / ..`, for the progress line.
-    fn describe<const D: usize>(self, sim: &Simulation<D>) -> String {
+    fn describe<const D: usize>(self, sim: &impl Stepper<D>) -> String {
         match self {
             End::Time(t_end) => format!(
                 "t = {} / {}, step {}",
-                short(sim.time),
+                short(sim.time()),
                 short(t_end),
-                sim.steps
+                sim.steps()
             ),
-            End::Steps(steps) => format!("step {} / {steps}, t = {}", sim.steps, short(sim.time)),
+            End::Steps(steps) => {
+                format!("step {} / {steps}, t = {}", sim.steps(), short(sim.time()))
+            }
         }
     }
 }
@@ -73,12 +74,12 @@ impl Progress {
     }
 
     /// Announces the run from `sim`'s time and step (a resumed run's).
-    pub fn begin<const D: usize>(&mut self, sim: &Simulation<D>) {
-        self.first_step = sim.steps;
+    pub fn begin<const D: usize>(&mut self, sim: &impl Stepper<D>) {
+        self.first_step = sim.steps();
         self.clock = Instant::now();
         let span = match self.end {
-            End::Time(t_end) => format!("from t = {} to {}", short(sim.time), short(t_end)),
-            End::Steps(steps) => format!("from step {} to {steps}", sim.steps),
+            End::Time(t_end) => format!("from t = {} to {}", short(sim.time()), short(t_end)),
+            End::Steps(steps) => format!("from step {} to {steps}", sim.steps()),
         };
         match self.verbosity {
             Verbosity::Quiet => {}
@@ -106,19 +107,19 @@ impl Progress {
     }
 
     /// Shows the step that took `sim` to its time with step size `dt`.
-    pub fn step<const D: usize>(&mut self, sim: &Simulation<D>, dt: f64) {
+    pub fn step<const D: usize>(&mut self, sim: &impl Stepper<D>, dt: f64) {
         let status = format!(
             "{}, {:.2e} particle-steps/s",
             self.end.describe(sim),
-            self.rate(sim.steps)
+            self.rate(sim.steps())
         );
         match (&self.bar, self.verbosity) {
             (_, Verbosity::Quiet) => {}
             (_, Verbosity::Verbose) => {
-                let e = extremes(&sim.options.gas, sim.fluid_states());
+                let e = sim.extremes();
                 println!(
                     "      {} step {} t = {:.6e} dt = {dt:.3e} min rho = {:.4e} min p = {:.4e} max Mach = {:.3}",
-                    self.stem, sim.steps, sim.time, e.min_density, e.min_pressure, e.max_mach
+                    self.stem, sim.steps(), sim.time(), e.min_density, e.min_pressure, e.max_mach
                 );
             }
             (Some(bar), _) => {
@@ -151,16 +152,16 @@ impl Progress {
     }
 
     /// Closes the run that reached its end at `sim`.
-    pub fn finish<const D: usize>(&self, sim: &Simulation<D>) {
+    pub fn finish<const D: usize>(&self, sim: &impl Stepper<D>) {
         match (&self.bar, self.verbosity) {
             (Some(bar), _) => bar.finish_and_clear(),
             (None, Verbosity::Quiet) => {}
             (None, _) => println!(
                 "      done {}: t = {} after {} steps, {:.2e} particle-steps/s",
                 self.stem,
-                short(sim.time),
-                sim.steps,
-                self.rate(sim.steps)
+                short(sim.time()),
+                sim.steps(),
+                self.rate(sim.steps())
             ),
         }
     }

@@ -91,43 +91,22 @@ pub fn check_overrides(cases: &[&dyn Case], overrides: &BTreeMap<String, String>
     Ok(())
 }
 
-/// Refuses, on several ranks, a case that does not run there, and the
-/// output the runs on ranks do not write yet: ParaView files and
-/// checkpoints (`overrides` from `--set`, `--config` and the flags), and
-/// `--resume` (`resume`).
-pub fn check_ranks(
-    refs: &[&dyn Case],
-    overrides: &BTreeMap<String, String>,
-    resume: bool,
-) -> Result<()> {
-    if let Some(case) = refs.iter().find(|case| !case.runs_on_ranks()) {
-        let on_ranks: Vec<&str> = crate::cases::all()
-            .iter()
-            .filter(|c| c.runs_on_ranks())
-            .map(|c| c.name())
-            .collect();
-        bail!(
-            "case {} does not run on several ranks (only {} {}); run it without mpiexec",
-            case.name(),
-            on_ranks.join(", "),
-            if on_ranks.len() == 1 { "does" } else { "do" }
-        );
-    }
-    let flags = [
-        ("--output-every", overrides.contains_key("output_every")),
-        (
-            "--checkpoint-every",
-            overrides.contains_key("checkpoint_every"),
-        ),
-        ("--resume", resume),
-    ];
-    match flags.iter().find(|(_, given)| *given) {
-        Some((flag, _)) => Err(anyhow!(
-            "{flag} is not available on several ranks (the runs on ranks write no ParaView \
-             files or checkpoints yet); run without mpiexec"
-        )),
-        None => Ok(()),
-    }
+/// Refuses, on several ranks, a case that does not run there.
+pub fn check_ranks(refs: &[&dyn Case]) -> Result<()> {
+    let Some(case) = refs.iter().find(|case| !case.runs_on_ranks()) else {
+        return Ok(());
+    };
+    let on_ranks: Vec<&str> = crate::cases::all()
+        .iter()
+        .filter(|c| c.runs_on_ranks())
+        .map(|c| c.name())
+        .collect();
+    bail!(
+        "case {} does not run on several ranks (only {} {}); run it without mpiexec",
+        case.name(),
+        on_ranks.join(", "),
+        if on_ranks.len() == 1 { "does" } else { "do" }
+    )
 }
 
 /// Runs `cases` one after another in `ctx` and writes their reports under

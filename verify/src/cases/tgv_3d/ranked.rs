@@ -1,98 +1,40 @@
-//! One tgv-3d run on several ranks (`mpiexec -n N`, feature `mpi`): each
-//! rank advances its share of the particles ([`RankSimulation`]), the
-//! samples are reductions over the ranks' own particles, and only the Q
-//! slice is gathered, on rank 0, which alone prints and writes the time
-//! series. No checkpoints or ParaView files: those flags are refused on
-//! several ranks.
+//! A tgv-3d run on several ranks (`mpiexec -n N`, feature `mpi`): each
+//! rank advances its share of the particles ([`RankSimulation`] in
+//! [`OnRanks`]), the samples are reductions over the ranks' own particles,
+//! and only the Q slice is gathered, on rank 0, which alone prints and
+//! writes the time series, the checkpoints and the `.pvtu` indices (each
+//! rank writes its own `.vtu` piece).
 
-use super::super::history::{self, Sample};
-use super::plan::{Plan, Variant};
-use super::run::{in_q_slice, Run};
-use super::setup::problem;
-use crate::harness::{CaseRanks, Context, Verbosity};
-use sphmls::parallel::{RankSimulation, Ranks};
+use super::super::history::Sample;
+use super::run::{in_q_slice, Sampled};
+use crate::drive::OnRanks;
+use sphmls::parallel::RankSimulation;
 use sphmls::turbulence::q_criterion;
-use std::time::Instant;
 
-/// The run of `variant` at `n³` on `ranks`, as [`super::run::run_one`]
-/// runs it in one process: the same steps and samples.
-pub fn run_on_ranks(
-    variant: Variant,
-    n: usize,
-    plan: &Plan,
-    ctx: &Context,
-    ranks: &CaseRanks,
-) -> anyhow::Result<Run> {
-    let ranks: &(dyn Ranks + Send + Sync) = &**ranks;
-    let mut sim = problem(variant, n, plan)?.build_on_ranks(ranks)?;
-    ctx.control.count_run();
-    let reading = sim.options().reading().to_string();
-    let stem = format!("{}-{n}", variant.stem());
-    let talks = ctx.writes() && ctx.control.verbosity > Verbosity::Quiet;
-    if talks {
-        println!(
-            "      run {stem} ({} particles, {} ranks) from t = 0 to {}",
-            n * n * n,
-            ranks.size(),
-            plan.t_end
-        );
+impl Sampled for OnRanks<3> {
+    fn reading(&self) -> String {
+        self.sim.options().reading().to_string()
     }
-    let mut samples = vec![sample(&sim, ranks)];
-    let clock = Instant::now();
-    let mut failure = None;
-    let mut k = 1;
-    while sim.time < plan.t_end * (1.0 - 1e-12) {
-        let target = (k as f64 * plan.sample).min(plan.t_end);
-        // A failed step fails on every rank alike.
-        if let Err(e) = sim.run_until(target, plan.cfl, ranks) {
-            ctx.control.count_blow_up(&e.to_string());
-            failure = Some(format!("stopped at t = {:.3}: {e}", sim.time));
-            break;
-        }
-        samples.push(Sample {
-            t: target,
-            ..sample(&sim, ranks)
-        });
-        k += 1;
+
+    fn sample(&self) -> Sample {
+        let grads = self.sim.velocity_gradients(&*self.ranks);
+        Sample::on_ranks(&self.sim, &grads, &*self.ranks)
     }
-    let wall = clock.elapsed().as_secs_f64();
-    if talks {
-        println!(
-            "      done {stem}: t = {} after {} steps",
-            sim.time, sim.steps
-        );
+
+    /// Each rank's own particles in the layer, gathered on rank 0 and put
+    /// in the particles' global order (empty on the others).
+    fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)> {
+        q_slice(&self.sim, n, &self.ranks)
     }
-    if ctx.writes() {
-        let name = format!("timeseries-{}-{n}.csv", variant.stem());
-        history::write_csv(&ctx.run_file("tgv-3d", &name)?, &samples, None)?;
-    }
-    Ok(Run {
-        variant,
-        reading,
-        n,
-        rate: history::dissipation_rate(&samples),
-        q_slice: q_slice(&sim, n, ranks),
-        samples,
-        steps: sim.steps,
-        wall,
-        failure,
-    })
 }
 
-/// The sample of the current state, reduced over the ranks.
-fn sample(sim: &RankSimulation<3>, ranks: &(impl Ranks + ?Sized)) -> Sample {
-    Sample::on_ranks(sim, &sim.velocity_gradients(ranks), ranks)
-}
-
-/// The Q slice of [`super::run::run_one`], on rank 0 (empty on the
-/// others): each rank's own particles in the layer, gathered there and
-/// put in the particles' global order.
+/// [`Sampled::q_slice`] of `sim` on `ranks`.
 fn q_slice(
     sim: &RankSimulation<3>,
     n: usize,
-    ranks: &(impl Ranks + ?Sized),
+    ranks: &crate::harness::CaseRanks,
 ) -> Vec<(f64, f64, f64)> {
-    let grads = sim.velocity_gradients(ranks);
+    let grads = sim.velocity_gradients(&**ranks);
     let owned = sim.owned();
     let (mut globals, mut values) = (Vec::new(), Vec::new());
     for ((&g, x), grad) in owned.global.iter().zip(&owned.x).zip(&grads) {

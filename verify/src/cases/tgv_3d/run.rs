@@ -1,10 +1,10 @@
 //! One tgv-3d run: the time loop with its samples, the Q slice and
-//! checkpoints; on several ranks, that of [`super::ranked`].
+//! checkpoints, in one process or on several ranks ([`super::ranked`]).
 
 use super::super::history::{self, Sample};
 use super::plan::{Flow, Plan, Variant};
 use super::setup::problem;
-use crate::drive::{CaseData, Driver, End, Outcome};
+use crate::drive::{CaseData, Driver, End, OnRanks, Outcome, Stepper};
 use crate::harness::Context;
 use sphmls::turbulence::{q_criterion, velocity_gradients};
 use sphmls::Simulation;
@@ -69,15 +69,61 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
     Some((data.value("next_sample")? as usize, history::samples(data)?))
 }
 
+/// What a tgv-3d run samples of its state, in one process or on the
+/// ranks of a run on several ([`super::ranked`]), where every rank samples
+/// alike (the sums are reduced over the ranks).
+pub trait Sampled: Stepper<3> {
+    /// The solver's name of the run's reading.
+    fn reading(&self) -> String;
+    /// The statistics of the state now.
+    fn sample(&self) -> Sample;
+    /// Q at the particles of the layer of an `n³` lattice nearest z = pi:
+    /// (x, y, Q), on the writing process.
+    fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)>;
+}
+
+impl Sampled for Simulation<3> {
+    fn reading(&self) -> String {
+        self.options.reading().to_string()
+    }
+    fn sample(&self) -> Sample {
+        Sample::of(self, &velocity_gradients(self))
+    }
+    fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)> {
+        let grads = velocity_gradients(self);
+        self.cloud
+            .x
+            .iter()
+            .zip(&grads)
+            .filter(|(x, _)| in_q_slice(x, n))
+            .map(|(x, g)| (x[0], x[1], q_criterion(g)))
+            .collect()
+    }
+}
+
 /// The run of `variant` at `n³`: in one process, or on the ranks of
 /// `ctx` ([`super::ranked`]).
 pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
-    if let Some(ranks) = &ctx.ranks {
-        return super::ranked::run_on_ranks(variant, n, plan, ctx, ranks);
+    let problem = problem(variant, n, plan)?;
+    match &ctx.ranks {
+        None => drive(&mut problem.build()?, variant, n, plan, ctx),
+        Some(ranks) => {
+            let sim = problem.build_on_ranks(&**ranks)?;
+            drive(&mut OnRanks::new(sim, ranks), variant, n, plan, ctx)
+        }
     }
-    let mut sim = problem(variant, n, plan)?.build()?;
-    let reading = sim.options.reading().to_string();
-    let mut samples = vec![Sample::of(&sim, &velocity_gradients(&sim))];
+}
+
+/// The time loop of [`run_one`] on `sim`, with its samples and checkpoints.
+fn drive(
+    sim: &mut impl Sampled,
+    variant: Variant,
+    n: usize,
+    plan: &Plan,
+    ctx: &Context,
+) -> anyhow::Result<Run> {
+    let reading = sim.reading();
+    let mut samples = vec![sim.sample()];
     let mut k = 1;
     let stem = format!("{}-{n}", variant.stem());
     let label = format!(
@@ -88,7 +134,7 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
         plan.cfl,
     );
     let end = End::Time(plan.t_end);
-    let (mut driver, saved) = Driver::start(ctx, "tgv-3d", &stem, label, &mut sim, end)?;
+    let (mut driver, saved) = Driver::start(ctx, "tgv-3d", &stem, label, sim, end)?;
     if let Some(data) = saved {
         (k, samples) = decode(&data).ok_or_else(|| {
             anyhow::anyhow!("tgv-3d {stem}: the checkpoint's time series is damaged")
@@ -96,52 +142,39 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
     }
     let clock = Instant::now();
     let mut failure = None;
-    while sim.time < plan.t_end * (1.0 - 1e-12) {
+    while sim.time() < plan.t_end * (1.0 - 1e-12) {
         let target = (k as f64 * plan.sample).min(plan.t_end);
-        let outcome = driver.advance(&mut sim, target, plan.cfl, &|| encode(k, &samples))?;
+        let outcome = driver.advance(sim, target, plan.cfl, &|| encode(k, &samples))?;
         if let Outcome::BlewUp(e) = outcome {
-            failure = Some(format!("stopped at t = {:.3}: {e}", sim.time));
+            failure = Some(format!("stopped at t = {:.3}: {e}", sim.time()));
             break;
         }
         samples.push(Sample {
             t: target,
-            ..Sample::of(&sim, &velocity_gradients(&sim))
+            ..sim.sample()
         });
         k += 1;
     }
     let earlier_wall = driver.earlier_wall_seconds();
     if failure.is_none() {
-        driver.finish(&sim, &encode(k, &samples))?;
+        driver.finish(sim, &encode(k, &samples))?;
     }
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
-    history::write_csv(
-        &ctx.run_file("tgv-3d", &format!("timeseries-{}-{n}.csv", variant.stem()))?,
-        &samples,
-        None,
-    )?;
+    if ctx.writes() {
+        let name = format!("timeseries-{}-{n}.csv", variant.stem());
+        history::write_csv(&ctx.run_file("tgv-3d", &name)?, &samples, None)?;
+    }
     Ok(Run {
         variant,
         reading,
         n,
         rate: history::dissipation_rate(&samples),
         samples,
-        q_slice: q_slice(&sim, n),
-        steps: sim.steps,
+        q_slice: sim.q_slice(n),
+        steps: sim.steps(),
         wall,
         failure,
     })
-}
-
-/// Q at the particles of the layer nearest z = pi: (x, y, Q).
-fn q_slice(sim: &Simulation<3>, n: usize) -> Vec<(f64, f64, f64)> {
-    let grads = velocity_gradients(sim);
-    sim.cloud
-        .x
-        .iter()
-        .zip(&grads)
-        .filter(|(x, _)| in_q_slice(x, n))
-        .map(|(x, g)| (x[0], x[1], q_criterion(g)))
-        .collect()
 }
 
 /// Whether a particle at x is in the layer of an `n³` lattice nearest z = pi.
