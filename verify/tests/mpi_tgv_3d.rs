@@ -1,6 +1,6 @@
 //! Issue 25's acceptance: `verify run tgv-3d --size quick` under `mpiexec
 //! -n 2` (feature `mpi`) exits 0 with the gate values of the single-process
-//! run. Runs the binary both ways, each into its own output folder, reads
+//! run; and so does `hit`. Runs the binary both ways, each into its own output folder, reads
 //! the gates of both `summary.csv` files, prints them side by side and
 //! fails when a gate differs by more than 1e-12 of max(|value|, 1), or
 //! either run fails a gate. The ranks' sums are reduced in another order
@@ -28,8 +28,9 @@ const TOLERANCE: f64 = 1e-12;
 
 fn main() -> ExitCode {
     refusals();
-    let one = run_tgv("one", false);
-    let two = run_tgv("two", true);
+    let hit = same_gates_on_ranks("hit");
+    let one = run_case("tgv-3d", "one", false);
+    let two = run_case("tgv-3d", "two", true);
     assert_eq!(
         two.stdout.matches("total: 1 case(s)").count(),
         1,
@@ -43,13 +44,13 @@ fn main() -> ExitCode {
         says_ranks(&two) && !says_ranks(&one),
         "the report says it ran on ranks"
     );
-    let (a, b) = (gates(&one.dir), gates(&two.dir));
-    let series = same_time_series(&one.dir, &two.dir);
+    let (a, b) = (gates(&one.dir, "tgv-3d"), gates(&two.dir, "tgv-3d"));
+    let series = same_time_series(&one.dir, &two.dir, "tgv-3d");
     let agree = side_by_side(&a, &b, &format!("{RANKS} ranks"));
     let resumed = stopped_on_ranks_resumed_alone(&one);
     let _ = std::fs::remove_dir_all(&one.dir);
     let _ = std::fs::remove_dir_all(&two.dir);
-    if agree && series && resumed {
+    if agree && series && resumed && hit {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -62,12 +63,28 @@ struct Run {
     stdout: String,
 }
 
-/// `verify run tgv-3d --size quick` into a fresh folder named by `tag`, on
+/// Whether `case` at the quick size gives the same gates and time series
+/// on [`RANKS`] ranks as in one process (printed side by side).
+fn same_gates_on_ranks(case: &str) -> bool {
+    let one = run_case(case, &format!("{case}-one"), false);
+    let two = run_case(case, &format!("{case}-two"), true);
+    let series = same_time_series(&one.dir, &two.dir, case);
+    let agree = side_by_side(
+        &gates(&one.dir, case),
+        &gates(&two.dir, case),
+        &format!("{RANKS} ranks"),
+    );
+    let _ = std::fs::remove_dir_all(&one.dir);
+    let _ = std::fs::remove_dir_all(&two.dir);
+    series && agree
+}
+
+/// `verify run <case> --size quick` into a fresh folder named by `tag`, on
 /// [`RANKS`] ranks when `ranks`; asserts it exits 0.
-fn run_tgv(tag: &str, ranks: bool) -> Run {
+fn run_case(case: &str, tag: &str, ranks: bool) -> Run {
     let dir = fresh_dir(tag);
     let mut args = common_args(&dir);
-    args.extend(["run", "tgv-3d", "--size", "quick"].map(String::from));
+    args.extend(["run", case, "--size", "quick"].map(String::from));
     let output = verify(&args, ranks);
     let stdout = String::from_utf8_lossy(&output.stdout).to_string();
     assert!(
@@ -129,8 +146,8 @@ const DIFFERENCED: &str = "minus_dEk_dt";
 /// Whether the time series the two runs wrote under `one` and `two` (each
 /// run's `timeseries-*.csv`, but [`DIFFERENCED`]) agree to [`TOLERANCE`]
 /// of each column's largest value; prints the largest difference of each file.
-fn same_time_series(one: &Path, two: &Path) -> bool {
-    let mut names: Vec<PathBuf> = std::fs::read_dir(one.join("tgv-3d"))
+fn same_time_series(one: &Path, two: &Path, case: &str) -> bool {
+    let mut names: Vec<PathBuf> = std::fs::read_dir(one.join(case))
         .expect("the case folder")
         .filter_map(|e| Some(e.ok()?.path()))
         .filter(|p| {
@@ -142,7 +159,7 @@ fn same_time_series(one: &Path, two: &Path) -> bool {
     let mut ok = !names.is_empty();
     for path in &names {
         let name = path.file_name().expect("a file name");
-        let (a, b) = (table(path), table(&two.join("tgv-3d").join(name)));
+        let (a, b) = (table(path), table(&two.join(case).join(name)));
         let worst = worst_difference(&a, &b);
         ok &= worst <= TOLERANCE;
         println!(
@@ -196,9 +213,9 @@ fn worst_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 /// A gate of `summary.csv`: name, measured value, status.
 type GateRow = (String, f64, String);
 
-/// The gates in the `summary.csv` of the tgv-3d folder under `dir`.
-fn gates(dir: &Path) -> Vec<GateRow> {
-    let path = dir.join("tgv-3d").join("summary.csv");
+/// The gates in the `summary.csv` of the folder of `case` under `dir`.
+fn gates(dir: &Path, case: &str) -> Vec<GateRow> {
+    let path = dir.join(case).join("summary.csv");
     let text = std::fs::read_to_string(&path).expect("summary.csv written");
     let mut lines = text.lines();
     let header = fields(lines.next().expect("a header"));
@@ -239,7 +256,7 @@ fn side_by_side(a: &[GateRow], b: &[GateRow], b_title: &str) -> bool {
     let mut ok = !a.is_empty() && a.len() == b.len();
     println!(
         "{:<112} {:>22} {:>22} {:>10}",
-        "gate (tgv-3d, quick)", "1 rank", b_title, "rel. diff"
+        "gate (quick size)", "1 rank", b_title, "rel. diff"
     );
     for ((name, x, status_x), (other, y, status_y)) in a.iter().zip(b) {
         let scale = x.abs().max(y.abs());
@@ -275,7 +292,7 @@ fn refusals() {
         .map(String::from)
         .to_vec();
     let expected =
-        "case vortex does not run on several ranks (only tgv-3d does); run it without mpiexec";
+        "case vortex does not run on several ranks (only tgv-3d, hit do); run it without mpiexec";
     let output = verify(&args, true);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
@@ -290,7 +307,7 @@ fn refusals() {
 /// output every sample of the quick size.
 const EVERY: [&str; 4] = ["--checkpoint-every", "0.025", "--output-every", "0.025"];
 
-/// The run of [`run_tgv`] on [`RANKS`] ranks with checkpoints and ParaView
+/// The tgv-3d run of [`run_case`] on [`RANKS`] ranks with checkpoints and ParaView
 /// output, stopped by a Ctrl-C (SIGINT to `mpiexec`, which passes it to
 /// every rank) at its third step, then resumed from its checkpoint in one
 /// process: whether the resumed run's gates are those of the uninterrupted
@@ -357,7 +374,11 @@ fn stopped_on_ranks_resumed_alone(one: &Run) -> bool {
         if both { "yes" } else { "NO" }
     );
     let title = format!("{RANKS} ranks, resumed on 1");
-    let same = side_by_side(&gates(&one.dir), &gates(&resumed), &title);
+    let same = side_by_side(
+        &gates(&one.dir, "tgv-3d"),
+        &gates(&resumed, "tgv-3d"),
+        &title,
+    );
     let _ = std::fs::remove_dir_all(&stopped);
     let _ = std::fs::remove_dir_all(&resumed);
     pvtu && both && same

@@ -424,3 +424,14 @@ impl Scheme {
         ))
     }
 }
+
+/// The set-up line of a run on `ranks` MPI ranks (`None`: one process).
+pub fn ranks_line(ranks: Option<usize>) -> Option<String> {
+    ranks.map(|n| {
+        format!(
+            "Ran on {n} MPI ranks (`mpiexec -n {n}`), each advancing its share of the particles with the \
+             halo of the others; the samples are sums over the ranks' own particles, the thread counts are \
+             per rank."
+        )
+    })
+}

@@ -4,12 +4,12 @@
 //! data (so a resumed run keeps the samples taken before it stopped); on
 //! several ranks, reduced over them.
 
-use crate::drive::CaseData;
+use crate::drive::{CaseData, OnRanks, Stepper};
 use crate::harness::{Criterion, Gate};
 use anyhow::Context as _;
 use sphmls::diagnostics::totals;
 use sphmls::parallel::{RankSimulation, Ranks};
-use sphmls::turbulence::{FlowStatistics, Tensor};
+use sphmls::turbulence::{velocity_gradients, FlowStatistics, Tensor};
 use sphmls::Simulation;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -54,6 +54,35 @@ impl Sample {
             mass: totals.mass,
             energy: totals.energy,
         }
+    }
+}
+
+/// A 3D run whose flow statistics are sampled, in one process or on the
+/// ranks of a run on several, where every rank samples alike (the sums
+/// reduced over the ranks) and gets the same.
+pub trait Sampled: Stepper<3> {
+    /// The solver's name of the run's reading.
+    fn reading(&self) -> String;
+    /// The statistics of the state now.
+    fn sample(&self) -> Sample;
+}
+
+impl Sampled for Simulation<3> {
+    fn reading(&self) -> String {
+        self.options.reading().to_string()
+    }
+    fn sample(&self) -> Sample {
+        Sample::of(self, &velocity_gradients(self))
+    }
+}
+
+impl Sampled for OnRanks<3> {
+    fn reading(&self) -> String {
+        self.sim.options().reading().to_string()
+    }
+    fn sample(&self) -> Sample {
+        let grads = self.sim.velocity_gradients(&*self.ranks);
+        Sample::on_ranks(&self.sim, &grads, &*self.ranks)
     }
 }
 

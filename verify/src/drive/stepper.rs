@@ -10,7 +10,7 @@ use anyhow::Result;
 use sphmls::checkpoint::Checkpoint;
 use sphmls::diagnostics::{extremes, Extremes};
 use sphmls::parallel::RankSimulation;
-use sphmls::Simulation;
+use sphmls::{Simulation, State};
 
 use crate::harness::CaseRanks;
 
@@ -45,6 +45,12 @@ pub trait Stepper<const D: usize> {
     fn stable_dt(&self, cfl: f64) -> f64;
     /// One step of size `dt` (a collective).
     fn step(&mut self, dt: f64) -> sphmls::Result<()>;
+    /// The states of the fluid particles in global order, in the writing
+    /// process (`None` in the others; a collective: on several ranks they
+    /// are gathered on rank 0, for analysis and output).
+    fn whole_states(&self) -> Option<Vec<State<D>>>;
+    /// `values` of the writing process, in every process (a collective).
+    fn shared(&self, values: Vec<f64>) -> Vec<f64>;
     /// Advances to `target` with CFL number `cfl`, `observe` called after
     /// every step (in every process alike) and stopping the run between
     /// two steps with `ControlFlow::Break`; whether `target` was reached.
@@ -92,6 +98,12 @@ impl<const D: usize> Stepper<D> for Simulation<D> {
     }
     fn step(&mut self, dt: f64) -> sphmls::Result<()> {
         Simulation::step(self, dt)
+    }
+    fn whole_states(&self) -> Option<Vec<State<D>>> {
+        Some(self.fluid_states().to_vec())
+    }
+    fn shared(&self, values: Vec<f64>) -> Vec<f64> {
+        values
     }
     fn advance_until(
         &mut self,
@@ -161,6 +173,16 @@ impl<const D: usize> Stepper<D> for OnRanks<D> {
     }
     fn step(&mut self, dt: f64) -> sphmls::Result<()> {
         self.sim.step(dt, &*self.ranks)
+    }
+    fn whole_states(&self) -> Option<Vec<State<D>>> {
+        self.sim.gather_states(&*self.ranks)
+    }
+    fn shared(&self, values: Vec<f64>) -> Vec<f64> {
+        let send = match self.ranks.is_root() {
+            true => vec![values; self.ranks.size()],
+            false => vec![Vec::new(); self.ranks.size()],
+        };
+        self.ranks.all_to_all_f64(&send).swap_remove(0)
     }
     fn advance_until(
         &mut self,

@@ -288,6 +288,11 @@ impl<const D: usize> Problem<D> {
         Ok(sim)
     }
 
+    /// The cloud the problem starts from, as [`Problem::build`] makes it.
+    pub fn initial_cloud(&self) -> Result<Cloud<D>> {
+        self.make_cloud()
+    }
+
     /// The cloud and its initial conservative states.
     fn initial_states(&self) -> Result<(Cloud<D>, Vec<State<D>>)> {
         if self.name.is_empty()

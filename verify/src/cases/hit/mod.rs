@@ -96,6 +96,10 @@ impl Case for Hit {
         Some(n * n * n)
     }
 
+    fn runs_on_ranks(&self) -> bool {
+        true
+    }
+
     fn run(&self, ctx: &Context) -> anyhow::Result<CaseReport> {
         let plan = Plan::new(ctx);
         let runs = plan
@@ -104,7 +108,7 @@ impl Case for Hit {
             .map(|v| run::run_one(v, &plan, ctx))
             .collect::<anyhow::Result<Vec<_>>>()?;
         Ok(CaseReport {
-            setup: report::setup(&plan, &runs),
+            setup: report::setup(&plan, &runs, ctx.ranks.as_ref().map(|r| r.size())),
             choices: report::choices(),
             sections: vec![
                 report::readings_section(&plan, &runs),

@@ -14,7 +14,9 @@ use super::setup::{
 use crate::harness::{Cell, Context, Figure, LinePlot, Plot, Section, Series, Style, Table};
 use sphmls::turbulence::Spectrum;
 
-pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
+/// The set-up lines of `runs` as `plan`; `ranks`: the number of MPI ranks
+/// of a run on several (`mpiexec -n N`).
+pub fn setup(plan: &Plan, runs: &[Run], ranks: Option<usize>) -> Vec<String> {
     let mut lines = vec![
         "Periodic cube [0, 2 pi)³, cell-centred lattice, Eulerian (w = 0).".into(),
         format!(
@@ -53,6 +55,7 @@ pub fn setup(plan: &Plan, runs: &[Run]) -> Vec<String> {
         DEFAULT,
         runs.iter().map(|r| (r.variant.reading, r.reading.as_str())),
     ));
+    lines.extend(common::ranks_line(ranks));
     lines
 }
 

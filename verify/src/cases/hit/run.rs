@@ -1,12 +1,12 @@
 //! One hit run: the fixed-step loop with its samples, the spectrum near
 //! t/tau = 0.3 and checkpoints.
 
-use super::super::history::{self, Sample};
+use super::super::history::{self, Sample, Sampled};
 use super::plan::{steps_per_tau, Plan, Variant, SAMPLES_PER_TAU, SPECTRUM_TIME};
 use super::setup::{problem, tau, K0};
-use crate::drive::{CaseData, Driver, End, Outcome, StepSize};
+use crate::drive::{CaseData, Driver, End, OnRanks, Outcome, StepSize};
 use crate::harness::Context;
-use sphmls::turbulence::{velocity_gradients, Lattice, Spectrum};
+use sphmls::turbulence::{Lattice, Spectrum};
 use sphmls::{Point, State};
 use std::time::Instant;
 
@@ -114,20 +114,44 @@ impl Gathered {
     }
 }
 
+/// The run of `variant`: in one process, or on the ranks of `ctx`, where
+/// every rank samples alike and the spectra are computed on rank 0 from
+/// the gathered states and sent to the others.
 pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<Run> {
     let n = variant.n;
-    let options = variant.options(plan)?;
-    let reading = options.reading().to_string();
-    let mut sim = problem(n, plan.choices.sigma, plan.seed)?
-        .scheme(options)
-        .build()?;
-    let lattice = Lattice::cube(&sim.cloud, n)?;
-    let velocity: Vec<Point<3>> = sim
-        .states
-        .iter()
-        .map(|u| u.mom.map(|m| m / u.rho))
-        .collect();
-    let initial_dilatational = lattice.dilatational_fraction(&velocity)?;
+    let problem = problem(n, plan.choices.sigma, plan.seed)?.scheme(variant.options(plan)?);
+    let lattice = Lattice::cube(&problem.initial_cloud()?, n)?;
+    match &ctx.ranks {
+        None => drive(&mut problem.build()?, &lattice, variant, plan, ctx),
+        Some(ranks) => {
+            let sim = problem.build_on_ranks(&**ranks)?;
+            drive(&mut OnRanks::new(sim, ranks), &lattice, variant, plan, ctx)
+        }
+    }
+}
+
+/// The fixed-step loop of [`run_one`] on `sim`, whose particles are those
+/// of `lattice`.
+fn drive(
+    sim: &mut impl Sampled,
+    lattice: &Lattice,
+    variant: Variant,
+    plan: &Plan,
+    ctx: &Context,
+) -> anyhow::Result<Run> {
+    let n = variant.n;
+    let reading = sim.reading();
+    let initial = sim.whole_states();
+    let dilatational = initial
+        .as_ref()
+        .map(|states| {
+            let velocity: Vec<Point<3>> = states.iter().map(|u| u.mom.map(|m| m / u.rho)).collect();
+            lattice.dilatational_fraction(&velocity)
+        })
+        .transpose();
+    let initial_dilatational =
+        writer_values(sim, dilatational.map(|d| d.into_iter().collect()))?[0];
+    let initial_spectrum = spectrum(sim, lattice, initial.as_deref())?;
     let per_tau = steps_per_tau(n);
     let dt = tau() / per_tau as f64;
     let total = plan.total_steps(n);
@@ -137,9 +161,8 @@ pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<R
         (per_tau / SAMPLES_PER_TAU).max(1)
     };
     let spectrum_step = ((SPECTRUM_TIME * per_tau as f64).round() as usize).min(total);
-    let initial_spectrum = lattice.spectrum(&weighted_velocity(&sim.states))?;
     let mut run = Gathered {
-        samples: vec![Sample::of(&sim, &velocity_gradients(&sim))],
+        samples: vec![sim.sample()],
         ..Gathered::default()
     };
     let stem = variant.stem();
@@ -148,7 +171,7 @@ pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<R
         plan.scheme(variant.reading).describe(),
         plan.seed,
     );
-    let (mut driver, saved) = Driver::start(ctx, "hit", &stem, label, &mut sim, End::Steps(total))?;
+    let (mut driver, saved) = Driver::start(ctx, "hit", &stem, label, sim, End::Steps(total))?;
     if let Some(data) = saved {
         run = Gathered::decode(&data).ok_or_else(|| {
             anyhow::anyhow!("hit {stem}: the checkpoint's time series is damaged")
@@ -160,38 +183,34 @@ pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<R
         let step = run.done + 1;
         // A checkpoint written during the step holds the state after it, but
         // not yet its samples: a resumed run takes only those.
-        if sim.steps < step {
+        if sim.steps() < step {
             // The CFL number of the fixed step: dt / (CFL-1 step).
             run.max_cfl = run.max_cfl.max(dt / sim.stable_dt(1.0));
             let extra = || run.encode();
-            let outcome = driver.advance_steps(&mut sim, step, StepSize::Fixed(dt), &extra)?;
+            let outcome = driver.advance_steps(sim, step, StepSize::Fixed(dt), &extra)?;
             if let Outcome::BlewUp(e) = outcome {
                 failure = Some(format!("stopped at step {step}: {e}"));
                 break;
             }
         }
         if step.is_multiple_of(every) || step == total {
-            run.samples
-                .push(Sample::of(&sim, &velocity_gradients(&sim)));
+            run.samples.push(sim.sample());
         }
         if step == spectrum_step {
-            run.spectrum = Some((
-                sim.time / tau(),
-                lattice.spectrum(&weighted_velocity(&sim.states))?,
-            ));
+            let now = spectrum(sim, lattice, sim.whole_states().as_deref())?;
+            run.spectrum = Some((sim.time() / tau(), now));
         }
         run.done = step;
     }
     let earlier_wall = driver.earlier_wall_seconds();
     if failure.is_none() {
-        driver.finish(&sim, &run.encode())?;
+        driver.finish(sim, &run.encode())?;
     }
     let wall = earlier_wall + clock.elapsed().as_secs_f64();
-    history::write_csv(
-        &ctx.run_file("hit", &format!("timeseries-{}.csv", variant.stem()))?,
-        &run.samples,
-        Some(tau()),
-    )?;
+    if ctx.writes() {
+        let name = format!("timeseries-{}.csv", variant.stem());
+        history::write_csv(&ctx.run_file("hit", &name)?, &run.samples, Some(tau()))?;
+    }
     Ok(Run {
         variant,
         reading,
@@ -206,4 +225,41 @@ pub fn run_one(variant: Variant, plan: &Plan, ctx: &Context) -> anyhow::Result<R
         wall,
         failure,
     })
+}
+
+/// The spectrum of sqrt(rho) u of `states` (the whole cloud's, in the
+/// writing process) on `lattice`, in every process of `sim`'s run.
+fn spectrum(
+    sim: &impl Sampled,
+    lattice: &Lattice,
+    states: Option<&[State<3>]>,
+) -> anyhow::Result<Spectrum> {
+    let computed = states
+        .map(|states| lattice.spectrum(&weighted_velocity(states)))
+        .transpose();
+    let values = computed.map(|s| {
+        s.map(|s| [s.wavenumber, s.energy].concat())
+            .unwrap_or_default()
+    });
+    let values = writer_values(sim, values)?;
+    let (wavenumber, energy) = values.split_at(values.len() / 2);
+    Ok(Spectrum {
+        wavenumber: wavenumber.to_vec(),
+        energy: energy.to_vec(),
+    })
+}
+
+/// The `values` the writing process computed, in every process of `sim`'s
+/// run; an error there fails every process.
+fn writer_values(
+    sim: &impl Sampled,
+    values: Result<Vec<f64>, impl Into<anyhow::Error>>,
+) -> anyhow::Result<Vec<f64>> {
+    if sim.any(values.is_err()) {
+        return Err(values.err().map_or_else(
+            || anyhow::anyhow!("the analysis failed on rank 0"),
+            Into::into,
+        ));
+    }
+    Ok(sim.shared(values.ok().unwrap_or_default()))
 }

@@ -5,22 +5,12 @@
 //! writes the time series, the checkpoints and the `.pvtu` indices (each
 //! rank writes its own `.vtu` piece).
 
-use super::super::history::Sample;
-use super::run::{in_q_slice, Sampled};
+use super::run::{in_q_slice, QSlice};
 use crate::drive::OnRanks;
 use sphmls::parallel::RankSimulation;
 use sphmls::turbulence::q_criterion;
 
-impl Sampled for OnRanks<3> {
-    fn reading(&self) -> String {
-        self.sim.options().reading().to_string()
-    }
-
-    fn sample(&self) -> Sample {
-        let grads = self.sim.velocity_gradients(&*self.ranks);
-        Sample::on_ranks(&self.sim, &grads, &*self.ranks)
-    }
-
+impl QSlice for OnRanks<3> {
     /// Each rank's own particles in the layer, gathered on rank 0 and put
     /// in the particles' global order (empty on the others).
     fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)> {
@@ -28,7 +18,7 @@ impl Sampled for OnRanks<3> {
     }
 }
 
-/// [`Sampled::q_slice`] of `sim` on `ranks`.
+/// [`QSlice::q_slice`] of `sim` on `ranks`.
 fn q_slice(
     sim: &RankSimulation<3>,
     n: usize,

@@ -48,13 +48,7 @@ pub fn setup(plan: &Plan, runs: &[Run], ranks: Option<usize>) -> Vec<String> {
         DEFAULT,
         runs.iter().map(|r| (r.variant.reading, r.reading.as_str())),
     ));
-    if let Some(n) = ranks {
-        lines.push(format!(
-            "Ran on {n} MPI ranks (`mpiexec -n {n}`), each advancing its share of the particles with the \
-             halo of the others; the samples are sums over the ranks' own particles, the thread counts are \
-             per rank."
-        ));
-    }
+    lines.extend(common::ranks_line(ranks));
     lines
 }
 

@@ -1,10 +1,10 @@
 //! One tgv-3d run: the time loop with its samples, the Q slice and
 //! checkpoints, in one process or on several ranks ([`super::ranked`]).
 
-use super::super::history::{self, Sample};
+use super::super::history::{self, Sample, Sampled};
 use super::plan::{Flow, Plan, Variant};
 use super::setup::problem;
-use crate::drive::{CaseData, Driver, End, OnRanks, Outcome, Stepper};
+use crate::drive::{CaseData, Driver, End, OnRanks, Outcome};
 use crate::harness::Context;
 use sphmls::turbulence::{q_criterion, velocity_gradients};
 use sphmls::Simulation;
@@ -69,26 +69,15 @@ fn decode(data: &CaseData) -> Option<(usize, Vec<Sample>)> {
     Some((data.value("next_sample")? as usize, history::samples(data)?))
 }
 
-/// What a tgv-3d run samples of its state, in one process or on the
-/// ranks of a run on several ([`super::ranked`]), where every rank samples
-/// alike (the sums are reduced over the ranks).
-pub trait Sampled: Stepper<3> {
-    /// The solver's name of the run's reading.
-    fn reading(&self) -> String;
-    /// The statistics of the state now.
-    fn sample(&self) -> Sample;
+/// The Q slice of a tgv-3d run, in one process or on the ranks of a run
+/// on several ([`super::ranked`]).
+pub trait QSlice: Sampled {
     /// Q at the particles of the layer of an `n³` lattice nearest z = pi:
-    /// (x, y, Q), on the writing process.
+    /// (x, y, Q), in the writing process.
     fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)>;
 }
 
-impl Sampled for Simulation<3> {
-    fn reading(&self) -> String {
-        self.options.reading().to_string()
-    }
-    fn sample(&self) -> Sample {
-        Sample::of(self, &velocity_gradients(self))
-    }
+impl QSlice for Simulation<3> {
     fn q_slice(&self, n: usize) -> Vec<(f64, f64, f64)> {
         let grads = velocity_gradients(self);
         self.cloud
@@ -116,7 +105,7 @@ pub fn run_one(variant: Variant, n: usize, plan: &Plan, ctx: &Context) -> anyhow
 
 /// The time loop of [`run_one`] on `sim`, with its samples and checkpoints.
 fn drive(
-    sim: &mut impl Sampled,
+    sim: &mut impl QSlice,
     variant: Variant,
     n: usize,
     plan: &Plan,
