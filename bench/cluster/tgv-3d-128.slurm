@@ -2,30 +2,25 @@
 # The paper's 128³ Taylor-Green vortex (2.1 M particles) on a Slurm cluster:
 #   sbatch bench/cluster/tgv-3d-128.slurm            (from the repository root)
 #
-# NOT YET DISTRIBUTED (issue 25): `verify` itself does not run on ranks. Under
-# srun every rank would run the whole case alone, so this script starts ONE
-# task on ONE node with all its cores as threads (--threads), checkpoints it
-# and resubmits itself to resume where the time limit cut it. What verify
-# would need to run this on N nodes (then: --nodes=N, --ntasks-per-node=1,
-# srun, --threads = cores per node):
-#   - a Ranks argument through the harness (feature `mpi` of verify; MpiRanks
-#     from mpi::initialize()), and the cases building RankSimulation instead
-#     of Simulation;
-#   - its diagnostics (Ek, enstrophy, dissipation, spectra) as reductions over
-#     the owned particles, its gates and reports on rank 0 only;
-#   - output as one .pvtu with a piece per rank, and checkpoints gathered on
-#     rank 0 (RankSimulation::checkpoint, already there) written by rank 0,
-#     and resumed on any number of ranks (RankSimulation::resume).
-# bench/README.md ("Issue #25") models what the distributed run would take
-# on 8 to 64 nodes.
+# One MPI rank per node (srun), each with the node's cores as threads
+# (--threads): `verify` built with the feature `mpi` cuts the particles over
+# the ranks (issue 25), rank 0 writes the report, the checkpoints (gathered
+# on rank 0, in the single-process format, so a resume may use another
+# number of nodes) and the .pvtu index of each ParaView output (every rank
+# its own .vtu piece). The job resubmits itself before its time limit and
+# the next one resumes from the last checkpoint. bench/README.md ("Issue
+# #25") models the run on 8 to 64 nodes. Build first, on the cluster:
+#   cargo build --release -p verify --features mpi
+# (MPICH or another MPI with its development files; rsmpi needs libclang.)
 #
 #SBATCH --job-name=tgv-3d-128
-#SBATCH --nodes=1
-#SBATCH --ntasks=1
+#SBATCH --nodes=8
+#SBATCH --ntasks-per-node=1
 #SBATCH --cpus-per-task=64
 # 66 GB at 128³ with the default k = 3 reading (31.6 KB a particle,
-# bench/README.md, issue #24 item 2), and room for the harness.
-#SBATCH --mem=128G
+# bench/README.md, issue #24 item 2) over the nodes, plus on each the whole
+# initial cloud (every rank builds it once) and the halo.
+#SBATCH --mem=32G
 #SBATCH --time=24:00:00
 #SBATCH --output=tgv-3d-128-%j.log
 # The signal 10 minutes before the limit lets the checkpoint of the last
@@ -40,7 +35,7 @@ VERIFY=${VERIFY:-target/release/verify}
 CHECKPOINT_EVERY=${CHECKPOINT_EVERY:-0.5}
 
 if [ ! -x "$VERIFY" ]; then
-    echo "$VERIFY missing: build it first (cargo build --release -p verify)" >&2
+    echo "$VERIFY missing: build it first (cargo build --release -p verify --features mpi)" >&2
     exit 1
 fi
 
@@ -52,7 +47,7 @@ if [ -d "$OUT" ]; then
     resume=(--resume "$OUT")
 fi
 
-"$VERIFY" run tgv-3d --size paper --set n=128 \
+srun "$VERIFY" run tgv-3d --size paper --set n=128 \
     --threads "${SLURM_CPUS_PER_TASK:-1}" \
     --checkpoint-every "$CHECKPOINT_EVERY" \
     --out "$OUT" "${resume[@]}" &
