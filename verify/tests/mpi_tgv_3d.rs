@@ -340,10 +340,20 @@ fn stopped_on_ranks_resumed_alone(one: &Run) -> bool {
             sent = true;
         }
     }
+    // MPICH's mpiexec may exit 0 after passing the signal on while the
+    // ranks exit 130 and 1: the stop shows in the checkpoints instead, one
+    // run's alone (a run to the end leaves one for each of its runs).
     let status = child.wait().expect("mpiexec ends");
-    assert!(sent && !status.success(), "stopped by Ctrl-C: {status:?}");
     let vtu = stopped.join("tgv-3d/vtu");
     let stem = first_stem(&vtu);
+    let checkpoints: Vec<_> = std::fs::read_dir(stopped.join("tgv-3d/checkpoints"))
+        .expect("the checkpoints of the stopped run")
+        .filter_map(|e| Some(e.ok()?.file_name().to_string_lossy().into_owned()))
+        .collect();
+    assert!(
+        sent && checkpoints == [format!("{stem}.ckpt")],
+        "stopped by Ctrl-C in {stem} (mpiexec: {status:?}), checkpoints {checkpoints:?}"
+    );
     let index = vtu.join(&stem).join(format!("{stem}-00000.pvtu"));
     let pieces = (0..RANKS).all(|r| {
         vtu.join(&stem)
