@@ -1,88 +1,24 @@
 //! The distributed run ([`RankSimulation`]) against the single-process one,
 //! without MPI: the ranks are threads of this process exchanging messages
-//! over channels ([`ThreadRanks`]), so the default build tests the
+//! over channels (`common::threads`), so the default build tests the
 //! decomposition, the halo, the exchange plan and the reductions; `mpi.rs`
 //! repeats it over MPI.
 
 mod common;
 
+use common::threads::{on_thread_ranks, ThreadRanks};
 use common::{
     assert_real_halo, compare, lagrangian_vortex_2d, taylor_green_3d, vortex_2d, Case, TGV_N,
 };
 use sphmls::analysis::diagnostics::Totals;
 use sphmls::checkpoint::Checkpoint;
-use sphmls::parallel::{Alone, Halo, RankSimulation, Ranks};
+use sphmls::parallel::{Alone, Halo, RankSimulation};
 use sphmls::physics::RiemannSolver;
 use sphmls::turbulence::{velocity_gradients, FlowStatistics};
 use sphmls::{
     AreaForm, Cloud, Neighbours, Reconstruction, SchemeOptions, Simulation, State, Transport,
 };
 use std::ops::ControlFlow;
-use std::sync::mpsc::{channel, Receiver, Sender};
-
-/// One rank of an in-process run: a channel to and from every rank.
-struct ThreadRanks {
-    rank: usize,
-    to: Vec<Sender<Vec<u64>>>,
-    from: Vec<Receiver<Vec<u64>>>,
-}
-
-impl ThreadRanks {
-    /// The ranks of a run of `size`, one for each thread.
-    fn all(size: usize) -> Vec<Self> {
-        let mut senders: Vec<Vec<Sender<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
-        let mut receivers: Vec<Vec<Receiver<Vec<u64>>>> = (0..size).map(|_| Vec::new()).collect();
-        // Channel (from a, to b): its sender goes to a, its receiver to b.
-        for to_a in senders.iter_mut() {
-            for from_b in receivers.iter_mut() {
-                let (s, r) = channel();
-                to_a.push(s);
-                from_b.push(r);
-            }
-        }
-        senders
-            .into_iter()
-            .zip(receivers)
-            .enumerate()
-            .map(|(rank, (to, from))| Self { rank, to, from })
-            .collect()
-    }
-}
-
-impl Ranks for ThreadRanks {
-    fn rank(&self) -> usize {
-        self.rank
-    }
-    fn size(&self) -> usize {
-        self.to.len()
-    }
-    fn all_to_all_u64(&self, send: &[Vec<u64>]) -> Vec<Vec<u64>> {
-        for (to, message) in self.to.iter().zip(send) {
-            to.send(message.clone()).unwrap();
-        }
-        self.from.iter().map(|r| r.recv().unwrap()).collect()
-    }
-    fn all_to_all_f64(&self, send: &[Vec<f64>]) -> Vec<Vec<f64>> {
-        let bits: Vec<Vec<u64>> = send
-            .iter()
-            .map(|m| m.iter().map(|x| x.to_bits()).collect())
-            .collect();
-        self.all_to_all_u64(&bits)
-            .into_iter()
-            .map(|m| m.into_iter().map(f64::from_bits).collect())
-            .collect()
-    }
-    fn min(&self, x: f64) -> f64 {
-        let all = self.all_to_all_f64(&vec![vec![x]; self.size()]);
-        all.iter().map(|m| m[0]).fold(f64::INFINITY, f64::min)
-    }
-    fn sum(&self, values: &[f64]) -> Vec<f64> {
-        let all = self.all_to_all_f64(&vec![values.to_vec(); self.size()]);
-        (0..values.len())
-            .map(|k| all.iter().map(|m| m[k]).sum())
-            .collect()
-    }
-}
 
 /// The single-process simulation of `case`, at its start.
 fn one_process<const D: usize>(case: &Case<D>) -> Simulation<D> {
@@ -122,18 +58,6 @@ struct Distributed<const D: usize> {
     totals: Vec<Totals<D>>,
     /// The particles that left each rank, and the times the curve was cut again.
     moves: Vec<(usize, usize)>,
-}
-
-/// `run` on each of `size` thread ranks at once: the results in rank order.
-fn on_thread_ranks<T: Send>(size: usize, run: impl Fn(ThreadRanks) -> T + Sync) -> Vec<T> {
-    std::thread::scope(|scope| {
-        let run = &run;
-        let handles: Vec<_> = ThreadRanks::all(size)
-            .into_iter()
-            .map(|ranks| scope.spawn(move || run(ranks)))
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    })
 }
 
 /// The share of `ranks` of `case` moving by `transport`.
@@ -537,79 +461,4 @@ fn resuming_a_non_finite_time_is_a_one_line_error() {
         .unwrap()
         .to_string();
     assert!(err.contains("time") && !err.contains('\n'), "{err}");
-}
-
-/// The `.pvtu` output of a Lagrangian run on 3 ranks, after migration: the
-/// pieces together hold every particle once, each with the bits the
-/// single-process `.vtu` file gives it, and the index lists the pieces and
-/// declares their arrays.
-#[test]
-fn pvtu_pieces_hold_the_single_process_particles_bit_for_bit() {
-    let case = lagrangian_vortex_2d();
-    let dir = std::env::temp_dir().join(format!("sphmls-pvtu-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let index = dir.join("run-00001.pvtu");
-    let reference = moving_single(&case, Transport::Lagrangian);
-    sphmls::vtu::write_vtu(&dir.join("single.vtu"), &reference).unwrap();
-    let migrated = on_thread_ranks(3, |ranks| {
-        let mut sim = rank_simulation(&case, Transport::Lagrangian, &ranks);
-        sim.run_until(case.t_end, case.cfl, &ranks).unwrap();
-        sim.write_pvtu(&index, &ranks).unwrap();
-        sim.migrated
-    });
-    assert!(migrated.iter().all(|&m| m > 0), "{migrated:?}");
-
-    let read = |name: &str| std::fs::read(dir.join(name)).unwrap();
-    let arrays = [
-        "volume",
-        "h",
-        "density",
-        "velocity",
-        "pressure",
-        "temperature",
-        "vorticity",
-        "neighbours",
-    ];
-    let by_point = |file: &[u8]| {
-        let array = |name| sphmls::vtu::read_array(file, name).unwrap().1.to_vec();
-        let points = array("Points");
-        let n = points.len() / 24;
-        let fields: Vec<Vec<u8>> = arrays.iter().map(|a| array(a)).collect();
-        (0..n)
-            .map(|i| {
-                let values: Vec<Vec<u8>> = fields
-                    .iter()
-                    .map(|f| {
-                        let width = f.len() / n;
-                        f[i * width..(i + 1) * width].to_vec()
-                    })
-                    .collect();
-                (points[24 * i..24 * (i + 1)].to_vec(), values)
-            })
-            .collect::<Vec<_>>()
-    };
-    let single = by_point(&read("single.vtu"));
-    let mut pieces = Vec::new();
-    for rank in 0..3 {
-        pieces.extend(by_point(&read(&format!("run-00001_{rank}.vtu"))));
-    }
-    let text = String::from_utf8(read("run-00001.pvtu")).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    assert_eq!(pieces.len(), single.len(), "every particle once");
-    let mut single = single;
-    single.sort();
-    pieces.sort();
-    assert!(
-        single == pieces,
-        "the pieces' particles differ from one process's"
-    );
-    for rank in 0..3 {
-        assert!(text.contains(&format!("<Piece Source=\"run-00001_{rank}.vtu\"/>")));
-    }
-    for name in arrays.iter().chain(&["Points"]) {
-        assert!(
-            text.contains(&format!("Name=\"{name}\"")),
-            "{name} declared"
-        );
-    }
 }

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)] // each test file uses its part
 
+pub mod threads;
+
 use sphmls::parallel::Halo;
 use sphmls::physics::Viscosity;
 use sphmls::{Cloud, Domain, IdealGas, Primitive, SchemeOptions, State};
