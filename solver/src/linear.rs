@@ -5,8 +5,13 @@
 pub trait Linear: Copy + Send + Sync {
     /// The additive identity.
     fn zero() -> Self;
-    /// `self += a * x`.
+    /// `self += a * x`, each component rounded twice (the product, then the sum).
     fn axpy(&mut self, a: f64, x: &Self);
+    /// `self += a * x`, each component rounded once (a fused multiply-add,
+    /// [`f64::mul_add`]): the form of the MLS fits and reconstructions. One
+    /// instruction in the code that [`crate::simd`] compiles for FMA, a call
+    /// to libm's correctly rounded `fma` elsewhere; the same bits either way.
+    fn fused_axpy(&mut self, a: f64, x: &Self);
 }
 
 impl Linear for f64 {
@@ -18,6 +23,10 @@ impl Linear for f64 {
     fn axpy(&mut self, a: f64, x: &Self) {
         *self += a * x;
     }
+    #[inline(always)]
+    fn fused_axpy(&mut self, a: f64, x: &Self) {
+        *self = a.mul_add(*x, *self);
+    }
 }
 
 impl<const N: usize> Linear for [f64; N] {
@@ -27,34 +36,49 @@ impl<const N: usize> Linear for [f64; N] {
     }
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
-        for (s, v) in self.iter_mut().zip(x) {
-            *s += a * v;
-        }
+        axpy_slice(self, a, x);
+    }
+    #[inline(always)]
+    fn fused_axpy(&mut self, a: f64, x: &Self) {
+        fused_axpy_slice(self, a, x);
     }
 }
 
-/// `y += a x` over the components of a value made of `f64`s only, in one
-/// flat loop: the compiler packs that into vector registers (four components
-/// of a 2D state in one AVX2 register), where field by field it kept `rho`,
-/// the momentum and the energy apart. Each component is the same `y + a * x`
-/// either way, so the bits do not change.
+/// `y += a x`, component by component.
+#[inline(always)]
+pub(crate) fn axpy_slice(y: &mut [f64], a: f64, x: &[f64]) {
+    for (s, v) in y.iter_mut().zip(x) {
+        *s += a * v;
+    }
+}
+
+/// `y += a x` rounded once per component.
+#[inline(always)]
+pub(crate) fn fused_axpy_slice(y: &mut [f64], a: f64, x: &[f64]) {
+    for (s, v) in y.iter_mut().zip(x) {
+        *s = a.mul_add(*v, *s);
+    }
+}
+
+/// The components of two values made of `f64`s only, as flat slices, for
+/// one loop over them ([`axpy_slice`]): the compiler packs that into vector
+/// registers (four components of a 2D state in one AVX2 register), where
+/// field by field it kept `rho`, the momentum and the energy apart. Each
+/// component is the same operation either way, so the bits do not change.
 ///
 /// # Safety
 ///
 /// `T` must be `#[repr(C)]` with `f64` (or arrays of `f64`) fields only, so
 /// that it is `size_of::<T>() / 8` consecutive `f64`s without padding.
 #[inline(always)]
-pub(crate) unsafe fn axpy_components<T>(y: &mut T, a: f64, x: &T) {
+pub(crate) unsafe fn components<'a, T>(y: &'a mut T, x: &'a T) -> (&'a mut [f64], &'a [f64]) {
     let n = std::mem::size_of::<T>() / std::mem::size_of::<f64>();
     // SAFETY: by the contract above, both are n initialised, aligned `f64`s,
     // and `y` is borrowed mutably, so the two do not overlap.
-    let (y, x) = unsafe {
+    unsafe {
         (
             std::slice::from_raw_parts_mut((y as *mut T).cast::<f64>(), n),
             std::slice::from_raw_parts((x as *const T).cast::<f64>(), n),
         )
-    };
-    for (s, v) in y.iter_mut().zip(x) {
-        *s += a * v;
     }
 }

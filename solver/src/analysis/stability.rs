@@ -103,14 +103,13 @@ pub fn growth_rate<const D: usize>(
     base: State<D>,
 ) -> Result<GrowthRate> {
     let jac = jacobian(options, cloud, base)?;
-    let schur = Schur::try_new(jac, f64::EPSILON, MAX_QR_ITERATIONS).ok_or_else(|| {
+    let eigenvalues = eigenvalues(jac).ok_or_else(|| {
             SolverError::invalid(
                 "cloud",
                 cloud.len(),
-                format!("the eigen-solve of the linearised operator did not converge in {MAX_QR_ITERATIONS} QR iterations"),
+                format!("the eigen-solve of the linearised operator did not converge in {MAX_QR_ITERATIONS} QR iterations, of it or of its transpose"),
             )
         })?;
-    let eigenvalues = schur.complex_eigenvalues();
     let worst = eigenvalues
         .iter()
         .copied()
@@ -119,6 +118,17 @@ pub fn growth_rate<const D: usize>(
     Ok(GrowthRate {
         rate: worst.re,
         frequency: worst.im.abs(),
+    })
+}
+
+/// The eigenvalues of `a` by the real Schur decomposition, or of `aᵀ` (the
+/// same eigenvalues, another sequence of QR iterations) where nalgebra's
+/// shifted QR stalls on `a` without deflating.
+fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<nalgebra::Complex<f64>>> {
+    let transposed = a.transpose();
+    [a, transposed].into_iter().find_map(|m| {
+        Schur::try_new(m, f64::EPSILON, MAX_QR_ITERATIONS)
+            .map(|schur| schur.complex_eigenvalues().iter().copied().collect())
     })
 }
 

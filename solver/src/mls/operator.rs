@@ -108,22 +108,16 @@ impl<const D: usize> MlsOperators<D> {
                     out.fill(0.0);
                     return None;
                 }
-                crate::simd::dispatch(ParticleOperator {
-                    basis,
-                    weight,
-                    separations: nb.separations(i),
-                    h: cloud.h[i],
-                    out,
-                })
-                .err()
-                .map(|(term, pivot, weighted)| SolverError::SingularMoments {
-                    particle: i,
-                    position: cloud.x[i].to_vec(),
-                    neighbours: weighted,
-                    basis_terms: m,
-                    term,
-                    pivot,
-                })
+                build_particle(basis, weight, nb.separations(i), cloud.h[i], out)
+                    .err()
+                    .map(|(term, pivot, weighted)| SolverError::SingularMoments {
+                        particle: i,
+                        position: cloud.x[i].to_vec(),
+                        neighbours: weighted,
+                        basis_terms: m,
+                        term,
+                        pivot,
+                    })
             })
             .collect();
         match failures.into_iter().next() {
@@ -182,7 +176,7 @@ impl<const D: usize> MlsOperators<D> {
         for (slot, &j) in nb.slots(i).zip(nb.of(i)) {
             let v = &values[j as usize];
             for (o, bt) in out[..m].iter_mut().zip(self.column(slot)) {
-                o.axpy(*bt, v);
+                o.fused_axpy(*bt, v);
             }
         }
     }
@@ -203,7 +197,7 @@ impl<const D: usize> MlsOperators<D> {
         for (col, &j) in columns.chunks_exact(M).zip(nb.of(i)) {
             let v = &values[j as usize];
             for t in 0..M {
-                out[t].axpy(col[t], v);
+                out[t].fused_axpy(col[t], v);
             }
         }
         out
@@ -237,7 +231,7 @@ impl<const D: usize> MlsOperators<D> {
         let scale = h.powi(-order);
         let mut v = T::zero();
         for (pt, a) in p[..m].iter().zip(coeffs) {
-            v.axpy(pt * scale, a);
+            v.fused_axpy(pt * scale, a);
         }
         v
     }
@@ -248,7 +242,7 @@ impl<const D: usize> MlsOperators<D> {
 pub type Refusal = (usize, f64, usize);
 
 /// [`build_particle`] as a piece of work for [`crate::simd::dispatch`], so
-/// that the moment sums and solves of every particle run in the AVX2 copy.
+/// that the moment sums and solves of every particle run in the AVX2 + FMA copy.
 struct ParticleOperator<'a, const D: usize> {
     basis: &'a Basis<D>,
     weight: Weight,
@@ -261,14 +255,32 @@ impl<const D: usize> crate::simd::Work for ParticleOperator<'_, D> {
     type Output = std::result::Result<(), Refusal>;
     #[inline(always)]
     fn run(self) -> Self::Output {
-        build_particle(self.basis, self.weight, self.separations, self.h, self.out)
+        build_sized(self.basis, self.weight, self.separations, self.h, self.out)
     }
 }
 
-/// Fills the columns of `B_i` for one particle, with the basis size fixed at
-/// compile time where it is one of the sizes the bases have.
-#[inline(always)]
+/// Fills the columns of `B_i` for one particle (eqs. 12-13) from the
+/// separations of its neighbours, in the AVX2 + FMA copy where the CPU has it.
 pub(super) fn build_particle<const D: usize>(
+    basis: &Basis<D>,
+    weight: Weight,
+    separations: &[Point<D>],
+    h: f64,
+    out: &mut [f64],
+) -> std::result::Result<(), Refusal> {
+    crate::simd::dispatch(ParticleOperator {
+        basis,
+        weight,
+        separations,
+        h,
+        out,
+    })
+}
+
+/// [`build_particle`] with the basis size fixed at compile time where it is
+/// one of the sizes the bases have.
+#[inline(always)]
+fn build_sized<const D: usize>(
     basis: &Basis<D>,
     weight: Weight,
     separations: &[Point<D>],
@@ -318,7 +330,7 @@ fn build_fixed<const D: usize, const M: usize>(
             for r in 0..M {
                 let wr = w * p[r];
                 for c in 0..((r + 4) & !3).min(M) {
-                    moments[r][c] += wr * p[c];
+                    moments[r][c] = wr.mul_add(p[c], moments[r][c]);
                 }
             }
         }
@@ -340,7 +352,7 @@ fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> std::result::Result<(), (u
         let diag = a[j][j];
         let mut d = diag;
         for k in 0..j {
-            d -= a[j][k] * a[j][k];
+            d = (-a[j][k]).mul_add(a[j][k], d);
         }
         let relative = if diag > 0.0 { d / diag } else { 0.0 };
         if !(relative > MIN_RELATIVE_PIVOT) {
@@ -351,7 +363,7 @@ fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> std::result::Result<(), (u
         for i in (j + 1)..M {
             let mut s = a[i][j];
             for k in 0..j {
-                s -= a[i][k] * a[j][k];
+                s = (-a[i][k]).mul_add(a[j][k], s);
             }
             a[i][j] = s / l;
         }
@@ -365,14 +377,14 @@ fn solve_in_place<const M: usize>(l: &[[f64; M]; M], b: &mut [f64]) {
     for i in 0..M {
         let mut s = b[i];
         for k in 0..i {
-            s -= l[i][k] * b[k];
+            s = (-l[i][k]).mul_add(b[k], s);
         }
         b[i] = s / l[i][i];
     }
     for i in (0..M).rev() {
         let mut s = b[i];
         for k in (i + 1)..M {
-            s -= l[k][i] * b[k];
+            s = (-l[k][i]).mul_add(b[k], s);
         }
         b[i] = s / l[i][i];
     }

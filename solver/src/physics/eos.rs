@@ -2,10 +2,10 @@
 //! equation of state `p = (gamma - 1)(rho E - rho |u|² / 2)` (eq. 6).
 
 use crate::error::{Result, SolverError};
-use crate::linear::{axpy_components, Linear};
+use crate::linear::{axpy_slice, components, fused_axpy_slice, Linear};
 
 /// The conservative state of eq. (3) in D dimensions. `repr(C)`: D + 2
-/// consecutive `f64`s, for [`axpy_components`].
+/// consecutive `f64`s, for [`components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct State<const D: usize> {
@@ -56,12 +56,20 @@ impl<const D: usize> Linear for State<D> {
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
         // SAFETY: `repr(C)`, `f64` fields only.
-        unsafe { axpy_components(self, a, x) }
+        let (y, x) = unsafe { components(self, x) };
+        axpy_slice(y, a, x);
+    }
+
+    #[inline(always)]
+    fn fused_axpy(&mut self, a: f64, x: &Self) {
+        // SAFETY: `repr(C)`, `f64` fields only.
+        let (y, x) = unsafe { components(self, x) };
+        fused_axpy_slice(y, a, x);
     }
 }
 
 /// Primitive variables (rho, u, p). `repr(C)`: D + 2 consecutive `f64`s,
-/// for [`axpy_components`].
+/// for [`components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Primitive<const D: usize> {
@@ -83,7 +91,15 @@ impl<const D: usize> Linear for Primitive<D> {
     #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
         // SAFETY: `repr(C)`, `f64` fields only.
-        unsafe { axpy_components(self, a, x) }
+        let (y, x) = unsafe { components(self, x) };
+        axpy_slice(y, a, x);
+    }
+
+    #[inline(always)]
+    fn fused_axpy(&mut self, a: f64, x: &Self) {
+        // SAFETY: `repr(C)`, `f64` fields only.
+        let (y, x) = unsafe { components(self, x) };
+        fused_axpy_slice(y, a, x);
     }
 }
 

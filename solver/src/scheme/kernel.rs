@@ -190,8 +190,8 @@ impl<'a, const D: usize, const M: usize, const MOVING: bool> Kernel<'a, D, M, MO
             r.axpy(1.0, &values[j]);
             r.axpy(-1.0, &values[i]);
             for t in 0..M {
-                r.axpy(-0.5 * dp_along[t], &fits[i][t]);
-                r.axpy(-0.5 * dq_along[t], &fits[j][t]);
+                r.fused_axpy(-0.5 * dp_along[t], &fits[i][t]);
+                r.fused_axpy(-0.5 * dq_along[t], &fits[j][t]);
             }
             left.axpy(-0.5 * alpha, &r);
             right.axpy(0.5 * alpha, &r);
@@ -498,7 +498,7 @@ fn combine_axis<T: Linear, const D: usize, const M: usize>(
     let mut v = T::zero();
     for t in 0..M {
         if depends[d][t] {
-            v.axpy(dp[t], &coeffs[t]);
+            v.fused_axpy(dp[t], &coeffs[t]);
         }
     }
     v
@@ -508,7 +508,7 @@ fn combine_axis<T: Linear, const D: usize, const M: usize>(
 fn combine<T: Linear, const M: usize>(p: &[f64; M], coeffs: &[T; M]) -> T {
     let mut v = T::zero();
     for t in 0..M {
-        v.axpy(p[t], &coeffs[t]);
+        v.fused_axpy(p[t], &coeffs[t]);
     }
     v
 }
