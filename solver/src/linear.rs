@@ -44,6 +44,29 @@ impl<const N: usize> Linear for [f64; N] {
     }
 }
 
+/// The [`Linear::axpy`] and [`Linear::fused_axpy`] of a `#[repr(C)]` type
+/// whose fields are `f64`s (or arrays of them) only, as one flat loop over
+/// its components ([`components`]). Invoked inside such a type's `impl
+/// Linear`, it states that contract.
+macro_rules! axpy_by_components {
+    () => {
+        #[inline(always)]
+        fn axpy(&mut self, a: f64, x: &Self) {
+            // SAFETY: `repr(C)`, `f64` fields only (the macro's contract).
+            let (y, x) = unsafe { $crate::linear::components(self, x) };
+            $crate::linear::axpy_slice(y, a, x);
+        }
+
+        #[inline(always)]
+        fn fused_axpy(&mut self, a: f64, x: &Self) {
+            // SAFETY: as above.
+            let (y, x) = unsafe { $crate::linear::components(self, x) };
+            $crate::linear::fused_axpy_slice(y, a, x);
+        }
+    };
+}
+pub(crate) use axpy_by_components;
+
 /// `y += a x`, component by component.
 #[inline(always)]
 pub(crate) fn axpy_slice(y: &mut [f64], a: f64, x: &[f64]) {

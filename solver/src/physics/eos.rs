@@ -2,10 +2,10 @@
 //! equation of state `p = (gamma - 1)(rho E - rho |u|² / 2)` (eq. 6).
 
 use crate::error::{Result, SolverError};
-use crate::linear::{axpy_slice, components, fused_axpy_slice, Linear};
+use crate::linear::{axpy_by_components, Linear};
 
 /// The conservative state of eq. (3) in D dimensions. `repr(C)`: D + 2
-/// consecutive `f64`s, for [`components`].
+/// consecutive `f64`s, for [`axpy_by_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct State<const D: usize> {
@@ -53,23 +53,11 @@ impl<const D: usize> Linear for State<D> {
         }
     }
 
-    #[inline(always)]
-    fn axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        axpy_slice(y, a, x);
-    }
-
-    #[inline(always)]
-    fn fused_axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        fused_axpy_slice(y, a, x);
-    }
+    axpy_by_components!();
 }
 
 /// Primitive variables (rho, u, p). `repr(C)`: D + 2 consecutive `f64`s,
-/// for [`components`].
+/// for [`axpy_by_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Primitive<const D: usize> {
@@ -88,19 +76,7 @@ impl<const D: usize> Linear for Primitive<D> {
         }
     }
 
-    #[inline(always)]
-    fn axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        axpy_slice(y, a, x);
-    }
-
-    #[inline(always)]
-    fn fused_axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        fused_axpy_slice(y, a, x);
-    }
+    axpy_by_components!();
 }
 
 /// An ideal gas with ratio of specific heats gamma and gas constant R

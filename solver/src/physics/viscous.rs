@@ -3,7 +3,7 @@
 
 use super::eos::{IdealGas, State};
 use crate::error::{Result, SolverError};
-use crate::linear::{axpy_slice, components, fused_axpy_slice, Linear};
+use crate::linear::{axpy_by_components, Linear};
 
 /// How the dynamic viscosity depends on temperature.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +84,7 @@ impl Viscosity {
 }
 
 /// The variables whose gradients the viscous flux needs: velocity and
-/// temperature. `repr(C)`: D + 1 consecutive `f64`s, for [`components`].
+/// temperature. `repr(C)`: D + 1 consecutive `f64`s, for [`axpy_by_components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct ThermalState<const D: usize> {
@@ -100,19 +100,7 @@ impl<const D: usize> Linear for ThermalState<D> {
             t: 0.0,
         }
     }
-    #[inline(always)]
-    fn axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        axpy_slice(y, a, x);
-    }
-
-    #[inline(always)]
-    fn fused_axpy(&mut self, a: f64, x: &Self) {
-        // SAFETY: `repr(C)`, `f64` fields only.
-        let (y, x) = unsafe { components(self, x) };
-        fused_axpy_slice(y, a, x);
-    }
+    axpy_by_components!();
 }
 
 /// The normal viscous flux `F_E . n = (0, tau . n, (tau . n) . u - q . n)`
