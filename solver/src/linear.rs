@@ -44,23 +44,19 @@ impl<const N: usize> Linear for [f64; N] {
     }
 }
 
-/// The [`Linear::axpy`] and [`Linear::fused_axpy`] of a `#[repr(C)]` type
-/// whose fields are `f64`s (or arrays of them) only, as one flat loop over
-/// its components ([`components`]). Invoked inside such a type's `impl
-/// Linear`, it states that contract.
+/// The [`Linear::axpy`] and [`Linear::fused_axpy`] of a [`Components`]
+/// type, as one flat loop over its components, inside its `impl Linear`.
 macro_rules! axpy_by_components {
     () => {
         #[inline(always)]
         fn axpy(&mut self, a: f64, x: &Self) {
-            // SAFETY: `repr(C)`, `f64` fields only (the macro's contract).
-            let (y, x) = unsafe { $crate::linear::components(self, x) };
+            let (y, x) = $crate::linear::components(self, x);
             $crate::linear::axpy_slice(y, a, x);
         }
 
         #[inline(always)]
         fn fused_axpy(&mut self, a: f64, x: &Self) {
-            // SAFETY: as above.
-            let (y, x) = unsafe { $crate::linear::components(self, x) };
+            let (y, x) = $crate::linear::components(self, x);
             $crate::linear::fused_axpy_slice(y, a, x);
         }
     };
@@ -83,21 +79,24 @@ pub(crate) fn fused_axpy_slice(y: &mut [f64], a: f64, x: &[f64]) {
     }
 }
 
-/// The components of two values made of `f64`s only, as flat slices, for
-/// one loop over them ([`axpy_slice`]): the compiler packs that into vector
+/// A value made of `f64`s only, whose components [`components`] views as
+/// one flat slice: one loop over them, which the compiler packs into vector
 /// registers (four components of a 2D state in one AVX2 register), where
 /// field by field it kept `rho`, the momentum and the energy apart. Each
 /// component is the same operation either way, so the bits do not change.
 ///
 /// # Safety
 ///
-/// `T` must be `#[repr(C)]` with `f64` (or arrays of `f64`) fields only, so
-/// that it is `size_of::<T>() / 8` consecutive `f64`s without padding.
+/// The type must be `#[repr(C)]` with `f64` (or arrays of `f64`) fields only,
+/// so that it is `size_of::<Self>() / 8` consecutive `f64`s without padding.
+pub(crate) unsafe trait Components: Copy {}
+
+/// The components of `y` and `x` as flat slices.
 #[inline(always)]
-pub(crate) unsafe fn components<'a, T>(y: &'a mut T, x: &'a T) -> (&'a mut [f64], &'a [f64]) {
+pub(crate) fn components<'a, T: Components>(y: &'a mut T, x: &'a T) -> (&'a mut [f64], &'a [f64]) {
     let n = std::mem::size_of::<T>() / std::mem::size_of::<f64>();
-    // SAFETY: by the contract above, both are n initialised, aligned `f64`s,
-    // and `y` is borrowed mutably, so the two do not overlap.
+    // SAFETY: by the contract of `Components`, both are n initialised,
+    // aligned `f64`s, and `y` is borrowed mutably, so the two do not overlap.
     unsafe {
         (
             std::slice::from_raw_parts_mut((y as *mut T).cast::<f64>(), n),

@@ -2,10 +2,10 @@
 //! equation of state `p = (gamma - 1)(rho E - rho |u|² / 2)` (eq. 6).
 
 use crate::error::{Result, SolverError};
-use crate::linear::{axpy_by_components, Linear};
+use crate::linear::{axpy_by_components, Components, Linear};
 
 /// The conservative state of eq. (3) in D dimensions. `repr(C)`: D + 2
-/// consecutive `f64`s, for [`axpy_by_components`].
+/// consecutive `f64`s, for [`Components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct State<const D: usize> {
@@ -43,6 +43,9 @@ impl<const D: usize> State<D> {
     }
 }
 
+// SAFETY: `repr(C)` with `f64` fields only.
+unsafe impl<const D: usize> Components for State<D> {}
+
 impl<const D: usize> Linear for State<D> {
     #[inline(always)]
     fn zero() -> Self {
@@ -57,7 +60,7 @@ impl<const D: usize> Linear for State<D> {
 }
 
 /// Primitive variables (rho, u, p). `repr(C)`: D + 2 consecutive `f64`s,
-/// for [`axpy_by_components`].
+/// for [`Components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Primitive<const D: usize> {
@@ -65,6 +68,9 @@ pub struct Primitive<const D: usize> {
     pub u: [f64; D],
     pub p: f64,
 }
+
+// SAFETY: `repr(C)` with `f64` fields only.
+unsafe impl<const D: usize> Components for Primitive<D> {}
 
 impl<const D: usize> Linear for Primitive<D> {
     #[inline(always)]

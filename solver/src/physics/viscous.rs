@@ -3,7 +3,7 @@
 
 use super::eos::{IdealGas, State};
 use crate::error::{Result, SolverError};
-use crate::linear::{axpy_by_components, Linear};
+use crate::linear::{axpy_by_components, Components, Linear};
 
 /// How the dynamic viscosity depends on temperature.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,13 +84,16 @@ impl Viscosity {
 }
 
 /// The variables whose gradients the viscous flux needs: velocity and
-/// temperature. `repr(C)`: D + 1 consecutive `f64`s, for [`axpy_by_components`].
+/// temperature. `repr(C)`: D + 1 consecutive `f64`s, for [`Components`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct ThermalState<const D: usize> {
     pub u: [f64; D],
     pub t: f64,
 }
+
+// SAFETY: `repr(C)` with `f64` fields only.
+unsafe impl<const D: usize> Components for ThermalState<D> {}
 
 impl<const D: usize> Linear for ThermalState<D> {
     #[inline(always)]
